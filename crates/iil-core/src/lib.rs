@@ -1,0 +1,1 @@
+//! Networks and interactive imitation learning algorithms.

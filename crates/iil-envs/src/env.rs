@@ -1,0 +1,77 @@
+//! The `Env` trait every environment implements, and what it returns.
+
+use serde::Serialize;
+
+use crate::{Action, EnvError, Observation, Options, Space, feedback::FeedbackMap};
+
+/// What an environment is: its id, spaces, episode limit, solved threshold and control period.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EnvSpec {
+    pub id: &'static str,
+    pub observation_space: Space,
+    pub action_space: Space,
+    /// Truncation limit: an episode never runs longer than this many steps.
+    pub max_episode_steps: usize,
+    /// The evaluation mean return at which the task counts as solved.
+    pub solved_threshold: f64,
+    /// Simulated seconds per `step`.
+    pub control_dt: f64,
+    /// Names of the components of [`Env::state`], in order.
+    pub state_names: Vec<&'static str>,
+}
+
+/// The result of one [`Env::step`], as Gymnasium's `(obs, reward, terminated, truncated, info)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step {
+    pub obs: Observation,
+    pub reward: f64,
+    /// The episode reached a terminal state of the task (success, failure).
+    pub terminated: bool,
+    /// The episode was cut by the step limit.
+    pub truncated: bool,
+    /// Extra per-step figures (`"final_distance"`, `"target"`, ...); empty for most envs.
+    pub info: Vec<(&'static str, f64)>,
+}
+
+impl Step {
+    /// The episode is over, for either reason.
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+/// A simulated task. `Clone` (through [`Env::boxed_clone`]) is a full snapshot: a teacher may
+/// clone the env, try an action on the clone and throw it away.
+pub trait Env: Send + Sync {
+    /// Id, spaces, limits.
+    fn spec(&self) -> &EnvSpec;
+
+    /// Starts an episode. `seed` reseeds the env's PRNG (else it continues its stream);
+    /// `options` override the env's construction options for this episode only.
+    fn reset(
+        &mut self,
+        seed: Option<u64>,
+        options: Option<&Options>,
+    ) -> Result<Observation, EnvError>;
+
+    /// Advances one control period with `action`, which must belong to the action space.
+    fn step(&mut self, action: &Action) -> Result<Step, EnvError>;
+
+    /// The full privileged physical state (names in [`EnvSpec::state_names`]).
+    fn state(&self) -> Vec<f32>;
+
+    /// The oracle controller's action for the current state.
+    fn expert(&self) -> Action;
+
+    /// How feedback keys become corrections in action space and in state space.
+    fn feedback(&self) -> &dyn FeedbackMap;
+
+    /// A snapshot of the whole env, PRNG included.
+    fn boxed_clone(&self) -> Box<dyn Env>;
+}
+
+impl Clone for Box<dyn Env> {
+    fn clone(&self) -> Self {
+        self.boxed_clone()
+    }
+}

@@ -1,0 +1,21 @@
+//! The one error type of the environments.
+
+/// Everything an environment can refuse. Every message names the env.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    #[error("{env}: action {value} is not in the action space {space}: {reason}")]
+    BadAction {
+        env: String,
+        space: String,
+        value: String,
+        reason: String,
+    },
+    #[error("unknown env id {id:?}; known ids: {known}")]
+    UnknownId { id: String, known: String },
+    #[error("{env}: bad option: {message}")]
+    BadOption { env: String, message: String },
+    #[error("{env}: step() called before reset() or after the episode ended; call reset()")]
+    NeedsReset { env: String },
+    #[error("{file}: {message}")]
+    Model { file: String, message: String },
+}

@@ -1,0 +1,30 @@
+//! Physics environments for interactive imitation learning.
+//!
+//! Cart-pole, a two-link reacher and a lunar lander on rapier2d, and a KUKA arm reaching from
+//! camera images on rapier3d, each faithful to its Gymnasium definition, each with an expert
+//! (an oracle controller on the privileged state) and its feedback mappings. No learning here.
+//!
+//! ```no_run
+//! use iil_envs::{make, Options};
+//! let mut env = make("CartPole-v0", &Options::new()).unwrap();
+//! let mut obs = env.reset(Some(0), None).unwrap();
+//! loop {
+//!     let step = env.step(&env.expert()).unwrap();
+//!     obs = step.obs;
+//!     if step.done() { break; }
+//! }
+//! ```
+
+mod env;
+mod error;
+pub mod feedback;
+mod options;
+mod registry;
+mod space;
+
+pub use env::{Env, EnvSpec, Step};
+pub use error::EnvError;
+pub use feedback::{ActionCorrection, FeatureCorrection, FeedbackMap, Key, Keys};
+pub use options::{Options, episode_options, merge_options, parse_options};
+pub use registry::{REGISTRY, Registration, ids, make};
+pub use space::{Action, Image, Observation, Space};

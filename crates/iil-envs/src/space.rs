@@ -1,0 +1,122 @@
+//! Observation and action spaces, and the values that live in them.
+
+use std::fmt;
+
+use serde::Serialize;
+
+use crate::EnvError;
+
+/// A space of actions or observations, as Gymnasium's `Discrete` and `Box`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Space {
+    /// `{0, 1, ..., n - 1}`.
+    Discrete { n: usize },
+    /// A vector of f32 with per-component bounds (infinite bounds allowed).
+    Box { low: Vec<f32>, high: Vec<f32> },
+    /// An RGB image: Gymnasium's `Box(0, 255, (height, width, 3), uint8)`.
+    Image { height: usize, width: usize },
+}
+
+impl Space {
+    /// A box with the same bounds `[low, high]` in each of `dim` components.
+    pub fn uniform_box(dim: usize, low: f32, high: f32) -> Self {
+        Space::Box {
+            low: vec![low; dim],
+            high: vec![high; dim],
+        }
+    }
+
+    /// Number of scalar components of a value of this space (1 for `Discrete`).
+    pub fn flat_dim(&self) -> usize {
+        match self {
+            Space::Discrete { .. } => 1,
+            Space::Box { low, .. } => low.len(),
+            Space::Image { height, width } => height * width * 3,
+        }
+    }
+
+    /// Checks that `action` belongs to this space; the error names `env`, the space and the value.
+    pub fn check_action(&self, env: &str, action: &Action) -> Result<(), EnvError> {
+        let bad = |reason: &str| EnvError::BadAction {
+            env: env.to_string(),
+            space: self.to_string(),
+            value: action.to_string(),
+            reason: reason.to_string(),
+        };
+        match (self, action) {
+            (Space::Discrete { n }, Action::Discrete(i)) if i >= n => {
+                Err(bad("index out of range"))
+            }
+            (Space::Discrete { .. }, Action::Discrete(_)) => Ok(()),
+            (Space::Box { low, .. }, Action::Continuous(a)) if a.len() != low.len() => {
+                Err(bad("wrong length"))
+            }
+            (Space::Box { .. }, Action::Continuous(a)) if a.iter().any(|x| !x.is_finite()) => {
+                Err(bad("not finite"))
+            }
+            (Space::Box { .. }, Action::Continuous(_)) => Ok(()),
+            (Space::Discrete { .. }, Action::Continuous(_)) => {
+                Err(bad("expected a discrete action"))
+            }
+            (Space::Box { .. }, Action::Discrete(_)) => Err(bad("expected a continuous action")),
+            (Space::Image { .. }, _) => Err(bad("images are not actions")),
+        }
+    }
+}
+
+impl fmt::Display for Space {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Space::Discrete { n } => write!(f, "Discrete({n})"),
+            Space::Box { low, high } => {
+                write!(f, "Box(low={low:?}, high={high:?}, shape=({},))", low.len())
+            }
+            Space::Image { height, width } => {
+                write!(f, "Box(0, 255, ({height}, {width}, 3), uint8)")
+            }
+        }
+    }
+}
+
+/// An action: an index into a `Discrete` space or a vector in a `Box`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Action {
+    Discrete(usize),
+    Continuous(Vec<f32>),
+}
+
+impl fmt::Display for Action {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Action::Discrete(i) => write!(f, "{i}"),
+            Action::Continuous(a) => write!(f, "{a:?}"),
+        }
+    }
+}
+
+/// An RGB image, row-major, `height × width × 3` bytes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Image {
+    pub height: usize,
+    pub width: usize,
+    pub rgb: Vec<u8>,
+}
+
+/// An observation: a vector of f32 or an image.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Observation {
+    Vector(Vec<f32>),
+    Image(Image),
+}
+
+impl Observation {
+    /// The vector, or `None` for an image observation.
+    pub fn as_vector(&self) -> Option<&[f32]> {
+        match self {
+            Observation::Vector(v) => Some(v),
+            Observation::Image(_) => None,
+        }
+    }
+}
