@@ -7,12 +7,15 @@
 //! ```no_run
 //! use iil_envs::{make, Options};
 //! let mut env = make("CartPole-v0", &Options::new()).unwrap();
-//! let mut obs = env.reset(Some(0), None).unwrap();
+//! env.reset(Some(0), None).unwrap();
+//! let mut episode_return = 0.0;
 //! loop {
-//!     let step = env.step(&env.expert()).unwrap();
-//!     obs = step.obs;
+//!     let action = env.expert();
+//!     let step = env.step(&action).unwrap();
+//!     episode_return += step.reward;
 //!     if step.done() { break; }
 //! }
+//! println!("expert return {episode_return}");
 //! ```
 
 mod env;
