@@ -21,6 +21,7 @@
 mod env;
 mod error;
 pub mod feedback;
+mod lander;
 mod options;
 mod registry;
 mod space;
@@ -28,6 +29,7 @@ mod space;
 pub use env::{Env, EnvSpec, Step};
 pub use error::EnvError;
 pub use feedback::{ActionCorrection, FeatureCorrection, FeedbackMap, Key, Keys};
+pub use lander::{LanderOptions, LunarLander};
 pub use options::{Options, episode_options, merge_options, parse_options};
 pub use registry::{REGISTRY, Registration, ids, make};
 pub use space::{Action, Image, Observation, Space};

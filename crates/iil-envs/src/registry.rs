@@ -11,7 +11,18 @@ pub struct Registration {
 }
 
 /// All registered envs, in a stable order.
-pub const REGISTRY: &[Registration] = &[];
+pub const REGISTRY: &[Registration] = &[
+    Registration {
+        id: "LunarLander-v3",
+        summary: "Gymnasium's lunar lander on rapier2d, Discrete(4) engines",
+        make: crate::lander::make_discrete,
+    },
+    Registration {
+        id: "LunarLanderContinuous-v3",
+        summary: "Gymnasium's lunar lander on rapier2d, continuous [main, lateral] throttles",
+        make: crate::lander::make_continuous,
+    },
+];
 
 /// The registered ids.
 pub fn ids() -> impl Iterator<Item = &'static str> {

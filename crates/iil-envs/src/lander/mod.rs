@@ -1,0 +1,307 @@
+//! Lunar lander on rapier2d: `LunarLander-v3` and `LunarLanderContinuous-v3`.
+//!
+//! Files: `world` (bodies, contacts), `legs` (joints, assembly, motors), `terrain`, `engines` (impulses, wind),
+//! `reward` (observation, shaping, termination, rest rule), `episode` (one step), `expert`,
+//! `feedback`.
+
+mod engines;
+mod episode;
+mod expert;
+mod feedback;
+mod legs;
+mod reward;
+mod terrain;
+mod world;
+
+#[cfg(test)]
+mod tests;
+
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    Action, Env, EnvError, EnvSpec, Observation, Options, Space, Step, episode_options,
+    feedback::FeedbackMap, parse_options,
+};
+use engines::Throttle;
+use episode::Episode;
+use feedback::LanderFeedback;
+use reward::Outcome;
+use terrain::Terrain;
+
+/// Names of the components of [`Env::state`] for the lander (world units: m, m/s, rad, rad/s).
+pub const STATE_NAMES: [&str; 14] = [
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "angle",
+    "angular_velocity",
+    "leg1_contact",
+    "leg2_contact",
+    "leg1_joint_angle",
+    "leg2_joint_angle",
+    "helipad_x1",
+    "helipad_x2",
+    "helipad_surface_y",
+    "rest_time",
+];
+
+const MAX_EPISODE_STEPS: usize = 1000;
+const SOLVED_THRESHOLD: f64 = 200.0;
+
+/// The lander's options, as Gymnasium's `LunarLander` arguments (`continuous` is the id).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LanderOptions {
+    /// Gravity along y in m/s², in (−12, 0).
+    pub gravity: f64,
+    /// Wind and turbulence on the lander while no leg touches the ground.
+    pub enable_wind: bool,
+    /// Maximum wind force (N); Gymnasium recommends 0–20.
+    pub wind_power: f64,
+    /// Maximum turbulence torque (N·m); Gymnasium recommends 0–2.
+    pub turbulence_power: f64,
+}
+
+impl Default for LanderOptions {
+    fn default() -> Self {
+        LanderOptions {
+            gravity: -10.0,
+            enable_wind: false,
+            wind_power: 15.0,
+            turbulence_power: 1.5,
+        }
+    }
+}
+
+impl LanderOptions {
+    fn validate(self, env: &str) -> Result<Self, EnvError> {
+        let bad = |message: String| EnvError::BadOption {
+            env: env.to_string(),
+            message,
+        };
+        if !(self.gravity > -12.0 && self.gravity < 0.0) {
+            return Err(bad(format!("gravity {} must be in (-12, 0)", self.gravity)));
+        }
+        for (name, value) in [
+            ("wind_power", self.wind_power),
+            ("turbulence_power", self.turbulence_power),
+        ] {
+            if !value.is_finite() {
+                return Err(bad(format!("{name} {value} must be finite")));
+            }
+        }
+        Ok(self)
+    }
+}
+
+/// Gymnasium's lunar lander (`box2d/lunar_lander.py`, v3) on rapier2d.
+///
+/// The lander starts at the top centre of a 20 m × 13.3 m viewport (600 × 400 px at 30 px/m)
+/// with a random push and must land on the pad at (0, 0) between the two flags.
+///
+/// ## Action space
+/// | id | space | meaning |
+/// |----|-------|---------|
+/// | `LunarLander-v3` | `Discrete(4)` | 0 nothing, 1 left engine, 2 main engine, 3 right engine |
+/// | `LunarLanderContinuous-v3` | `Box(-1, 1, (2,))` | `[main, lateral]`: main off for ≤ 0, else 50–100 % power; lateral \|a\| ≤ 0.5 off, a < −0.5 left engine, a > 0.5 right engine at 50–100 % (clipped to [−1, 1]) |
+///
+/// ## Observation space: `Box(8)`
+/// | dim | meaning | bounds |
+/// |-----|---------|--------|
+/// | 0 | x: (x − 10 m) / 10 m | ±2.5 |
+/// | 1 | y: (y − helipad_y − 0.6 m) / 6.67 m | ±2.5 |
+/// | 2 | vx · 10/50 (m/s) | ±10 |
+/// | 3 | vy · 6.67/50 (m/s) | ±10 |
+/// | 4 | angle (rad, counter-clockwise, not wrapped) | ±2π |
+/// | 5 | angular velocity · 20/50 (rad/s, counter-clockwise) | ±10 |
+/// | 6, 7 | leg 1 (the +x leg), leg 2 touches the ground (0/1) | 0–1 |
+///
+/// ## Reward
+/// shaping = −100·√(x² + y²) − 100·√(vx² + vy²) − 100·|angle| + 10·leg1 + 10·leg2 (in
+/// observation units); reward = shaping − previous shaping − 0.30·main power − 0.03·side
+/// power. A crash or leaving the viewport replaces it with −100, coming to rest with +100.
+/// Solved at a mean return of 200.
+///
+/// ## Episode end
+/// Terminated when the body (not a leg) touches the ground or |x| ≥ 1 (−100), or when every
+/// body has been at rest — linear speed < 0.01 m/s and angular speed < 2°/s — for 0.5 s
+/// (+100; Box2D's sleep rule, which Gymnasium's "not awake" is, measured here on the bodies'
+/// velocities so it does not depend on the engine's sleeping). Truncated after 1000 steps.
+///
+/// ## Starting state
+/// Terrain: 12 heights uniform in [0, H/2), the five middle ones at the helipad's height,
+/// smoothed over 3 neighbours (×0.33); the pad spans x ∈ [8, 12] m. The lander (density 5,
+/// friction 0.1) at (10, 13.33) m with a force uniform in [−1000, 1000]² N during the reset
+/// step; its legs (boxes 4 × 16 px, density 1, friction 0.2) on revolute joints with limits
+/// 0.4–0.9 rad, motors at 0.3 rad/s and torque 40 N·m (the spring). The reset step's
+/// observation is the first one.
+///
+/// ## Options (`make` and `reset`)
+/// | key | default | meaning |
+/// |-----|---------|---------|
+/// | `gravity` | −10.0 | gravity (m/s²), in (−12, 0) |
+/// | `enable_wind` | false | wind `tanh(sin(0.02 t) + sin(0.01π t))`·`wind_power` along x and turbulence of the same form ·`turbulence_power` as torque, from random phases, while no leg touches |
+/// | `wind_power` | 15.0 | N |
+/// | `turbulence_power` | 1.5 | N·m |
+///
+/// ## Expert and feedback
+/// The expert is Gymnasium's `heuristic`, unchanged, on the observation. Feedback: see
+/// `feedback.rs` (`envs.md`): continuous UP/DOWN → main ±1, LEFT/RIGHT → lateral ∓/±1;
+/// discrete DOWN → 0, LEFT → 1, UP → 2, RIGHT → 3; state space φ = (obs[3], obs[5]).
+///
+/// ## Physics: rapier instead of Box2D
+/// Same bodies, masses (lander 4.817 kg, legs 0.0711 kg), joints, limits, motors, friction
+/// (geometric mean, as Box2D), engine impulses and their points. Box2D's 180/60 iterations per
+/// 0.02 s step become 8 rapier substeps with warm-started joints. Box2D assembles the legs'
+/// joints during the reset step (Gymnasium creates them 0.6 m apart): its velocities are
+/// solved with the legs hanging, then the legs jump to ≈ 0.542 rad; this port does the same
+/// explicitly, so the initial spin it gives (ω ≈ −0.11·vx) is Box2D's. Contacts count from
+/// 0.02 m (Box2D's two polygon skins), from the contacts found at the start of the step
+/// (as Box2D's listener); rapier lets shapes rest in contact where Box2D keeps ~0.015 m apart.
+/// Measured (`cargo test -p iil-envs --release lander -- --nocapture`,
+/// `python scripts/lander_reference.py`): see `REFERENCE` in `tests.rs`, kept in sync:
+/// heuristic mean return over seeds 0–99 (discrete / continuous): Gymnasium 252.8 / 280.3,
+/// here see the test output; free fall from rest to the first leg contact on the pad:
+/// Gymnasium 68–69 steps.
+///
+/// ## Version history
+/// v3 as Gymnasium 1.4 (observation bounds ±2.5, ±10, ±2π; wind phases drawn per reset).
+#[derive(Clone)]
+pub struct LunarLander {
+    spec: EnvSpec,
+    feedback: LanderFeedback,
+    options: LanderOptions,
+    rng: Pcg64,
+    episode: Episode,
+    /// `step` is allowed: reset was called and the episode is not over.
+    running: bool,
+}
+
+impl LunarLander {
+    /// `LunarLander-v3` (`continuous` false) or `LunarLanderContinuous-v3` with `options`.
+    pub fn new(continuous: bool, options: &Options) -> Result<Self, EnvError> {
+        let id = if continuous {
+            "LunarLanderContinuous-v3"
+        } else {
+            "LunarLander-v3"
+        };
+        let options = parse_options::<LanderOptions>(id, options)?.validate(id)?;
+        let action_space = if continuous {
+            Space::uniform_box(2, -1.0, 1.0)
+        } else {
+            Space::Discrete { n: 4 }
+        };
+        let tau = std::f32::consts::TAU;
+        let spec = EnvSpec {
+            id,
+            observation_space: Space::Box {
+                low: vec![-2.5, -2.5, -10.0, -10.0, -tau, -10.0, 0.0, 0.0],
+                high: vec![2.5, 2.5, 10.0, 10.0, tau, 10.0, 1.0, 1.0],
+            },
+            action_space,
+            max_episode_steps: MAX_EPISODE_STEPS,
+            solved_threshold: SOLVED_THRESHOLD,
+            control_dt: 1.0 / f64::from(world::FPS),
+            state_names: STATE_NAMES.to_vec(),
+        };
+        let mut rng = Pcg64::seed_from_u64(0);
+        let episode = Episode::start(Terrain::random(&mut rng), &options, &mut rng);
+        Ok(LunarLander {
+            spec,
+            feedback: LanderFeedback { continuous },
+            options,
+            rng,
+            episode,
+            running: false,
+        })
+    }
+
+    fn continuous(&self) -> bool {
+        self.feedback.continuous
+    }
+
+    /// The engines' throttle for a checked action.
+    fn throttle(&self, action: &Action) -> Throttle {
+        match action {
+            Action::Discrete(a) => Throttle::discrete(*a),
+            Action::Continuous(a) => Throttle::continuous([a[0], a[1]]),
+        }
+    }
+}
+
+/// Registry constructor of `LunarLander-v3`.
+pub(crate) fn make_discrete(options: &Options) -> Result<Box<dyn Env>, EnvError> {
+    Ok(Box::new(LunarLander::new(false, options)?))
+}
+
+/// Registry constructor of `LunarLanderContinuous-v3`.
+pub(crate) fn make_continuous(options: &Options) -> Result<Box<dyn Env>, EnvError> {
+    Ok(Box::new(LunarLander::new(true, options)?))
+}
+
+impl Env for LunarLander {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(
+        &mut self,
+        seed: Option<u64>,
+        options: Option<&Options>,
+    ) -> Result<Observation, EnvError> {
+        let episode_options =
+            episode_options(self.spec.id, &self.options, options)?.validate(self.spec.id)?;
+        if let Some(seed) = seed {
+            self.rng = Pcg64::seed_from_u64(seed);
+        }
+        let terrain = Terrain::random(&mut self.rng);
+        self.episode = Episode::start(terrain, &episode_options, &mut self.rng);
+        self.running = true;
+        Ok(Observation::Vector(self.episode.obs.to_vec()))
+    }
+
+    fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
+        if !self.running {
+            return Err(EnvError::NeedsReset {
+                env: self.spec.id.to_string(),
+            });
+        }
+        self.spec.action_space.check_action(self.spec.id, action)?;
+        let throttle = self.throttle(action);
+        let t = self.episode.advance(throttle, &mut self.rng);
+        let terminated = t.outcome != Outcome::Flying;
+        let truncated = self.episode.steps >= MAX_EPISODE_STEPS;
+        self.running = !(terminated || truncated);
+        Ok(Step {
+            obs: Observation::Vector(t.obs.to_vec()),
+            reward: t.reward,
+            terminated,
+            truncated,
+            info: Vec::new(),
+        })
+    }
+
+    fn state(&self) -> Vec<f32> {
+        self.episode.state()
+    }
+
+    fn expert(&self) -> Action {
+        let todo = expert::heuristic(&self.episode.obs);
+        if self.continuous() {
+            Action::Continuous(expert::continuous_action(todo).to_vec())
+        } else {
+            Action::Discrete(expert::discrete_action(todo))
+        }
+    }
+
+    fn feedback(&self) -> &dyn FeedbackMap {
+        &self.feedback
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Env> {
+        Box::new(self.clone())
+    }
+}
