@@ -18,11 +18,6 @@ const LEG_MOTOR_SPEED: f32 = 0.3;
 /// [`LEG_MOTOR_SPEED`], limited to [`LEG_SPRING_TORQUE`].
 const FLIGHT_MOTOR_STIFFNESS: f32 = 2000.0;
 const FLIGHT_MOTOR_DAMPING: f32 = 50.0;
-/// Near the ground the motor is its saturated torque (see [`World::drive_legs`]) plus this
-/// light damper in the joint (N·m·s/rad, at most [`GROUND_DAMPING_TORQUE`] N·m), which keeps
-/// the legs from chattering against their limits.
-pub(super) const GROUND_DAMPING: f32 = 5.0;
-pub(super) const GROUND_DAMPING_TORQUE: f32 = 10.0;
 /// Box2D's joint angle of leg 1 (leg 2: the negative) right after the reset step: Gymnasium
 /// creates the legs with their joints unassembled, and Box2D's position solver assembles them
 /// at this angle (measured 0.540–0.545 over seeds); the motor then pulls the legs in to the limit.
@@ -120,10 +115,7 @@ impl World {
             let retracted = if LEG_SIDE[leg] < 0.0 { lo } else { hi } + reference_angle(leg);
             if let Some(joint) = self.physics.impulse_joints.get_mut(self.joints[leg], true) {
                 if near_ground {
-                    joint
-                        .data
-                        .set_motor(JointAxis::AngX, 0.0, 0.0, 0.0, GROUND_DAMPING)
-                        .set_motor_max_force(JointAxis::AngX, GROUND_DAMPING_TORQUE);
+                    joint.data.set_motor_max_force(JointAxis::AngX, 0.0);
                 } else {
                     joint
                         .data

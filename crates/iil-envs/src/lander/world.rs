@@ -3,7 +3,7 @@
 
 use rapier2d::prelude::*;
 
-use super::legs::{GROUND_DAMPING, GROUND_DAMPING_TORQUE, leg_anchor, reference_angle};
+use super::legs::{leg_anchor, reference_angle};
 use super::terrain::Terrain;
 
 /// Pixels per metre.
@@ -170,9 +170,7 @@ impl World {
                 .local_anchor2(leg_anchor(leg))
                 .contacts_enabled(false)
                 .limits([angle, angle])
-                .motor_model(MotorModel::ForceBased)
-                .motor_velocity(0.0, GROUND_DAMPING)
-                .motor_max_force(GROUND_DAMPING_TORQUE);
+                .motor_model(MotorModel::ForceBased);
             joints.push(
                 physics
                     .impulse_joints
