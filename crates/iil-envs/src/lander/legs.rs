@@ -32,6 +32,12 @@ fn leg_limits(leg: usize) -> [f32; 2] {
     }
 }
 
+/// The joint angle a leg's motor pulls it to: the limit nearer the vertical.
+fn retracted_angle(leg: usize) -> f32 {
+    let [lo, hi] = leg_limits(leg);
+    if LEG_SIDE[leg] < 0.0 { lo } else { hi }
+}
+
 /// Box2D's reference angle of each leg joint (pybox2d takes it from the bodies' initial angles).
 pub(super) fn reference_angle(leg: usize) -> f32 {
     LEG_SIDE[leg] * 0.05
@@ -51,8 +57,7 @@ impl World {
         let lander_mass = self.physics.bodies[self.lander].mass();
         let mut total_mass = lander_mass;
         let mut moment_shift = Vector::ZERO;
-        for leg in 0..2 {
-            let side = LEG_SIDE[leg];
+        for (leg, &side) in LEG_SIDE.iter().enumerate() {
             let angle = self.angle + reference_angle(leg) - side * LEG_ASSEMBLED_ANGLE;
             let position = lander_position - Rotation::new(angle).transform_vector(leg_anchor(leg));
             let body = &mut self.physics.bodies[self.legs[leg]];
@@ -105,14 +110,13 @@ impl World {
             .leg_colliders
             .iter()
             .any(|&c| self.within_ground(c, f32::MAX));
-        for leg in 0..2 {
+        for (leg, &side) in LEG_SIDE.iter().enumerate() {
             if near_ground {
-                let torque = LEG_SIDE[leg] * LEG_SPRING_TORQUE;
+                let torque = side * LEG_SPRING_TORQUE;
                 self.physics.bodies[self.legs[leg]].add_torque(torque, true);
                 self.physics.bodies[self.lander].add_torque(-torque, true);
             }
-            let [lo, hi] = leg_limits(leg);
-            let retracted = if LEG_SIDE[leg] < 0.0 { lo } else { hi } + reference_angle(leg);
+            let retracted = retracted_angle(leg) + reference_angle(leg);
             if let Some(joint) = self.physics.impulse_joints.get_mut(self.joints[leg], true) {
                 if near_ground {
                     joint.data.set_motor_max_force(JointAxis::AngX, 0.0);
@@ -122,7 +126,7 @@ impl World {
                         .set_motor(
                             JointAxis::AngX,
                             retracted,
-                            LEG_MOTOR_SPEED * LEG_SIDE[leg],
+                            LEG_MOTOR_SPEED * side,
                             FLIGHT_MOTOR_STIFFNESS,
                             FLIGHT_MOTOR_DAMPING,
                         )
@@ -151,12 +155,11 @@ impl World {
         lander.set_position(Pose::new(state.position, state.angle), true);
         lander.set_linvel(state.linvel, true);
         lander.set_angvel(state.angvel, true);
+        lander.recompute_mass_properties_from_colliders(&self.physics.colliders);
         let com = lander.center_of_mass();
         self.angle = state.angle;
         for leg in 0..2 {
-            let [lo, hi] = leg_limits(leg);
-            let retracted = if LEG_SIDE[leg] < 0.0 { lo } else { hi };
-            let angle = state.angle + reference_angle(leg) + retracted;
+            let angle = state.angle + reference_angle(leg) + retracted_angle(leg);
             let position = state.position - Rotation::new(angle).transform_vector(leg_anchor(leg));
             let body = &mut self.physics.bodies[self.legs[leg]];
             body.set_position(Pose::new(position, angle), true);

@@ -148,24 +148,38 @@ impl LanderOptions {
 /// | `turbulence_power` | 1.5 | N·m |
 ///
 /// ## Expert and feedback
-/// The expert is Gymnasium's `heuristic`, unchanged, on the observation. Feedback: see
+/// The expert is Gymnasium's `heuristic`, unchanged, on the observation (it lands here, but
+/// see the measured returns below). Feedback: see
 /// `feedback.rs` (`envs.md`): continuous UP/DOWN → main ±1, LEFT/RIGHT → lateral ∓/±1;
 /// discrete DOWN → 0, LEFT → 1, UP → 2, RIGHT → 3; state space φ = (obs[3], obs[5]).
 ///
 /// ## Physics: rapier instead of Box2D
-/// Same bodies, masses (lander 4.817 kg, legs 0.0711 kg), joints, limits, motors, friction
-/// (geometric mean, as Box2D), engine impulses and their points. Box2D's 180/60 iterations per
-/// 0.02 s step become 8 rapier substeps with warm-started joints. Box2D assembles the legs'
-/// joints during the reset step (Gymnasium creates them 0.6 m apart): its velocities are
-/// solved with the legs hanging, then the legs jump to ≈ 0.542 rad; this port does the same
-/// explicitly, so the initial spin it gives (ω ≈ −0.11·vx) is Box2D's. Contacts count from
-/// 0.02 m (Box2D's two polygon skins), from the contacts found at the start of the step
-/// (as Box2D's listener); rapier lets shapes rest in contact where Box2D keeps ~0.015 m apart.
-/// Measured (`cargo test -p iil-envs --release lander -- --nocapture`,
-/// `python scripts/lander_reference.py`): see `REFERENCE` in `tests.rs`, kept in sync:
-/// heuristic mean return over seeds 0–99 (discrete / continuous): Gymnasium 252.8 / 280.3,
-/// here see the test output; free fall from rest to the first leg contact on the pad:
-/// Gymnasium 68–69 steps.
+/// Same bodies, masses (lander 4.817 kg, legs 0.0711 kg), joints and limits, friction
+/// (geometric mean, as Box2D), engine impulses and their points, 1 physics step per 0.02 s
+/// (Box2D's 180/60 iterations become 4 rapier substeps with warm-started joints). Where the
+/// engines differ:
+/// - Leg assembly: Gymnasium creates the legs 0.6 m from their joints and Box2D assembles them
+///   in the reset step, solving its velocities with the legs hanging and then moving them to
+///   ≈ 0.542 rad. This port does the same explicitly, so the reset's spin follows the push as
+///   in Box2D: ω/vx = −0.087 … −0.114 here, −0.113 in Gymnasium.
+/// - Leg motors: in flight rapier's joint motor is Box2D's (0.3 rad/s towards the retracted
+///   limit, at most 40 N·m). Rapier's torque-limited motors do not resist loads that come
+///   through the joint's point constraint, so near the ground the motor is its saturated
+///   torque, 40 N·m towards the retracted limit (what Box2D's gives a loaded leg). This
+///   holds the lander up, but a standing lander keeps rocking slightly (|ω| up to ≈ 0.3
+///   rad/s), so in practice it never meets the rest rule (+100).
+/// - Contacts count from 0.02 m (Box2D's two polygon skins), read from the contacts found at
+///   the start of the step, as Box2D's listener; rapier lets shapes rest in contact where
+///   Box2D keeps them ≈ 0.015 m apart.
+///
+/// Measured (`cargo test -p iil-envs --release --lib lander -- --nocapture`;
+/// `python scripts/lander_reference.py` for Gymnasium):
+/// | figure | Gymnasium (Box2D) | here |
+/// |--------|-------------------|------|
+/// | free fall from rest at the top: first leg contact | 68–69 steps, crash next step | 70 steps, crash next step |
+/// | side engine, one step from rest: Δω | −0.099 rad/s | ∓0.100 rad/s |
+/// | heuristic, seeds 0–99, `LunarLander-v3` | mean 252.8, 253 steps, 95 at rest | mean 138.7, 906 steps, 0 at rest, 13 crashes |
+/// | heuristic, seeds 0–99, `LunarLanderContinuous-v3` | mean 280.3, 207 steps, 99 at rest | mean 181.2, 1000 steps, 0 at rest, 0 crashes |
 ///
 /// ## Version history
 /// v3 as Gymnasium 1.4 (observation bounds ±2.5, ±10, ±2π; wind phases drawn per reset).

@@ -123,15 +123,17 @@ fn expert_episode(env: &mut LunarLander, seed: u64) -> (f64, usize, f64) {
 fn expert_lands_without_crashing() {
     for continuous in [false, true] {
         let mut env = lander(continuous);
-        let (mut sum, mut len, mut crashed) = (0.0, 0, 0);
+        let (mut sum, mut len, mut crashed, mut landed) = (0.0, 0, 0, 0);
         for seed in 0..100 {
             let (r, n, last) = expert_episode(&mut env, seed);
             sum += r;
             len += n;
             crashed += usize::from(last == -100.0);
+            landed += usize::from(last == 100.0);
         }
         println!(
-            "expert continuous={continuous}: mean return {:.1}, mean length {:.1}, crashes {crashed}",
+            "expert continuous={continuous}: mean return {:.1}, mean length {:.1}, \
+             crashes {crashed}, at rest {landed}",
             sum / 100.0,
             len as f64 / 100.0
         );

@@ -160,6 +160,7 @@ fn crash_when_the_body_touches_ground_after_a_free_fall() {
             assert!(env.episode.world.body_touches_ground());
             // Gymnasium: first leg contact after 68–69 steps, crash one step later.
             let contact = first_leg_contact.expect("legs touched first");
+            println!("free fall: first leg contact after {contact} steps, crash at {t}");
             assert!((66..=72).contains(&contact), "{contact}");
             assert!(t - contact <= 2, "{t} {contact}");
             assert!(env.step(&Action::Discrete(0)).is_err(), "needs reset");
@@ -258,6 +259,7 @@ fn reset_gives_box2d_initial_spin_and_assembled_legs() {
         // Box2D solves the reset step with the legs hanging: ω ≈ −0.113·vx (measured).
         if s[2].abs() > 0.5 {
             let ratio = s[5] / s[2];
+            println!("seed {seed}: w/vx {ratio:.4}");
             assert!((-0.13..=-0.08).contains(&ratio), "{seed}: {ratio}");
         }
         assert!(
