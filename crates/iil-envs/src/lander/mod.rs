@@ -156,18 +156,21 @@ impl LanderOptions {
 /// ## Physics: rapier instead of Box2D
 /// Same bodies, masses (lander 4.817 kg, legs 0.0711 kg), joints and limits, friction
 /// (geometric mean, as Box2D), engine impulses and their points, 1 physics step per 0.02 s
-/// (Box2D's 180/60 iterations become 4 rapier substeps with warm-started joints). Where the
+/// (Box2D's 180/60 iterations become 4 rapier substeps of 10 sweeps, joints warm-started;
+/// about 13 µs per step, Gymnasium's is about 40 µs on the same machine). Where the
 /// engines differ:
 /// - Leg assembly: Gymnasium creates the legs 0.6 m from their joints and Box2D assembles them
 ///   in the reset step, solving its velocities with the legs hanging and then moving them to
 ///   ≈ 0.542 rad. This port does the same explicitly, so the reset's spin follows the push as
-///   in Box2D: ω/vx = −0.087 … −0.114 here, −0.113 in Gymnasium.
+///   in Box2D: ω/vx = −0.113 for most seeds here (−0.06 … −0.114, mean −0.106 over 17
+///   seeds), −0.1133 for every seed in Gymnasium.
 /// - Leg motors: in flight rapier's joint motor is Box2D's (0.3 rad/s towards the retracted
 ///   limit, at most 40 N·m). Rapier's torque-limited motors do not resist loads that come
 ///   through the joint's point constraint, so near the ground the motor is its saturated
 ///   torque, 40 N·m towards the retracted limit (what Box2D's gives a loaded leg). This
-///   holds the lander up, but a standing lander keeps rocking slightly (|ω| up to ≈ 0.3
-///   rad/s), so in practice it never meets the rest rule (+100).
+///   holds the lander up, but a standing lander keeps jittering (speeds of a few cm/s and
+///   tenths of rad/s, above the rest thresholds), so in practice it never meets the rest
+///   rule (+100) and a landed episode runs to the 1000-step limit.
 /// - Contacts count from 0.02 m (Box2D's two polygon skins), read from the contacts found at
 ///   the start of the step, as Box2D's listener; rapier lets shapes rest in contact where
 ///   Box2D keeps them ≈ 0.015 m apart.
@@ -178,8 +181,8 @@ impl LanderOptions {
 /// |--------|-------------------|------|
 /// | free fall from rest at the top: first leg contact | 68–69 steps, crash next step | 70 steps, crash next step |
 /// | side engine, one step from rest: Δω | −0.099 rad/s | ∓0.100 rad/s |
-/// | heuristic, seeds 0–99, `LunarLander-v3` | mean 252.8, 253 steps, 95 at rest | mean 138.7, 906 steps, 0 at rest, 13 crashes |
-/// | heuristic, seeds 0–99, `LunarLanderContinuous-v3` | mean 280.3, 207 steps, 99 at rest | mean 181.2, 1000 steps, 0 at rest, 0 crashes |
+/// | heuristic, seeds 0–99, `LunarLander-v3` | mean 252.8, 253 steps, 95 at rest | mean 151.9, 948 steps, 0 at rest, 7 crashes |
+/// | heuristic, seeds 0–99, `LunarLanderContinuous-v3` | mean 280.3, 207 steps, 99 at rest | mean 181.6, 1000 steps, 0 at rest, 0 crashes |
 ///
 /// ## Version history
 /// v3 as Gymnasium 1.4 (observation bounds ±2.5, ±10, ±2π; wind phases drawn per reset).

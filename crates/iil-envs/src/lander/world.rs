@@ -42,17 +42,22 @@ const BASE_FRICTION: f32 = 0.2;
 const TOUCH_DISTANCE: f32 = 0.02;
 /// Rapier substeps per 0.02 s step (see [`integration_parameters`]).
 const SOLVER_ITERATIONS: usize = 4;
+/// Gauss-Seidel sweeps per substep: the light legs (1.4 % of the mass) between the lander and
+/// the ground need them to converge (fewer leave the standing lander visibly jittering).
+const PGS_ITERATIONS: usize = 10;
 const GROUND: Group = Group::GROUP_1;
 const LANDER: Group = Group::GROUP_5;
 const LEGS: Group = Group::GROUP_6;
 
 /// Box2D steps once per 0.02 s with 180 velocity and 60 position iterations: joints and
-/// contacts are solved to convergence. Rapier's equivalent is a few TGS substeps per step with
-/// warm-started joints; contact recycling is off so contact distances are always current.
+/// contacts are solved to convergence. Rapier's equivalent is a few TGS substeps of several
+/// sweeps each, with warm-started joints; contact recycling is off so contact distances are
+/// always current.
 fn integration_parameters() -> IntegrationParameters {
     IntegrationParameters {
         dt: 1.0 / FPS,
         num_solver_iterations: SOLVER_ITERATIONS,
+        num_internal_pgs_iterations: PGS_ITERATIONS,
         warmstart_joints: true,
         contact_recycling: false,
         ..IntegrationParameters::default()

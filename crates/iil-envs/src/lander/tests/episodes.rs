@@ -137,6 +137,6 @@ fn expert_lands_without_crashing() {
             sum / 100.0,
             len as f64 / 100.0
         );
-        assert!(crashed <= 25, "{crashed} crashes");
+        assert!(crashed <= 15, "{crashed} crashes");
     }
 }
