@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Every test of the project, on a fresh machine: installs what the tests need (a venv with
+# Gymnasium + MuJoCo + Box2D, pytest, maturin), runs the Rust tests of the whole workspace in
+# release (learning tests need the speed; one build serves all), builds the Python bindings
+# into the venv and runs the Python tests.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+venv="${IIL_VENV:-$root/.venv}"
+
+echo "== test environment: $venv"
+[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+"$venv/bin/python" -m pip install --quiet -r requirements-test.txt
+export IIL_PYTHON="$venv/bin/python"
+
+echo "== Rust: cargo test --workspace --release"
+cargo test --workspace --release --locked
+
+echo "== Python: build iil into the venv"
+VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" maturin develop --release --quiet \
+  --manifest-path crates/iil-py/Cargo.toml
+
+echo "== Python: pytest tests/python"
+set +e
+"$venv/bin/python" -m pytest -q tests/python
+rc=$?
+set -e
+# pytest exits 5 when it collects no tests; that is not a failure of the code under test.
+if [ "$rc" -eq 5 ]; then
+  echo "pytest collected no tests"
+  rc=0
+fi
+exit "$rc"
