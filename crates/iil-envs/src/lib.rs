@@ -22,6 +22,7 @@ mod env;
 mod error;
 pub mod feedback;
 mod options;
+pub mod reacher;
 mod registry;
 mod space;
 

@@ -1,6 +1,6 @@
 //! Every env by id: `make("CartPole-v0", &options)`.
 
-use crate::{Env, EnvError, Options};
+use crate::{Env, EnvError, Options, reacher::Reacher};
 
 /// One registered env id.
 pub struct Registration {
@@ -11,7 +11,18 @@ pub struct Registration {
 }
 
 /// All registered envs, in a stable order.
-pub const REGISTRY: &[Registration] = &[];
+pub const REGISTRY: &[Registration] = &[
+    Registration {
+        id: crate::reacher::REACHER_ID,
+        summary: "two-link arm reaching a random target (Gymnasium Reacher-v5 on rapier2d)",
+        make: Reacher::make_standard,
+    },
+    Registration {
+        id: crate::reacher::REACHER_FIXED_GOAL_ID,
+        summary: "Reacher-v5 with the target fixed at (0.1, 0.1) and hidden from the agent",
+        make: Reacher::make_fixed_goal,
+    },
+];
 
 /// The registered ids.
 pub fn ids() -> impl Iterator<Item = &'static str> {
