@@ -7,8 +7,11 @@ use super::arm::{JOINT1_LIMIT, LINK0_LENGTH, LINK1_LENGTH};
 /// Closed-loop natural frequency (rad/s) and damping ratio of each joint under the PD law.
 /// The joints behave as unit inertias (armature 1 dominates the links' ~1e-4 kg·m²) with
 /// damping 1 and torque 200·a, so `q̈ ≈ 200·a − q̇`; the gains below place both poles.
-const OMEGA: f64 = 11.0;
-const ZETA: f64 = 1.0;
+/// Tuned on the return (distance + ‖a‖²) over seeds 0..100: a slow, slightly underdamped
+/// approach spends less on torque than it loses in distance (ω 7.5, ζ 0.8: −3.52 on
+/// `Reacher-v5`; ω 11, ζ 1: −4.39; ω 18, ζ 1: −7.03).
+const OMEGA: f64 = 7.5;
+const ZETA: f64 = 0.8;
 const GEAR: f64 = 200.0;
 const KP: f64 = OMEGA * OMEGA / GEAR;
 const KD: f64 = (2.0 * ZETA * OMEGA - 1.0) / GEAR;
