@@ -13,9 +13,14 @@
 //!   fingertip (0.21 m from the base) by ≤ ~0.005 m (measured: ≤ 0.0037 m). 0.01 m is the
 //!   fingertip's radius; a larger deviation means different physics (mass, armature,
 //!   damping, gear, clamping), not integration error.
-//! - `LIMIT_TOLERANCE` = 0.03 m when joint1 hits its limit: MuJoCo's limit is soft
-//!   (`solref` 0.02 s), so joint1 arriving at ~20 rad/s overshoots ±3 by ~0.2 rad for a few
-//!   steps, where rapier's stiff limit stops it (0.2 rad × 0.11 m ≈ 0.022 m, measured).
+//! - `LIMIT_TOLERANCE` = 0.035 m when joint1 reaches its limit within those steps: MuJoCo's
+//!   limit is soft (`solref` 0.02 s), so joint1 arriving at ~20 rad/s overshoots ±3 by up to
+//!   ~0.25 rad for a few steps, where rapier's stiff limit stops it: ≤ 0.25 rad × 0.11 m
+//!   ≈ 0.0275 m, plus the integration lead above (measured: ≤ 0.0271 m).
+//!
+//! Over 50 steps the paths are measured and printed, not asserted: after a limit event the
+//! difference persists (nothing pulls the joints back to a reference), so it is as large as
+//! the overshoot left it.
 //!
 //! The same bounds apply to the reward, which is −distance − ‖a‖² for the same target and
 //! actions, so it also checks v5's reward weights.
@@ -29,7 +34,7 @@ use rand_pcg::Pcg64;
 use serde_json::{Value, json};
 
 const FREE_TOLERANCE: f64 = 0.01;
-const LIMIT_TOLERANCE: f64 = 0.03;
+const LIMIT_TOLERANCE: f64 = 0.035;
 const COMPARED_STEPS: usize = 10;
 const MEASURED_STEPS: usize = 50;
 const JOINT1_LIMIT: f64 = 3.0;
@@ -135,8 +140,14 @@ fn cases() -> Vec<Case> {
     let mut rng = Pcg64::seed_from_u64(2);
     let mut out = Vec::new();
     for (name, qpos, qvel, goal) in starts {
-        let sequences: [(&str, Vec<[f64; 2]>); 3] = [
+        let sequences: [(&str, Vec<[f64; 2]>); 4] = [
             ("constant", vec![[0.6, -0.4]; MEASURED_STEPS]),
+            (
+                "swinging",
+                (0..MEASURED_STEPS)
+                    .map(|i| [0.8 * (0.2 * i as f64).cos(), 0.6 * (0.5 * i as f64).sin()])
+                    .collect(),
+            ),
             (
                 "alternating",
                 (0..MEASURED_STEPS)
@@ -206,13 +217,14 @@ fn fingertip_follows_mujoco() {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         let limited = hits_limit(COMPARED_STEPS);
-        if std::env::var("DBG").is_ok_and(|d| case.name.starts_with(&d)) {
-            for i in 0..MEASURED_STEPS { println!("{i} ours {:?} mj {:?} q {:?}", tip[i], reference.fingertip[i], reference.qpos[i]); }
-        }
         println!(
             "{:32} fingertip deviation: 10 steps {d10:.5} m, 50 steps {d50:.5} m; reward {reward10:.5}{}",
             case.name,
-            if limited { " (joint1 at its limit)" } else { "" }
+            if limited {
+                " (joint1 at its limit)"
+            } else {
+                ""
+            }
         );
         let tolerance = if limited {
             LIMIT_TOLERANCE
@@ -227,13 +239,13 @@ fn fingertip_follows_mujoco() {
             &tip[..COMPARED_STEPS],
             &reference.fingertip[..COMPARED_STEPS]
         );
-        let slot = if hits_limit(MEASURED_STEPS) { 2 } else { 0 };
-        worst[slot] = worst[slot].max(d10);
-        worst[slot + 1] = worst[slot + 1].max(d50);
+        let slot = |steps| if hits_limit(steps) { 2 } else { 0 };
+        worst[slot(COMPARED_STEPS)] = worst[slot(COMPARED_STEPS)].max(d10);
+        worst[slot(MEASURED_STEPS) + 1] = worst[slot(MEASURED_STEPS) + 1].max(d50);
     }
     println!(
         "worst, joint1 inside its range: {:.5} m over 10 steps, {:.5} m over 50; \
-         joint1 reaching its limit: {:.5} m over 10, {:.5} m over 50",
+         joint1 reaching its limit within them: {:.5} m over 10, {:.5} m over 50",
         worst[0], worst[1], worst[2], worst[3]
     );
 }

@@ -14,7 +14,10 @@ fn reacher_steps(c: &mut Criterion) {
     group.throughput(Throughput::Elements(1));
     group.bench_function("step (random actions)", |b| {
         b.iter(|| {
-            let a = Action::Continuous(vec![rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)]);
+            let a = Action::Continuous(vec![
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            ]);
             let step = env.step(&a).unwrap();
             if step.done() {
                 env.reset(None, None).unwrap();

@@ -61,12 +61,21 @@
 //!
 //! ## Difference from MuJoCo
 //! MuJoCo integrates this model with RK4 at 0.01 s; rapier with semi-implicit Euler at
-//! 0.01/8 s (8 solver substeps), whose positions lead by about `q̈·dt·t/2`. MuJoCo's joint
-//! limit is soft (`solref` 0.02): joint1 overshoots ±3 by up to ~0.2 rad when it arrives fast,
-//! rapier's limit is stiff. Fingertip deviation from Gymnasium's `Reacher-v5` from the same
-//! state and actions (`tests/tests/reacher_mujoco.rs`, 12 cases): at most 0.0037 m over 10
-//! steps and 0.0067 m over 50 steps while joint1 stays inside its range; at most 0.022 m, for
-//! a few steps after joint1 hits its limit at 23 rad/s.
+//! 0.01/8 s (8 solver substeps), whose positions lead by about `q̈·h·t/2`. MuJoCo's joint
+//! limit is soft (`solref` 0.02 s): joint1 arriving fast overshoots ±3 by up to ~0.2 rad and
+//! springs back; rapier's limit is stiff and stops it. Measured fingertip deviation from
+//! Gymnasium's MuJoCo `Reacher-v5` from the same state and actions (`tests/tests/
+//! reacher_mujoco.rs`, 16 cases of constant, alternating, swinging and random actions from 4
+//! states, plus 2 special cases; `IIL_PYTHON=… cargo test -p iil-tests --test reacher_mujoco
+//! -- --nocapture`):
+//!
+//! | joint1                     | over 10 steps | over 50 steps |
+//! |----------------------------|---------------|---------------|
+//! | stays inside ±3            | ≤ 0.0034 m    | ≤ 0.0024 m    |
+//! | reaches its limit          | ≤ 0.027 m     | ≤ 0.117 m     |
+//!
+//! After a limit event the difference persists (nothing pulls the joints back), hence the
+//! 50-step figure; the reward differs by at most the fingertip deviation.
 //!
 //! ## Version history
 //! - v5 (Gymnasium 1.4): the version ported.
@@ -336,10 +345,19 @@ impl Env for Reacher {
         let q = self.arm.q();
         let qd = self.arm.qd();
         let tip = self.fingertip();
-        [q[0], q[1], qd[0], qd[1], self.goal[0], self.goal[1], tip[0], tip[1]]
-            .iter()
-            .map(|&x| x as f32)
-            .collect()
+        [
+            q[0],
+            q[1],
+            qd[0],
+            qd[1],
+            self.goal[0],
+            self.goal[1],
+            tip[0],
+            tip[1],
+        ]
+        .iter()
+        .map(|&x| x as f32)
+        .collect()
     }
 
     fn expert(&self) -> Action {

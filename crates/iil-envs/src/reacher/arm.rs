@@ -155,9 +155,11 @@ impl Arm {
         multibody.damping_mut().fill(DAMPING);
         multibody.armature_mut().fill(ARMATURE);
 
-        let mut params = IntegrationParameters::default();
-        params.dt = PHYSICS_DT as f32;
-        params.num_solver_iterations = SOLVER_SUBSTEPS;
+        let params = IntegrationParameters {
+            dt: PHYSICS_DT as f32,
+            num_solver_iterations: SOLVER_SUBSTEPS,
+            ..IntegrationParameters::default()
+        };
 
         let mut arm = Arm {
             bodies,
@@ -206,8 +208,7 @@ impl Arm {
     }
 
     fn multibody(&self) -> &Multibody {
-        &self
-            .multibody_joints
+        self.multibody_joints
             .get(self.joint1)
             .expect("the arm's joint exists")
             .0

@@ -59,7 +59,10 @@ mod tests {
                 let t = inverse_kinematics(goal, q);
                 let tip = fingertip(t);
                 let err = (tip[0] - goal[0]).hypot(tip[1] - goal[1]);
-                assert!(err < 1e-9, "goal {goal:?} from {q:?}: {t:?} reaches {tip:?}");
+                assert!(
+                    err < 1e-9,
+                    "goal {goal:?} from {q:?}: {t:?} reaches {tip:?}"
+                );
                 assert!(t[1].abs() <= JOINT1_LIMIT && (t[0] - q[0]).abs() <= PI);
             }
         }
@@ -69,6 +72,9 @@ mod tests {
     fn unreachable_goal_gives_the_nearest_pose() {
         // Nearer the base than the arm can fold (|l0 − l1| = 0.01 needs |q1| > 3).
         let t = inverse_kinematics([0.005, 0.0], [0.0, 0.0]);
-        assert!((t[1].abs() - (JOINT1_LIMIT - ELBOW_MARGIN)).abs() < 1e-12, "{t:?}");
+        assert!(
+            (t[1].abs() - (JOINT1_LIMIT - ELBOW_MARGIN)).abs() < 1e-12,
+            "{t:?}"
+        );
     }
 }

@@ -41,10 +41,12 @@ impl FeedbackMap for ReacherFeedback {
             keys.axis(Key::Right, Key::Left, fine),
             keys.axis(Key::Down, Key::Up, fine),
         ];
-        h.iter().any(|&x| x != 0.0).then_some(ActionCorrection::Shift {
-            h,
-            zero_uncorrected: true,
-        })
+        h.iter()
+            .any(|&x| x != 0.0)
+            .then_some(ActionCorrection::Shift {
+                h,
+                zero_uncorrected: true,
+            })
     }
 
     fn feature_names(&self) -> &[&'static str] {
@@ -109,7 +111,10 @@ mod tests {
         assert_eq!(c(&[Key::Right]), Some(vec![Some(1.0), None]));
         assert_eq!(c(&[Key::Up]), Some(vec![None, Some(1.0)]));
         assert_eq!(c(&[Key::Down]), Some(vec![None, Some(-1.0)]));
-        assert_eq!(c(&[Key::FineRight, Key::Up]), Some(vec![Some(0.25), Some(1.0)]));
+        assert_eq!(
+            c(&[Key::FineRight, Key::Up]),
+            Some(vec![Some(0.25), Some(1.0)])
+        );
         assert_eq!(c(&[Key::Hold]), Some(vec![Some(0.0), Some(0.0)]));
         assert_eq!(c(&[]), None);
     }
@@ -119,10 +124,22 @@ mod tests {
         let f = ReacherFeedback;
         let mut out = [0.0f32; 2];
         // Stretched along +x: fingertip at (0.21, 0); the goal dims (hidden or not) are ignored.
-        f.features(&[1.0, 1.0, 0.0, 0.0, 9.0, 9.0, 0.0, 0.0, 9.0, 9.0], &mut out);
-        assert!((out[0] - 0.21).abs() < 1e-7 && out[1].abs() < 1e-7, "{out:?}");
+        f.features(
+            &[1.0, 1.0, 0.0, 0.0, 9.0, 9.0, 0.0, 0.0, 9.0, 9.0],
+            &mut out,
+        );
+        assert!(
+            (out[0] - 0.21).abs() < 1e-7 && out[1].abs() < 1e-7,
+            "{out:?}"
+        );
         // q0 = 90°, q1 = −90°: link0 up the y axis, link1 along +x.
-        f.features(&[0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], &mut out);
-        assert!((out[0] - 0.11).abs() < 1e-7 && (out[1] - 0.1).abs() < 1e-7, "{out:?}");
+        f.features(
+            &[0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            &mut out,
+        );
+        assert!(
+            (out[0] - 0.11).abs() < 1e-7 && (out[1] - 0.1).abs() < 1e-7,
+            "{out:?}"
+        );
     }
 }

@@ -91,7 +91,10 @@ fn reset_draws_gymnasium_distributions() {
         goals_far += (r > 0.15) as usize;
     }
     // Uniform in the disc: P(r > 0.15) = 1 − 0.75² ≈ 0.44.
-    assert!((100..165).contains(&goals_far), "{goals_far} of 300 beyond 0.15");
+    assert!(
+        (100..165).contains(&goals_far),
+        "{goals_far} of 300 beyond 0.15"
+    );
 }
 
 #[test]
@@ -107,7 +110,11 @@ fn same_seed_same_trajectory_other_seed_differs() {
     let actions = wavy_actions(50);
     let mut env = make(REACHER_ID, &Options::new()).unwrap();
     let a = rollout(env.as_mut(), 7, &actions);
-    let b = rollout(make(REACHER_ID, &Options::new()).unwrap().as_mut(), 7, &actions);
+    let b = rollout(
+        make(REACHER_ID, &Options::new()).unwrap().as_mut(),
+        7,
+        &actions,
+    );
     assert_eq!(a, b);
     assert_ne!(a, rollout(env.as_mut(), 8, &actions));
 }
@@ -155,14 +162,20 @@ fn reward_is_distance_plus_squared_action() {
 #[test]
 fn episode_truncates_after_50_steps() {
     let mut env = make(REACHER_ID, &Options::new()).unwrap();
-    assert!(matches!(env.step(&act([0.0; 2])), Err(EnvError::NeedsReset { .. })));
+    assert!(matches!(
+        env.step(&act([0.0; 2])),
+        Err(EnvError::NeedsReset { .. })
+    ));
     env.reset(Some(0), None).unwrap();
     for i in 1..=50 {
         let step = env.step(&act([0.1, 0.1])).unwrap();
         assert!(!step.terminated);
         assert_eq!(step.truncated, i == 50);
     }
-    assert!(matches!(env.step(&act([0.0; 2])), Err(EnvError::NeedsReset { .. })));
+    assert!(matches!(
+        env.step(&act([0.0; 2])),
+        Err(EnvError::NeedsReset { .. })
+    ));
 }
 
 #[test]
@@ -176,13 +189,19 @@ fn bad_actions_and_options_are_errors_naming_them() {
         (Action::Discrete(1), "1"),
     ] {
         let e = env.step(&action).unwrap_err().to_string();
-        assert!(e.contains("Reacher-v5") && e.contains("Box") && e.contains(what), "{e}");
+        assert!(
+            e.contains("Reacher-v5") && e.contains("Box") && e.contains(what),
+            "{e}"
+        );
     }
     let e = |id, json| make(id, &options(json)).err().unwrap().to_string();
     let msg = e(REACHER_ID, r#"{"gaol": [0.1, 0.1]}"#);
     assert!(msg.contains("Reacher-v5") && msg.contains("gaol"), "{msg}");
     let msg = e(REACHER_FIXED_GOAL_ID, r#"{"goal": [0.3, 0.0]}"#);
-    assert!(msg.contains("ReacherFixedGoal-v5") && msg.contains("0.3"), "{msg}");
+    assert!(
+        msg.contains("ReacherFixedGoal-v5") && msg.contains("0.3"),
+        "{msg}"
+    );
     let msg = e(REACHER_ID, r#"{"initial_qpos": [0.0, 3.5]}"#);
     assert!(msg.contains("initial_qpos") && msg.contains("3.5"), "{msg}");
     let bad = options(r#"{"hide_goal": 1}"#);
