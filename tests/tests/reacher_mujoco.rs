@@ -35,6 +35,22 @@ use serde_json::{Value, json};
 
 const FREE_TOLERANCE: f64 = 0.01;
 const LIMIT_TOLERANCE: f64 = 0.035;
+/// Per observation dim, while joint1 stays inside its range: cos/sin of q within the
+/// integration lead (≤ 0.025 rad), the target exactly (f32 rounding), q̇ within 0.05 rad/s
+/// (semi-implicit Euler's velocities follow RK4's closely: measured ≤ 0.02), the
+/// fingertip − target vector within `FREE_TOLERANCE`.
+const OBS_TOLERANCE: [f64; 10] = [
+    0.03,
+    0.03,
+    0.03,
+    0.03,
+    1e-6,
+    1e-6,
+    0.05,
+    0.05,
+    FREE_TOLERANCE,
+    FREE_TOLERANCE,
+];
 const COMPARED_STEPS: usize = 10;
 const MEASURED_STEPS: usize = 50;
 const JOINT1_LIMIT: f64 = 3.0;
@@ -48,11 +64,13 @@ struct Case {
     actions: Vec<[f64; 2]>,
 }
 
-/// MuJoCo's path for `case`: per step the fingertip, q and the reward.
-struct Reference {
+/// A path through `case`, per step: the fingertip, the observation and the reward (and q for
+/// MuJoCo's, to tell when joint1 is at its limit).
+struct Path {
     fingertip: Vec<[f64; 2]>,
-    qpos: Vec<[f64; 2]>,
+    obs: Vec<Vec<f64>>,
     reward: Vec<f64>,
+    qpos: Vec<[f64; 2]>,
 }
 
 fn python() -> String {
@@ -72,7 +90,15 @@ fn pairs(v: &Value) -> Vec<[f64; 2]> {
         .collect()
 }
 
-fn mujoco(case: &Case) -> Reference {
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .expect("reference prints arrays")
+        .iter()
+        .map(|x| x.as_f64().expect("reference prints numbers"))
+        .collect()
+}
+
+fn mujoco(case: &Case) -> Path {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/reference/reacher_mujoco.py");
     let python = python();
     let mut child = Command::new(&python)
@@ -98,36 +124,51 @@ fn mujoco(case: &Case) -> Reference {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: Value = serde_json::from_slice(&out.stdout).expect("the reference prints JSON");
-    Reference {
+    Path {
         fingertip: pairs(&v["fingertip"]),
-        qpos: pairs(&v["qpos"]),
-        reward: v["reward"]
+        obs: v["obs"]
             .as_array()
-            .expect("rewards")
+            .expect("obs")
             .iter()
-            .map(|r| r.as_f64().expect("a number"))
+            .map(numbers)
             .collect(),
+        reward: numbers(&v["reward"]),
+        qpos: pairs(&v["qpos"]),
     }
 }
 
-/// Our fingertip path and rewards for `case`.
-fn ours(case: &Case) -> (Vec<[f64; 2]>, Vec<f64>) {
+/// Our path through `case`.
+fn ours(case: &Case) -> Path {
     let options: Options = serde_json::from_value(json!({
         "goal": case.goal, "initial_qpos": case.qpos, "initial_qvel": case.qvel,
     }))
     .unwrap();
     let mut env = make("Reacher-v5", &options).unwrap();
     env.reset(Some(0), None).unwrap();
-    case.actions
-        .iter()
-        .map(|a| {
-            let step = env
-                .step(&Action::Continuous(vec![a[0] as f32, a[1] as f32]))
-                .unwrap();
-            let s = env.state();
-            ([s[6] as f64, s[7] as f64], step.reward)
-        })
-        .unzip()
+    let mut path = Path {
+        fingertip: vec![],
+        obs: vec![],
+        reward: vec![],
+        qpos: vec![],
+    };
+    for a in &case.actions {
+        let step = env
+            .step(&Action::Continuous(vec![a[0] as f32, a[1] as f32]))
+            .unwrap();
+        let s = env.state();
+        path.fingertip.push([s[6] as f64, s[7] as f64]);
+        path.qpos.push([s[0] as f64, s[1] as f64]);
+        path.obs.push(
+            step.obs
+                .as_vector()
+                .unwrap()
+                .iter()
+                .map(|&x| x as f64)
+                .collect(),
+        );
+        path.reward.push(step.reward);
+    }
+    path
 }
 
 fn cases() -> Vec<Case> {
@@ -197,29 +238,64 @@ fn max_deviation(a: &[[f64; 2]], b: &[[f64; 2]], steps: usize) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Per component, the largest |a − b| over the first `steps` vectors.
+fn max_abs_deviation<'a>(
+    a: impl IntoIterator<Item = &'a [f64]>,
+    b: impl IntoIterator<Item = &'a [f64]>,
+    steps: usize,
+) -> Vec<f64> {
+    a.into_iter()
+        .zip(b)
+        .take(steps)
+        .fold(Vec::new(), |worst, (x, y)| {
+            let d = x.iter().zip(y).map(|(x, y)| (x - y).abs());
+            if worst.is_empty() {
+                d.collect()
+            } else {
+                worst.iter().zip(d).map(|(w, d)| w.max(d)).collect()
+            }
+        })
+}
+
 #[test]
 fn fingertip_follows_mujoco() {
+    // [inside its range over 10, over 50; reaching its limit over 10, over 50]
     let mut worst = [0.0f64; 4];
+    let mut worst_obs = vec![0.0f64; 10];
     for case in cases() {
         let reference = mujoco(&case);
-        let (tip, reward) = ours(&case);
+        let path = ours(&case);
         let hits_limit = |steps: usize| {
             reference.qpos[..steps]
                 .iter()
                 .any(|q| q[1].abs() >= JOINT1_LIMIT)
         };
-        let d10 = max_deviation(&tip, &reference.fingertip, COMPARED_STEPS);
-        let d50 = max_deviation(&tip, &reference.fingertip, MEASURED_STEPS);
-        let reward10 = reward
-            .iter()
-            .zip(&reference.reward)
-            .take(COMPARED_STEPS)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
         let limited = hits_limit(COMPARED_STEPS);
+        let tip10 = max_deviation(&path.fingertip, &reference.fingertip, COMPARED_STEPS);
+        let tip50 = max_deviation(&path.fingertip, &reference.fingertip, MEASURED_STEPS);
+        let reward10 =
+            max_abs_deviation([path.reward.as_slice()], [reference.reward.as_slice()], 1)
+                .into_iter()
+                .take(COMPARED_STEPS)
+                .fold(0.0, f64::max);
+        let obs10 = max_abs_deviation(
+            path.obs.iter().map(Vec::as_slice),
+            reference.obs.iter().map(Vec::as_slice),
+            COMPARED_STEPS,
+        );
+        let q10 = max_abs_deviation(
+            path.qpos.iter().map(|q| q.as_slice()),
+            reference.qpos.iter().map(|q| q.as_slice()),
+            COMPARED_STEPS,
+        );
         println!(
-            "{:32} fingertip deviation: 10 steps {d10:.5} m, 50 steps {d50:.5} m; reward {reward10:.5}{}",
+            "{:32} fingertip: 10 steps {tip10:.5} m, 50 steps {tip50:.5} m; reward {reward10:.5}; \
+             q {:.4} {:.4} rad; q̇ {:.4} {:.4} rad/s{}",
             case.name,
+            q10[0],
+            q10[1],
+            obs10[6],
+            obs10[7],
             if limited {
                 " (joint1 at its limit)"
             } else {
@@ -232,20 +308,31 @@ fn fingertip_follows_mujoco() {
             FREE_TOLERANCE
         };
         assert!(
-            d10 <= tolerance && reward10 <= tolerance,
-            "{}: fingertip deviation {d10} m, reward deviation {reward10} over {COMPARED_STEPS} \
-             steps, tolerance {tolerance}\nours   {:?}\nmujoco {:?}",
+            tip10 <= tolerance && reward10 <= tolerance,
+            "{}: fingertip deviation {tip10} m, reward deviation {reward10} over \
+             {COMPARED_STEPS} steps, tolerance {tolerance}\nours   {:?}\nmujoco {:?}",
             case.name,
-            &tip[..COMPARED_STEPS],
+            &path.fingertip[..COMPARED_STEPS],
             &reference.fingertip[..COMPARED_STEPS]
         );
+        if !limited {
+            for (i, (d, tol)) in obs10.iter().zip(OBS_TOLERANCE).enumerate() {
+                assert!(
+                    *d <= tol,
+                    "{}: obs dim {i} deviates by {d} (tolerance {tol})",
+                    case.name
+                );
+                worst_obs[i] = worst_obs[i].max(*d);
+            }
+        }
         let slot = |steps| if hits_limit(steps) { 2 } else { 0 };
-        worst[slot(COMPARED_STEPS)] = worst[slot(COMPARED_STEPS)].max(d10);
-        worst[slot(MEASURED_STEPS) + 1] = worst[slot(MEASURED_STEPS) + 1].max(d50);
+        worst[slot(COMPARED_STEPS)] = worst[slot(COMPARED_STEPS)].max(tip10);
+        worst[slot(MEASURED_STEPS) + 1] = worst[slot(MEASURED_STEPS) + 1].max(tip50);
     }
     println!(
-        "worst, joint1 inside its range: {:.5} m over 10 steps, {:.5} m over 50; \
-         joint1 reaching its limit within them: {:.5} m over 10, {:.5} m over 50",
+        "worst fingertip deviation, joint1 inside its range: {:.5} m over 10 steps, {:.5} m \
+         over 50; joint1 reaching its limit within them: {:.5} m over 10, {:.5} m over 50",
         worst[0], worst[1], worst[2], worst[3]
     );
+    println!("worst obs deviation over 10 steps, joint1 inside its range: {worst_obs:.5?}");
 }
