@@ -37,7 +37,7 @@ const FREE_TOLERANCE: f64 = 0.01;
 const LIMIT_TOLERANCE: f64 = 0.035;
 /// Per observation dim, while joint1 stays inside its range: cos/sin of q within the
 /// integration lead (≤ 0.025 rad), the target exactly (f32 rounding), q̇ within 0.05 rad/s
-/// (semi-implicit Euler's velocities follow RK4's closely: measured ≤ 0.02), the
+/// (measured ≤ 0.021), the
 /// fingertip − target vector within `FREE_TOLERANCE`.
 const OBS_TOLERANCE: [f64; 10] = [
     0.03,
@@ -273,11 +273,13 @@ fn fingertip_follows_mujoco() {
         let limited = hits_limit(COMPARED_STEPS);
         let tip10 = max_deviation(&path.fingertip, &reference.fingertip, COMPARED_STEPS);
         let tip50 = max_deviation(&path.fingertip, &reference.fingertip, MEASURED_STEPS);
-        let reward10 =
-            max_abs_deviation([path.reward.as_slice()], [reference.reward.as_slice()], 1)
-                .into_iter()
-                .take(COMPARED_STEPS)
-                .fold(0.0, f64::max);
+        let reward10 = path
+            .reward
+            .iter()
+            .zip(&reference.reward)
+            .take(COMPARED_STEPS)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         let obs10 = max_abs_deviation(
             path.obs.iter().map(Vec::as_slice),
             reference.obs.iter().map(Vec::as_slice),

@@ -74,8 +74,9 @@
 //! | stays inside ±3            | ≤ 0.0034 m    | ≤ 0.0024 m    |
 //! | reaches its limit          | ≤ 0.027 m     | ≤ 0.117 m     |
 //!
-//! After a limit event the difference persists (nothing pulls the joints back), hence the
-//! 50-step figure; the reward differs by at most the fingertip deviation.
+//! Inside the range, q and q̇ deviate by ≤ 0.021 rad and ≤ 0.021 rad/s over 10 steps. After a
+//! limit event the difference persists (nothing pulls the joints back), hence the 50-step
+//! figure; the reward differs by at most the fingertip deviation.
 //!
 //! ## Version history
 //! - v5 (Gymnasium 1.4): the version ported.
