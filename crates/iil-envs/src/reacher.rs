@@ -54,9 +54,9 @@
 //! ## Options
 //! | Option         | Type            | `Reacher-v5` | `ReacherFixedGoal-v5` | Meaning                              |
 //! |----------------|-----------------|--------------|-----------------------|--------------------------------------|
-//! | `goal`         | `[x, y]` / null | null         | `[0.1, 0.1]`          | fixed target (|x|, |y| ≤ 0.27)       |
+//! | `goal`         | `[x, y]` / null | null         | `[0.1, 0.1]`          | fixed target, each coordinate ≤ 0.27 in magnitude |
 //! | `hide_goal`    | bool            | false        | true                  | zero obs dims 4, 5, 8, 9             |
-//! | `initial_qpos` | `[q0, q1]`/null | null         | null                  | fixed start angles (|q1| ≤ 3)        |
+//! | `initial_qpos` | `[q0, q1]`/null | null         | null                  | fixed start angles, q1 within ±3     |
 //! | `initial_qvel` | `[v0, v1]`/null | null         | null                  | fixed start velocities               |
 //!
 //! ## Difference from MuJoCo
