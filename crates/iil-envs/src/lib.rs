@@ -18,11 +18,13 @@
 //! println!("expert return {episode_return}");
 //! ```
 
+pub mod cartpole;
 mod env;
 mod error;
 pub mod feedback;
 mod options;
 mod registry;
+mod sample;
 mod space;
 
 pub use env::{Env, EnvSpec, Step};
@@ -30,4 +32,5 @@ pub use error::EnvError;
 pub use feedback::{ActionCorrection, FeatureCorrection, FeedbackMap, Key, Keys};
 pub use options::{Options, episode_options, merge_options, parse_options};
 pub use registry::{REGISTRY, Registration, ids, make};
+pub use sample::sample_action;
 pub use space::{Action, Image, Observation, Space};

@@ -1,6 +1,6 @@
 //! Every env by id: `make("CartPole-v0", &options)`.
 
-use crate::{Env, EnvError, Options};
+use crate::{Env, EnvError, Options, cartpole::CartPole};
 
 /// One registered env id.
 pub struct Registration {
@@ -11,7 +11,18 @@ pub struct Registration {
 }
 
 /// All registered envs, in a stable order.
-pub const REGISTRY: &[Registration] = &[];
+pub const REGISTRY: &[Registration] = &[
+    Registration {
+        id: "CartPole-v0",
+        summary: "cart-pole on rapier2d, Discrete(2), 200 steps",
+        make: CartPole::v0,
+    },
+    Registration {
+        id: "CartPole-v1",
+        summary: "cart-pole on rapier2d, Discrete(2), 500 steps",
+        make: CartPole::v1,
+    },
+];
 
 /// The registered ids.
 pub fn ids() -> impl Iterator<Item = &'static str> {

@@ -1,0 +1,260 @@
+//! # CartPole (`CartPole-v0`, `CartPole-v1`)
+//!
+//! Gymnasium 1.4's `classic_control/cartpole.py` on rapier2d: a pole on an unactuated hinge at
+//! the centre of a cart that slides on a frictionless rail; push the cart left or right to keep
+//! the pole upright.
+//!
+//! | | |
+//! |---|---|
+//! | Action space | `Discrete(2)`: 0 = push left (−10 N), 1 = push right (+10 N), held 0.02 s |
+//! | Observation space | `Box([-4.8, -inf, -0.419, -inf], [4.8, inf, 0.419, inf], (4,), f32)` |
+//! | State ([`Env::state`]) | the observation: `x, x_dot, theta, theta_dot` |
+//!
+//! | Obs | Meaning | Unit |
+//! |---|---|---|
+//! | 0 | cart position x | m |
+//! | 1 | cart velocity ẋ | m/s |
+//! | 2 | pole angle θ from upright, positive leaning towards +x | rad |
+//! | 3 | pole angular velocity θ̇ | rad/s |
+//!
+//! **Physics.** Gravity 9.8 m/s², cart 1.0 kg, pole a uniform rod of length 1.0 m (l = 0.5)
+//! and mass 0.1 kg, no friction anywhere. The cart is on a prismatic joint to a fixed rail, the
+//! pole on a revolute joint at the cart's centre, both *multibody* (reduced-coordinate) joints:
+//! the state is exactly the two joint coordinates and their velocities, there is no
+//! constraint drift to correct and no solver iteration count to tune. Rapier integrates the
+//! multibody semi-implicitly (first order), so the 0.02 s step is cut into 10 physics steps of
+//! 2 ms: that keeps the deviation from the exact ODE well inside the 0.01 rad / 0.01 m
+//! tolerance (5 sub-steps is the least that does, with no margin), at a cost still far below
+//! Gymnasium's per-step time.
+//!
+//! **Reward.** +1 for every step, the terminating step included (Gymnasium's default,
+//! `sutton_barto_reward=False`).
+//!
+//! **Episode end.** Terminated when |θ| > 12° (0.2095 rad) or |x| > 2.4 after the step;
+//! truncated after 200 steps (`CartPole-v0`, solved at a mean return of 195) or 500 steps
+//! (`CartPole-v1`, solved at 475). A step after the episode ended is an error
+//! ([`EnvError::NeedsReset`]) where Gymnasium warns and returns reward 0.
+//!
+//! **Reset.** Each state component ~ U(−r, r), r = `init_range`.
+//!
+//! **Options** (at `make` and per episode at `reset`):
+//!
+//! | Option | Type | Default | Meaning |
+//! |---|---|---|---|
+//! | `init_range` | f32 ≥ 0 | 0.05 | half-width r of the uniform reset interval (the thesis uses 0.02, 0.01, 5e-3, 1e-4, 1e-5, 1e-6) |
+//! | `initial_state` | `[f32; 4]` or null | null | a fixed start `[x, x_dot, theta, theta_dot]`, overriding `init_range` |
+//!
+//! **Difference from Gymnasium's physics** (measured by `tests::fidelity`, 50 steps from
+//! several starts and action sequences, against the exact ODE of `envs.md` integrated by RK4 at
+//! dt/10): this port stays within 1.6e-4 rad and 2.1e-5 m of the exact solution, where
+//! Gymnasium's own explicit Euler step drifts up to 2.4e-2 rad and 4.1e-3 m from it. The
+//! reset draws come from our PCG stream, not NumPy's, so seeds do not match Gymnasium's.
+//!
+//! **Expert.** A discrete-time LQR on the model linearised at the upright rest state; it pushes
+//! in the direction of the LQR force. It holds all 500 steps of `CartPole-v1` from every
+//! default start.
+//!
+//! **Feedback.** Action space: LEFT → 0, RIGHT → 1. State space: φ = ẋ + 2l·θ̇·cos θ, the pole
+//! tip's horizontal velocity; LEFT/RIGHT ask for φ ∓ e (fine keys ∓ fine·e).
+//!
+//! **Versions.** v1: episodes of 500 steps (v0: 200). Both as Gymnasium 1.4.
+
+mod expert;
+mod feedback;
+mod physics;
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+pub use feedback::CartPoleFeedback;
+use physics::{CartPolePhysics, CartPoleState, FORCE_MAG, TAU};
+
+use crate::{
+    Action, Env, EnvError, EnvSpec, Observation, Options, Space, Step, episode_options,
+    feedback::FeedbackMap, parse_options,
+};
+
+/// Termination angle: 12° in radians, as Gymnasium computes it.
+const THETA_THRESHOLD: f32 = 12.0 * 2.0 * std::f32::consts::PI / 360.0;
+/// Termination distance of the cart from the rail's centre (m).
+const X_THRESHOLD: f32 = 2.4;
+
+/// The options of a cart-pole (see the module documentation).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CartPoleOptions {
+    /// Half-width of the uniform reset interval of every state component.
+    pub init_range: f32,
+    /// A fixed start state, overriding `init_range`.
+    pub initial_state: Option<[f32; 4]>,
+}
+
+impl Default for CartPoleOptions {
+    fn default() -> Self {
+        Self {
+            init_range: 0.05,
+            initial_state: None,
+        }
+    }
+}
+
+impl CartPoleOptions {
+    /// Rejects what cannot start an episode, naming the env and the value.
+    fn validated(self, env: &str) -> Result<Self, EnvError> {
+        let bad = |message: String| EnvError::BadOption {
+            env: env.to_string(),
+            message,
+        };
+        if !(self.init_range.is_finite() && self.init_range >= 0.0) {
+            return Err(bad(format!(
+                "init_range must be finite and ≥ 0, got {}",
+                self.init_range
+            )));
+        }
+        if let Some(s) = self.initial_state
+            && s.iter().any(|v| !v.is_finite())
+        {
+            return Err(bad(format!("initial_state must be finite, got {s:?}")));
+        }
+        Ok(self)
+    }
+}
+
+/// A cart-pole episode runner: `CartPole-v0` or `CartPole-v1`.
+#[derive(Clone)]
+pub struct CartPole {
+    spec: EnvSpec,
+    options: CartPoleOptions,
+    rng: Pcg64,
+    /// The world of the running episode; `None` before the first reset and after the end.
+    physics: Option<CartPolePhysics>,
+    /// The last observed state (kept after the episode ends, for `state()` and the expert).
+    state: CartPoleState,
+    steps: usize,
+}
+
+impl CartPole {
+    /// A cart-pole with episodes of `max_episode_steps`, solved at `solved_threshold`.
+    fn new(
+        id: &'static str,
+        max_episode_steps: usize,
+        solved_threshold: f64,
+        options: &Options,
+    ) -> Result<Self, EnvError> {
+        let options = parse_options::<CartPoleOptions>(id, options)?.validated(id)?;
+        let high = [
+            2.0 * X_THRESHOLD,
+            f32::INFINITY,
+            2.0 * THETA_THRESHOLD,
+            f32::INFINITY,
+        ];
+        Ok(Self {
+            spec: EnvSpec {
+                id,
+                observation_space: Space::Box {
+                    low: high.iter().map(|h| -h).collect(),
+                    high: high.to_vec(),
+                },
+                action_space: Space::Discrete { n: 2 },
+                max_episode_steps,
+                solved_threshold,
+                control_dt: f64::from(TAU),
+                state_names: vec!["x", "x_dot", "theta", "theta_dot"],
+            },
+            options,
+            rng: Pcg64::seed_from_u64(0),
+            physics: None,
+            state: [0.0; 4],
+            steps: 0,
+        })
+    }
+
+    /// `CartPole-v0`: 200 steps, solved at 195.
+    pub fn v0(options: &Options) -> Result<Box<dyn Env>, EnvError> {
+        Ok(Box::new(Self::new("CartPole-v0", 200, 195.0, options)?))
+    }
+
+    /// `CartPole-v1`: 500 steps, solved at 475.
+    pub fn v1(options: &Options) -> Result<Box<dyn Env>, EnvError> {
+        Ok(Box::new(Self::new("CartPole-v1", 500, 475.0, options)?))
+    }
+
+    /// The start state of an episode with `options`.
+    fn initial_state(&mut self, options: &CartPoleOptions) -> CartPoleState {
+        options.initial_state.unwrap_or_else(|| {
+            let r = f64::from(options.init_range);
+            std::array::from_fn(|_| (r * (2.0 * self.rng.random::<f64>() - 1.0)) as f32)
+        })
+    }
+}
+
+impl Env for CartPole {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(
+        &mut self,
+        seed: Option<u64>,
+        options: Option<&Options>,
+    ) -> Result<Observation, EnvError> {
+        let episode =
+            episode_options(self.spec.id, &self.options, options)?.validated(self.spec.id)?;
+        if let Some(seed) = seed {
+            self.rng = Pcg64::seed_from_u64(seed);
+        }
+        self.state = self.initial_state(&episode);
+        self.physics = Some(CartPolePhysics::build(self.state));
+        self.steps = 0;
+        Ok(Observation::Vector(self.state.to_vec()))
+    }
+
+    fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
+        self.spec.action_space.check_action(self.spec.id, action)?;
+        let physics = self.physics.as_mut().ok_or_else(|| EnvError::NeedsReset {
+            env: self.spec.id.to_string(),
+        })?;
+        let force = if *action == Action::Discrete(1) {
+            FORCE_MAG
+        } else {
+            -FORCE_MAG
+        };
+        physics.step(force);
+        self.state = physics.state();
+        self.steps += 1;
+        let [x, _, theta, _] = self.state;
+        let terminated = !(-X_THRESHOLD..=X_THRESHOLD).contains(&x)
+            || !(-THETA_THRESHOLD..=THETA_THRESHOLD).contains(&theta);
+        let truncated = self.steps >= self.spec.max_episode_steps;
+        if terminated || truncated {
+            self.physics = None;
+        }
+        Ok(Step {
+            obs: Observation::Vector(self.state.to_vec()),
+            reward: 1.0,
+            terminated,
+            truncated,
+            info: Vec::new(),
+        })
+    }
+
+    fn state(&self) -> Vec<f32> {
+        self.state.to_vec()
+    }
+
+    fn expert(&self) -> Action {
+        Action::Discrete(usize::from(expert::pushes_right(&self.state)))
+    }
+
+    fn feedback(&self) -> &dyn FeedbackMap {
+        &CartPoleFeedback
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Env> {
+        Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests;
