@@ -62,7 +62,7 @@ fn measure(env: &mut dyn Env, budget: &Budget) -> Result<(u64, f64), EnvError> {
         let done = match budget {
             Budget::Steps(n) => steps >= *n,
             // Checking the clock every 256 steps keeps it out of the measurement.
-            Budget::Seconds(s) => steps % 256 == 0 && start.elapsed().as_secs_f64() >= *s,
+            Budget::Seconds(s) => steps.is_multiple_of(256) && start.elapsed().as_secs_f64() >= *s,
         };
         if done {
             break;

@@ -19,13 +19,14 @@
 //!
 //! **Physics.** Gravity 9.8 m/s², cart 1.0 kg, pole a uniform rod of length 1.0 m (l = 0.5)
 //! and mass 0.1 kg, no friction anywhere. The cart is on a prismatic joint to a fixed rail, the
-//! pole on a revolute joint at the cart's centre, both *multibody* (reduced-coordinate) joints:
-//! the state is exactly the two joint coordinates and their velocities, there is no
-//! constraint drift to correct and no solver iteration count to tune. Rapier integrates the
-//! multibody semi-implicitly (first order), so the 0.02 s step is cut into 10 physics steps of
-//! 2 ms: that keeps the deviation from the exact ODE well inside the 0.01 rad / 0.01 m
-//! tolerance (5 sub-steps is the least that does, with no margin), at a cost still far below
-//! Gymnasium's per-step time.
+//! pole on a revolute joint at the cart's centre; no colliders. Both are *impulse* joints:
+//! rapier's multibody (reduced-coordinate) joints were tried first and are no more accurate at
+//! a given sub-step count (both integrate semi-implicitly, to first order), but cost about
+//! twice as much per sub-step (a mass matrix and its LU every sub-step). One rapier step of
+//! 0.02 s with 16 solver sub-steps per env step: the first-order lag shrinks as 1/sub-steps,
+//! and the hardest in-episode case of the fidelity test (a start at θ = 0.15, θ̇ = −0.4 with
+//! the expert recovering) is off by 1.3e-2 rad at 8 sub-steps, 9.0e-3 at 12 and 6.8e-3 at 16;
+//! 16 holds the 0.01 rad tolerance with a margin.
 //!
 //! **Reward.** +1 for every step, the terminating step included (Gymnasium's default,
 //! `sutton_barto_reward=False`).
@@ -44,11 +45,17 @@
 //! | `init_range` | f32 ≥ 0 | 0.05 | half-width r of the uniform reset interval (the thesis uses 0.02, 0.01, 5e-3, 1e-4, 1e-5, 1e-6) |
 //! | `initial_state` | `[f32; 4]` or null | null | a fixed start `[x, x_dot, theta, theta_dot]`, overriding `init_range` |
 //!
-//! **Difference from Gymnasium's physics** (measured by `tests::fidelity`, 50 steps from
-//! several starts and action sequences, against the exact ODE of `envs.md` integrated by RK4 at
-//! dt/10): this port stays within 1.6e-4 rad and 2.1e-5 m of the exact solution, where
-//! Gymnasium's own explicit Euler step drifts up to 2.4e-2 rad and 4.1e-3 m from it. The
-//! reset draws come from our PCG stream, not NumPy's, so seeds do not match Gymnasium's.
+//! **Difference from Gymnasium's physics** (measured by `tests::fidelity_*`, 50 steps from the
+//! same states and actions, against the exact ODE of `envs.md` integrated by RK4 at dt/10):
+//!
+//! | Cases | this port | Gymnasium's explicit Euler |
+//! |---|---|---|
+//! | 12 in-episode runs (4 starts, expert with 0/10/20% flipped pushes, \|θ\| ≤ 0.14) | 6.8e-3 rad, 4.8e-4 m | 6.6e-2 rad, 7.7e-3 m |
+//! | 3 runs where the pole falls over (\|θ\| up to 4.75 rad) | 3.5e-2 rad, 5.7e-3 m | 3.1e-1 rad, 8.2e-2 m |
+//!
+//! So this port is about ten times closer to the exact cart-pole than Gymnasium's own
+//! integration. Reset draws come from our PCG stream, not NumPy's: seeds do not match
+//! Gymnasium's.
 //!
 //! **Expert.** A discrete-time LQR on the model linearised at the upright rest state; it pushes
 //! in the direction of the LQR force. It holds all 500 steps of `CartPole-v1` from every
@@ -86,8 +93,8 @@ const X_THRESHOLD: f32 = 2.4;
 pub struct CartPoleOptions {
     /// Half-width of the uniform reset interval of every state component.
     pub init_range: f32,
-    /// A fixed start state, overriding `init_range`.
-    pub initial_state: Option<[f32; 4]>,
+    /// A fixed start state `[x, x_dot, theta, theta_dot]`, overriding `init_range`.
+    pub initial_state: Option<Vec<f32>>,
 }
 
 impl Default for CartPoleOptions {
@@ -99,9 +106,18 @@ impl Default for CartPoleOptions {
     }
 }
 
+/// Where an episode starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Start {
+    /// Each component ~ U(−r, r).
+    Uniform(f32),
+    /// This state.
+    Fixed(CartPoleState),
+}
+
 impl CartPoleOptions {
-    /// Rejects what cannot start an episode, naming the env and the value.
-    fn validated(self, env: &str) -> Result<Self, EnvError> {
+    /// The start these options ask for; an error naming the env and the value if there is none.
+    fn start(&self, env: &str) -> Result<Start, EnvError> {
         let bad = |message: String| EnvError::BadOption {
             env: env.to_string(),
             message,
@@ -112,12 +128,15 @@ impl CartPoleOptions {
                 self.init_range
             )));
         }
-        if let Some(s) = self.initial_state
-            && s.iter().any(|v| !v.is_finite())
-        {
-            return Err(bad(format!("initial_state must be finite, got {s:?}")));
+        match &self.initial_state {
+            None => Ok(Start::Uniform(self.init_range)),
+            Some(s) => match <CartPoleState>::try_from(s.as_slice()) {
+                Ok(state) if state.iter().all(|v| v.is_finite()) => Ok(Start::Fixed(state)),
+                _ => Err(bad(format!(
+                    "initial_state must be 4 finite numbers [x, x_dot, theta, theta_dot], got {s:?}"
+                ))),
+            },
         }
-        Ok(self)
     }
 }
 
@@ -142,7 +161,8 @@ impl CartPole {
         solved_threshold: f64,
         options: &Options,
     ) -> Result<Self, EnvError> {
-        let options = parse_options::<CartPoleOptions>(id, options)?.validated(id)?;
+        let options = parse_options::<CartPoleOptions>(id, options)?;
+        options.start(id)?;
         let high = [
             2.0 * X_THRESHOLD,
             f32::INFINITY,
@@ -180,12 +200,15 @@ impl CartPole {
         Ok(Box::new(Self::new("CartPole-v1", 500, 475.0, options)?))
     }
 
-    /// The start state of an episode with `options`.
-    fn initial_state(&mut self, options: &CartPoleOptions) -> CartPoleState {
-        options.initial_state.unwrap_or_else(|| {
-            let r = f64::from(options.init_range);
-            std::array::from_fn(|_| (r * (2.0 * self.rng.random::<f64>() - 1.0)) as f32)
-        })
+    /// The state an episode begins in.
+    fn draw(&mut self, start: Start) -> CartPoleState {
+        match start {
+            Start::Fixed(state) => state,
+            Start::Uniform(r) => {
+                let r = f64::from(r);
+                std::array::from_fn(|_| (r * (2.0 * self.rng.random::<f64>() - 1.0)) as f32)
+            }
+        }
     }
 }
 
@@ -199,12 +222,11 @@ impl Env for CartPole {
         seed: Option<u64>,
         options: Option<&Options>,
     ) -> Result<Observation, EnvError> {
-        let episode =
-            episode_options(self.spec.id, &self.options, options)?.validated(self.spec.id)?;
+        let start = episode_options(self.spec.id, &self.options, options)?.start(self.spec.id)?;
         if let Some(seed) = seed {
             self.rng = Pcg64::seed_from_u64(seed);
         }
-        self.state = self.initial_state(&episode);
+        self.state = self.draw(start);
         self.physics = Some(CartPolePhysics::build(self.state));
         self.steps = 0;
         Ok(Observation::Vector(self.state.to_vec()))

@@ -1,5 +1,5 @@
-//! The cart-pole as a rapier2d multibody: a fixed rail, the cart on a prismatic joint along x,
-//! the pole on a revolute joint at the cart's centre. `build` makes the world, `step` advances it.
+//! The cart-pole as a rapier2d world: a fixed rail, the cart on a prismatic joint along x, the
+//! pole on a revolute joint at the cart's centre. `build` makes the world, `step` advances it.
 
 use rapier2d::prelude::*;
 
@@ -15,14 +15,14 @@ pub(crate) const POLE_HALF_LENGTH: f32 = 0.5;
 pub(crate) const FORCE_MAG: f32 = 10.0;
 /// Simulated seconds per env step.
 pub(crate) const TAU: f32 = 0.02;
-/// Physics steps per env step (see the env's doc comment for why this many).
+/// Solver sub-steps of the one rapier step per env step (the env's doc comment says why 16).
 pub(crate) const SUBSTEPS: usize = 16;
 
 /// The physical state `[x, x_dot, theta, theta_dot]`, theta = 0 upright, positive towards +x.
 pub(crate) type CartPoleState = [f32; 4];
 
-/// The rapier world of one cart-pole. `Clone` is a full snapshot: the bodies, joints and
-/// solver caches; only the pipeline's scratch buffers are made afresh.
+/// The rapier world of one cart-pole. `Clone` is a full snapshot: the bodies, the joints with
+/// their warm-start impulses, the islands; only the pipeline's scratch buffers are made afresh.
 pub(crate) struct CartPolePhysics {
     integration_parameters: IntegrationParameters,
     pipeline: PhysicsPipeline,
@@ -99,9 +99,11 @@ impl CartPolePhysics {
         impulse_joints.insert(rail, cart, PrismaticJointBuilder::new(Vector::X), true);
         impulse_joints.insert(cart, pole, RevoluteJointBuilder::new(), true);
 
-        let mut integration_parameters = IntegrationParameters::default();
-        integration_parameters.dt = TAU;
-        integration_parameters.num_solver_iterations = SUBSTEPS;
+        let integration_parameters = IntegrationParameters {
+            dt: TAU,
+            num_solver_iterations: SUBSTEPS,
+            ..IntegrationParameters::default()
+        };
 
         Self {
             integration_parameters,

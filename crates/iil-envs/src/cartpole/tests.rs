@@ -182,7 +182,7 @@ fn v1(options: serde_json::Value) -> Box<dyn Env> {
 #[test]
 fn expert_holds_500_steps_from_every_default_start() {
     let mut env = v1(serde_json::json!({}));
-    for seed in 0..100 {
+    for seed in 0..200 {
         env.reset(Some(seed), None).unwrap();
         let mut steps = 0;
         loop {

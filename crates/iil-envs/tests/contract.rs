@@ -1,0 +1,265 @@
+//! The `Env` contract, checked for every registered env: determinism, seeding, snapshots,
+//! refusal of bad input, observations inside their space, a consistent spec.
+
+use iil_envs::{Action, Env, EnvError, Observation, Options, REGISTRY, Space, Step, sample_action};
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+
+/// Steps per trajectory in these checks: enough to cross episode ends of the short envs.
+const STEPS: usize = 120;
+
+fn make(id: &str) -> Box<dyn Env> {
+    iil_envs::make(id, &Options::new()).unwrap_or_else(|e| panic!("make({id}): {e}"))
+}
+
+/// An observation as exact bits (f32 compared by `to_bits`, so NaN and −0 count too).
+fn bits(obs: &Observation) -> Vec<u32> {
+    match obs {
+        Observation::Vector(v) => v.iter().map(|x| x.to_bits()).collect(),
+        Observation::Image(image) => image.rgb.iter().map(|&b| u32::from(b)).collect(),
+    }
+}
+
+fn step_bits(step: &Step) -> StepBits {
+    (
+        bits(&step.obs),
+        step.reward.to_bits(),
+        step.terminated,
+        step.truncated,
+    )
+}
+
+/// One step as exact bits: observation, reward bits, terminated, truncated.
+type StepBits = (Vec<u32>, u64, bool, bool);
+
+/// `STEPS` seeded random actions from `env`'s current state, resetting (unseeded) at episode
+/// ends; the reset observations are part of the record.
+fn rollout(env: &mut dyn Env, action_seed: u64) -> Vec<StepBits> {
+    let mut rng = Pcg64::seed_from_u64(action_seed);
+    let space = env.spec().action_space.clone();
+    let mut record = Vec::with_capacity(STEPS);
+    for _ in 0..STEPS {
+        let action = sample_action(&space, &mut rng).expect("an action space");
+        let step = env.step(&action).unwrap();
+        record.push(step_bits(&step));
+        if step.done() {
+            let obs = env.reset(None, None).unwrap();
+            record.push((bits(&obs), 0, false, false));
+        }
+    }
+    record
+}
+
+/// The reset observation of `seed` and the rollout after it.
+fn seeded_rollout(id: &str, seed: u64) -> (Vec<u32>, Vec<StepBits>) {
+    let mut env = make(id);
+    let first = bits(&env.reset(Some(seed), None).unwrap());
+    (first, rollout(env.as_mut(), 99))
+}
+
+#[test]
+fn same_seed_and_actions_give_bit_identical_trajectories() {
+    for r in REGISTRY {
+        assert_eq!(seeded_rollout(r.id, 5), seeded_rollout(r.id, 5), "{}", r.id);
+    }
+}
+
+#[test]
+fn a_seeded_reset_forgets_the_past() {
+    for r in REGISTRY {
+        let mut env = make(r.id);
+        env.reset(Some(1), None).unwrap();
+        rollout(env.as_mut(), 3);
+        let first = bits(&env.reset(Some(5), None).unwrap());
+        assert_eq!(
+            (first, rollout(env.as_mut(), 99)),
+            seeded_rollout(r.id, 5),
+            "{}",
+            r.id
+        );
+    }
+}
+
+#[test]
+fn different_seeds_give_different_trajectories() {
+    for r in REGISTRY {
+        let reference = seeded_rollout(r.id, 0);
+        assert!(
+            (1..8).any(|seed| seeded_rollout(r.id, seed) != reference),
+            "{}: seeds 0..8 all gave the same trajectory",
+            r.id
+        );
+    }
+}
+
+#[test]
+fn a_clone_continues_exactly_like_the_original() {
+    for r in REGISTRY {
+        let mut original = make(r.id);
+        original.reset(Some(2), None).unwrap();
+        rollout(original.as_mut(), 4);
+        let mut copy = original.clone();
+        // The copy runs first: had it shared anything with the original, the original would
+        // now be elsewhere.
+        let from_copy = rollout(copy.as_mut(), 8);
+        let from_original = rollout(original.as_mut(), 8);
+        assert_eq!(from_copy, from_original, "{}", r.id);
+        assert_eq!(copy.state(), original.state(), "{}", r.id);
+    }
+}
+
+#[test]
+fn step_before_reset_is_an_error_naming_the_env() {
+    for r in REGISTRY {
+        let mut env = make(r.id);
+        let mut rng = Pcg64::seed_from_u64(0);
+        let action = sample_action(&env.spec().action_space, &mut rng).unwrap();
+        match env.step(&action) {
+            Err(e @ EnvError::NeedsReset { .. }) => {
+                assert!(e.to_string().contains(r.id), "{e}")
+            }
+            other => panic!("{}: step before reset gave {other:?}", r.id),
+        }
+    }
+}
+
+/// Whether `obs` lies in `space`.
+fn contains(space: &Space, obs: &Observation) -> bool {
+    match (space, obs) {
+        (Space::Box { low, high }, Observation::Vector(v)) => {
+            v.len() == low.len()
+                && v.iter()
+                    .zip(low.iter().zip(high))
+                    .all(|(x, (l, h))| (l..=h).contains(&x))
+        }
+        (Space::Image { height, width }, Observation::Image(image)) => {
+            image.height == *height
+                && image.width == *width
+                && image.rgb.len() == height * width * 3
+        }
+        _ => false,
+    }
+}
+
+#[test]
+fn observations_lie_in_the_observation_space() {
+    for r in REGISTRY {
+        let mut env = make(r.id);
+        let space = env.spec().observation_space.clone();
+        let mut rng = Pcg64::seed_from_u64(1);
+        let action_space = env.spec().action_space.clone();
+        for seed in 0..3 {
+            let obs = env.reset(Some(seed), None).unwrap();
+            assert!(contains(&space, &obs), "{}: reset obs {obs:?}", r.id);
+            for _ in 0..STEPS {
+                let step = env
+                    .step(&sample_action(&action_space, &mut rng).unwrap())
+                    .unwrap();
+                assert!(contains(&space, &step.obs), "{}: {:?}", r.id, step.obs);
+                assert!(step.reward.is_finite(), "{}: reward {}", r.id, step.reward);
+                if step.done() {
+                    break;
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn spec_is_consistent() {
+    for r in REGISTRY {
+        let mut env = make(r.id);
+        let obs = env.reset(Some(0), None).unwrap();
+        let spec = env.spec().clone();
+        assert_eq!(spec.id, r.id);
+        assert_eq!(env.state().len(), spec.state_names.len(), "{}", r.id);
+        assert!(
+            spec.max_episode_steps > 0 && spec.control_dt > 0.0,
+            "{}",
+            r.id
+        );
+        assert!(
+            !matches!(spec.action_space, Space::Image { .. }),
+            "{}",
+            r.id
+        );
+        let feedback = env.feedback();
+        assert!(!feedback.keys().is_empty(), "{}", r.id);
+        if let Some(v) = obs.as_vector() {
+            assert_eq!(v.len(), spec.observation_space.flat_dim(), "{}", r.id);
+            let mut phi = vec![f32::NAN; feedback.feature_names().len()];
+            feedback.features(v, &mut phi);
+            assert!(phi.iter().all(|p| p.is_finite()), "{}: φ = {phi:?}", r.id);
+        }
+        spec.action_space
+            .check_action(r.id, &env.expert())
+            .unwrap_or_else(|e| panic!("{}: the expert's action: {e}", r.id));
+    }
+}
+
+#[test]
+fn no_episode_outlasts_its_limit() {
+    for r in REGISTRY {
+        let mut env = make(r.id);
+        env.reset(Some(0), None).unwrap();
+        let limit = env.spec().max_episode_steps;
+        if !(0..limit).any(|_| env.step(&env.expert()).unwrap().done()) {
+            panic!("{}: no end after {limit} steps", r.id);
+        }
+    }
+}
+
+/// An action that is not in `space`, built from the strategy's raw material.
+fn bad_action(space: &Space, pick: u8, index: usize, length: usize, value: f32) -> Action {
+    match space {
+        Space::Discrete { n } => match pick % 2 {
+            0 => Action::Discrete(n + index),
+            _ => Action::Continuous(vec![value; length]),
+        },
+        Space::Box { low, .. } => {
+            let dim = low.len();
+            match pick % 3 {
+                0 => {
+                    let wrong = if length == dim { dim + 1 } else { length };
+                    Action::Continuous(vec![0.0; wrong])
+                }
+                1 => {
+                    let mut a = vec![0.0; dim];
+                    a[index % dim] = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY][index % 3];
+                    Action::Continuous(a)
+                }
+                _ => Action::Discrete(index),
+            }
+        }
+        Space::Image { .. } => Action::Discrete(index),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn bad_actions_are_errors_naming_env_space_and_value(
+        which in 0..REGISTRY.len(),
+        pick in any::<u8>(),
+        index in 0usize..1_000_000,
+        length in 0usize..12,
+        value in any::<f32>(),
+    ) {
+        let id = REGISTRY[which].id;
+        let mut env = make(id);
+        env.reset(Some(0), None).unwrap();
+        let space = env.spec().action_space.clone();
+        let action = bad_action(&space, pick, index, length, value);
+        let message = match env.step(&action) {
+            Err(e) => e.to_string(),
+            Ok(step) => panic!("{id}: {action:?} was accepted: {step:?}"),
+        };
+        prop_assert!(message.contains(id), "{}", message);
+        prop_assert!(message.contains(&space.to_string()), "{}", message);
+        prop_assert!(message.contains(&action.to_string()), "{}", message);
+        // The refused action changed nothing: the env still steps.
+        prop_assert!(env.step(&env.expert()).is_ok());
+    }
+}
