@@ -225,8 +225,8 @@ fn bad_action(space: &Space, pick: u8, index: usize, length: usize, value: f32) 
                     Action::Continuous(vec![0.0; wrong])
                 }
                 1 => {
-                    let mut a = vec![0.0; dim];
-                    a[index % dim] = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY][index % 3];
+                    let mut a = vec![0.0; dim.max(1)];
+                    a[index % dim.max(1)] = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY][index % 3];
                     Action::Continuous(a)
                 }
                 _ => Action::Discrete(index),

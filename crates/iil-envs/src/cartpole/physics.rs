@@ -155,3 +155,24 @@ impl CartPolePhysics {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn joints_hold_the_pivot_on_the_cart_and_the_cart_on_the_rail() {
+        let mut world = CartPolePhysics::build([0.0, 0.0, 0.05, 0.0]);
+        let mut worst = (0.0f32, 0.0f32);
+        for k in 0..500 {
+            world.step(if k % 3 == 0 { FORCE_MAG } else { -FORCE_MAG });
+            let (cart, pole) = (&world.bodies[world.cart], &world.bodies[world.pole]);
+            // The pole's body origin is its pivot.
+            let gap = (pole.translation() - cart.translation()).length();
+            let off_rail = cart.translation().y.abs() + cart.rotation().angle().abs();
+            worst = (worst.0.max(gap), worst.1.max(off_rail));
+        }
+        // 10 s of pushes that spin the pole over and over: the soft joints give way by < 1 mm.
+        assert!(worst.0 < 1e-3 && worst.1 < 1e-6, "{worst:?}");
+    }
+}
