@@ -23,10 +23,11 @@
 //! rapier's multibody (reduced-coordinate) joints were tried first and are no more accurate at
 //! a given sub-step count (both integrate semi-implicitly, to first order), but cost about
 //! twice as much per sub-step (a mass matrix and its LU every sub-step). One rapier step of
-//! 0.02 s with 16 solver sub-steps per env step: the first-order lag shrinks as 1/sub-steps,
-//! and the hardest in-episode case of the fidelity test (a start at θ = 0.15, θ̇ = −0.4 with
-//! the expert recovering) is off by 1.3e-2 rad at 8 sub-steps, 9.0e-3 at 12 and 6.8e-3 at 16;
-//! 16 holds the 0.01 rad tolerance with a margin.
+//! 0.02 s with 16 solver sub-steps and no stabilization pass per env step: the first-order lag
+//! shrinks as 1/sub-steps, and the hardest in-episode case of the fidelity test (a start at
+//! θ = 0.15, θ̇ = −0.4 with the expert recovering) is off by 1.3e-2 rad at 8 sub-steps,
+//! 8.8e-3 at 12 and 6.7e-3 at 16; 16 holds the 0.01 rad tolerance with a margin. The soft
+//! joints let the pivot slip off the cart's centre by < 0.1 mm.
 //!
 //! **Reward.** +1 for every step, the terminating step included (Gymnasium's default,
 //! `sutton_barto_reward=False`).
@@ -50,8 +51,8 @@
 //!
 //! | Cases | this port | Gymnasium's explicit Euler |
 //! |---|---|---|
-//! | 12 in-episode runs (4 starts, expert with 0/10/20% flipped pushes, \|θ\| ≤ 0.14) | 6.8e-3 rad, 4.8e-4 m | 6.6e-2 rad, 7.7e-3 m |
-//! | 3 runs where the pole falls over (\|θ\| up to 4.75 rad) | 3.5e-2 rad, 5.7e-3 m | 3.1e-1 rad, 8.2e-2 m |
+//! | 12 in-episode runs (4 starts, expert with 0/10/20% flipped pushes, \|θ\| ≤ 0.14) | 6.7e-3 rad, 4.8e-4 m | 6.6e-2 rad, 7.7e-3 m |
+//! | 3 runs where the pole falls over (\|θ\| up to 4.75 rad) | 5.2e-3 rad, 5.7e-3 m | 3.1e-1 rad, 8.2e-2 m |
 //!
 //! So this port is about ten times closer to the exact cart-pole than Gymnasium's own
 //! integration. Reset draws come from our PCG stream, not NumPy's: seeds do not match

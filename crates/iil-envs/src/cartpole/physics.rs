@@ -99,9 +99,13 @@ impl CartPolePhysics {
         impulse_joints.insert(rail, cart, PrismaticJointBuilder::new(Vector::X), true);
         impulse_joints.insert(cart, pole, RevoluteJointBuilder::new(), true);
 
+        // No stabilization pass: with no contacts it only takes the joints' position-correction
+        // velocity back out, and measured it made the cart-pole less faithful (3.5e-2 rad off
+        // over a fall, against 5.2e-3 without) at 15% more time per step.
         let integration_parameters = IntegrationParameters {
             dt: TAU,
             num_solver_iterations: SUBSTEPS,
+            num_internal_stabilization_iterations: 0,
             ..IntegrationParameters::default()
         };
 

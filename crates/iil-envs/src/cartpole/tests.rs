@@ -2,6 +2,9 @@
 
 use super::*;
 
+/// The fidelity bar of `envs.md`: 0.01 rad and 0.01 m over 50 steps.
+const TOLERANCE: f64 = 0.01;
+
 /// The frictionless cart-pole ODE of `envs.md` (Gymnasium's model) in f64.
 fn derivative(s: [f64; 4], force: f64) -> [f64; 4] {
     let (g, m_cart, m_pole, l) = (9.8, 1.0, 0.1, 0.5);
@@ -70,10 +73,6 @@ fn in_episode_cases() -> Vec<(CartPoleState, Policy)> {
     cases
 }
 
-/// Tolerance through a full fall: the first-order integrator's lag grows with the speeds of a
-/// pole swinging through 4 rad (see the env doc comment).
-const FALL_TOLERANCE: f64 = 0.05;
-
 /// Starts and policies that let the pole fall right over within the 50 steps.
 fn falling_cases() -> Vec<(CartPoleState, Policy)> {
     vec![
@@ -140,7 +139,7 @@ fn fidelity_to_the_exact_ode_over_50_steps() {
         max_theta <= f64::from(THETA_THRESHOLD),
         "a case left the episode"
     );
-    assert!(theta < 0.01 && x < 0.01, "{theta} rad, {x} m");
+    assert!(theta < TOLERANCE && x < TOLERANCE, "{theta} rad, {x} m");
     // The reference is discriminating: Euler's error shows in it.
     assert!(euler_theta > theta, "{euler_theta} vs {theta}");
 }
@@ -154,10 +153,7 @@ fn fidelity_through_a_full_fall() {
          Gymnasium's Euler {euler_theta:.2e} rad, {euler_x:.2e} m"
     );
     assert!(max_theta > 1.5, "the pole did not fall: {max_theta}");
-    assert!(
-        theta < FALL_TOLERANCE && x < FALL_TOLERANCE,
-        "{theta} rad, {x} m"
-    );
+    assert!(theta < TOLERANCE && x < TOLERANCE, "{theta} rad, {x} m");
 }
 
 #[test]
