@@ -20,13 +20,18 @@ fn episode_return(env: &mut dyn Env, seed: u64) -> Result<(f64, usize), iil_envs
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let episodes: u64 = match std::env::args().nth(1) {
-        Some(text) => text.parse().map_err(|e| format!("EPISODES {text:?}: {e}"))?,
+        Some(text) => text
+            .parse()
+            .map_err(|e| format!("EPISODES {text:?}: {e}"))?,
         None => 20,
     };
     if episodes == 0 {
         return Err("EPISODES must be at least 1".into());
     }
-    println!("{:<28} {:>9} {:>9} {:>9} {:>9} {:>8}", "env", "mean", "min", "max", "solved", "steps");
+    println!(
+        "{:<28} {:>9} {:>9} {:>9} {:>9} {:>8}",
+        "env", "mean", "min", "max", "solved", "steps"
+    );
     for id in iil_envs::ids() {
         let mut env = iil_envs::make(id, &Options::new())?;
         let mut returns = Vec::new();

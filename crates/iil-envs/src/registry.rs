@@ -1,6 +1,6 @@
 //! Every env by id: `make("CartPole-v0", &options)`.
 
-use crate::{Env, EnvError, Options, reacher::Reacher};
+use crate::{Env, EnvError, Options, cartpole::CartPole, reacher::Reacher};
 
 /// One registered env id.
 pub struct Registration {
@@ -12,6 +12,16 @@ pub struct Registration {
 
 /// All registered envs, in a stable order.
 pub const REGISTRY: &[Registration] = &[
+    Registration {
+        id: "CartPole-v0",
+        summary: "cart-pole on rapier2d, Discrete(2), 200 steps",
+        make: CartPole::v0,
+    },
+    Registration {
+        id: "CartPole-v1",
+        summary: "cart-pole on rapier2d, Discrete(2), 500 steps",
+        make: CartPole::v1,
+    },
     Registration {
         id: crate::reacher::REACHER_ID,
         summary: "two-link arm reaching a random target (Gymnasium Reacher-v5 on rapier2d)",

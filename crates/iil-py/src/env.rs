@@ -19,7 +19,9 @@ pub struct PyEnv {
 #[pyo3(signature = (id, options = None))]
 pub fn make(id: &str, options: Option<&Bound<'_, PyDict>>) -> Result<PyEnv, Error> {
     let options = options.map(to_options).transpose()?.unwrap_or_default();
-    Ok(PyEnv { inner: iil_envs::make(id, &options)? })
+    Ok(PyEnv {
+        inner: iil_envs::make(id, &options)?,
+    })
 }
 
 /// The registered env ids.
@@ -93,7 +95,13 @@ impl PyEnv {
         for (key, value) in &step.info {
             info.set_item(key, value).map_err(py_value)?;
         }
-        Ok((obs_to_py(py, step.obs)?, step.reward, step.terminated, step.truncated, info))
+        Ok((
+            obs_to_py(py, step.obs)?,
+            step.reward,
+            step.terminated,
+            step.truncated,
+            info,
+        ))
     }
 
     /// The privileged physical state (names in `state_names`).
@@ -108,7 +116,9 @@ impl PyEnv {
 
     /// A snapshot of the whole env (PRNG included).
     fn clone(&self) -> PyEnv {
-        PyEnv { inner: self.inner.clone() }
+        PyEnv {
+            inner: self.inner.clone(),
+        }
     }
 
     fn __repr__(&self) -> String {
@@ -127,10 +137,14 @@ impl PyEnv {
             ))
         };
         match spec.action_space {
-            Space::Discrete { .. } => {
-                value.extract::<usize>().map(Action::Discrete).map_err(|_| unreadable())
-            }
-            _ => value.extract::<Vec<f32>>().map(Action::Continuous).map_err(|_| unreadable()),
+            Space::Discrete { .. } => value
+                .extract::<usize>()
+                .map(Action::Discrete)
+                .map_err(|_| unreadable()),
+            _ => value
+                .extract::<Vec<f32>>()
+                .map(Action::Continuous)
+                .map_err(|_| unreadable()),
         }
     }
 }
@@ -141,7 +155,10 @@ fn py_value(e: PyErr) -> Error {
 
 /// A Python dict of options as the JSON object the envs take.
 fn to_options(dict: &Bound<'_, PyDict>) -> Result<Options, Error> {
-    let json = dict.py().import("json").and_then(|m| m.call_method1("dumps", (dict,)));
+    let json = dict
+        .py()
+        .import("json")
+        .and_then(|m| m.call_method1("dumps", (dict,)));
     let text: String = json.and_then(|s| s.extract()).map_err(py_value)?;
     serde_json::from_str(&text).map_err(|e| Error::Value(format!("options: {e}")))
 }
