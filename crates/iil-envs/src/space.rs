@@ -2,12 +2,12 @@
 
 use std::fmt;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::EnvError;
 
 /// A space of actions or observations, as Gymnasium's `Discrete` and `Box`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Space {
     /// `{0, 1, ..., n - 1}`.
@@ -80,7 +80,7 @@ impl fmt::Display for Space {
 }
 
 /// An action: an index into a `Discrete` space or a vector in a `Box`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Action {
     Discrete(usize),

@@ -1,1 +1,113 @@
-fn main() {}
+//! `iil-teach`: the command line of the teaching workbench.
+
+use std::{
+    io::{self, Write},
+    path::PathBuf,
+    process::ExitCode,
+};
+
+use anyhow::{Context, bail};
+use clap::{Parser, Subcommand};
+use iil_teach::log;
+
+/// The GUI-less teaching workbench: logs of teaching sessions and their tools.
+#[derive(Parser)]
+#[command(name = "iil-teach", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Summarise a run's MCAP log: runs, episodes, evaluations, feedback, channels.
+    ///
+    /// Reads the file front to back, so it also works on a log whose writer died (no
+    /// footer): it then reports everything up to the last complete chunk and why it stopped.
+    Inspect {
+        /// The log to read.
+        file: PathBuf,
+        /// Print the summary as one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Rebuild a log whose writer died into a clean, finished MCAP file.
+    ///
+    /// Every complete chunk, metadata record and attachment of IN is copied to OUT, in order,
+    /// with the chunk boundaries of IN; reading stops at the first cut or damaged record (at
+    /// most the last second of a run, since the writer closes a chunk at least once a second).
+    /// OUT gets a summary section and footer, so any MCAP reader opens it.
+    Recover {
+        /// The damaged log.
+        input: PathBuf,
+        /// Where to write the rebuilt log (must differ from IN).
+        output: PathBuf,
+        /// Overwrite OUT if it exists.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    let mut stdout = io::stdout().lock();
+    match cli.command {
+        Command::Inspect { file, json } => {
+            let inspection =
+                log::inspect(&file).with_context(|| format!("inspecting {}", file.display()))?;
+            if json {
+                serde_json::to_writer_pretty(&mut stdout, &inspection)?;
+                writeln!(stdout)?;
+            } else {
+                write!(stdout, "{inspection}")?;
+            }
+        }
+        Command::Recover {
+            input,
+            output,
+            force,
+        } => {
+            if output.exists() && !force {
+                bail!("{} exists; pass --force to overwrite it", output.display());
+            }
+            let r = log::recover(&input, &output).with_context(|| {
+                format!("recovering {} into {}", input.display(), output.display())
+            })?;
+            writeln!(
+                stdout,
+                "recovered {} messages, {} metadata records, {} attachments from {} complete chunks into {}",
+                r.messages,
+                r.metadata,
+                r.attachments,
+                r.end.chunks,
+                output.display()
+            )?;
+            match (&r.end.stopped, r.end.complete) {
+                (_, true) => writeln!(stdout, "the input was complete")?,
+                (Some(reason), false) => writeln!(stdout, "the input stopped early: {reason}")?,
+                (None, false) => {}
+            }
+        }
+    }
+    stdout.flush()?;
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("iil-teach: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// A closed stdout (`iil-teach inspect f.mcap | head`) is not an error.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        cause
+            .downcast_ref::<io::Error>()
+            .is_some_and(|e| e.kind() == io::ErrorKind::BrokenPipe)
+    })
+}

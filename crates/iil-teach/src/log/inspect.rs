@@ -1,0 +1,226 @@
+//! A summary of a log: runs, episodes, evaluations, feedback, per-channel message counts.
+//! Works on a file without footer too (it reads linearly, see [`scan`]).
+
+use std::{
+    collections::BTreeMap,
+    fmt,
+    fs::File,
+    io::{BufReader, Read},
+    path::Path,
+};
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use super::{CONFIG_METADATA, Item, LogError, Topic, scan};
+use crate::records::{EpisodeSummary, EvaluationSummary, FeedbackEvent, Phase, Transition};
+
+/// Figures of one run in a log.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct RunStats {
+    /// Transitions per phase.
+    pub steps: BTreeMap<Phase, u64>,
+    /// Transitions that had feedback, per phase.
+    pub steps_with_feedback: BTreeMap<Phase, u64>,
+    /// Raw feedback events received.
+    pub feedback_events: u64,
+    /// Finished episodes per phase.
+    pub episodes: BTreeMap<Phase, u64>,
+    /// Mean feedback rate of the training episodes.
+    pub train_feedback_rate: Option<f64>,
+    /// Evaluations (one per training episode).
+    pub evaluations: u64,
+    pub last_evaluation_mean: Option<f64>,
+    pub best_evaluation_mean: Option<f64>,
+    /// The first training episode whose evaluation was solved.
+    pub solved_at: Option<u64>,
+}
+
+/// The summary of a log file.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Inspection {
+    /// The data section ended properly (the writer finished the file).
+    pub complete: bool,
+    /// Why reading stopped early (a cut or damaged file), if it did.
+    pub stopped: Option<String>,
+    /// Complete chunks read.
+    pub chunks: u64,
+    /// Messages per channel topic.
+    pub channels: BTreeMap<String, u64>,
+    pub runs: BTreeMap<String, RunStats>,
+    /// Metadata record names, in file order.
+    pub metadata: Vec<String>,
+    /// Attachment names and sizes in bytes, in file order.
+    pub attachments: Vec<(String, usize)>,
+    /// Messages on our channels that do not parse as their record type.
+    pub unreadable: u64,
+    /// The first of those parse errors.
+    pub first_unreadable: Option<String>,
+}
+
+/// Inspects the log at `path`.
+pub fn inspect(path: &Path) -> Result<Inspection, LogError> {
+    let file = File::open(path).map_err(|e| LogError::io(path, e))?;
+    inspect_reader(BufReader::new(file))
+}
+
+/// Inspects a log read from `input`.
+pub fn inspect_reader(input: impl Read) -> Result<Inspection, LogError> {
+    let mut out = Inspection::default();
+    let mut rates: BTreeMap<String, (f64, u64)> = BTreeMap::new();
+    let end = scan(input, |item| {
+        match item {
+            Item::Message(m) => {
+                *out.channels.entry(m.channel.topic.clone()).or_default() += 1;
+                if let Some(topic) = Topic::from_name(&m.channel.topic) {
+                    out.record(topic, &m.data, &mut rates);
+                }
+            }
+            Item::Metadata(m) => {
+                if m.name == CONFIG_METADATA {
+                    if let Some(run) = m.metadata.get("run") {
+                        out.runs.entry(run.clone()).or_default();
+                    }
+                }
+                out.metadata.push(m.name);
+            }
+            Item::Attachment(a) => out.attachments.push((a.name, a.data.len())),
+            Item::ChunkEnd => {}
+        }
+        Ok(())
+    })?;
+    for (run, (sum, n)) in rates {
+        out.runs.entry(run).or_default().train_feedback_rate = Some(sum / n as f64);
+    }
+    out.complete = end.complete;
+    out.stopped = end.stopped;
+    out.chunks = end.chunks;
+    Ok(out)
+}
+
+impl Inspection {
+    fn record(&mut self, topic: Topic, data: &[u8], rates: &mut BTreeMap<String, (f64, u64)>) {
+        match topic {
+            Topic::Transition => {
+                if let Some(t) = self.parse::<Transition>(data) {
+                    let run = self.runs.entry(t.run).or_default();
+                    *run.steps.entry(t.phase).or_default() += 1;
+                    if t.feedback.is_some() {
+                        *run.steps_with_feedback.entry(t.phase).or_default() += 1;
+                    }
+                }
+            }
+            Topic::Feedback => {
+                if let Some(e) = self.parse::<FeedbackEvent>(data) {
+                    self.runs.entry(e.run).or_default().feedback_events += 1;
+                }
+            }
+            Topic::Episode => {
+                if let Some(s) = self.parse::<EpisodeSummary>(data) {
+                    if s.phase == Phase::Train {
+                        let rate = rates.entry(s.run.clone()).or_default();
+                        *rate = (rate.0 + s.feedback_rate, rate.1 + 1);
+                    }
+                    let run = self.runs.entry(s.run).or_default();
+                    *run.episodes.entry(s.phase).or_default() += 1;
+                }
+            }
+            Topic::Evaluation => {
+                if let Some(s) = self.parse::<EvaluationSummary>(data) {
+                    let run = self.runs.entry(s.run).or_default();
+                    run.evaluations += 1;
+                    run.last_evaluation_mean = Some(s.mean);
+                    let best = run.best_evaluation_mean.map_or(s.mean, |b| b.max(s.mean));
+                    run.best_evaluation_mean = Some(best);
+                    if s.solved && run.solved_at.is_none() {
+                        run.solved_at = Some(s.after_episode);
+                    }
+                }
+            }
+            Topic::Camera => {}
+        }
+    }
+
+    /// Parses one message, counting it as unreadable if it does not parse.
+    fn parse<T: DeserializeOwned>(&mut self, data: &[u8]) -> Option<T> {
+        match serde_json::from_slice(data) {
+            Ok(record) => Some(record),
+            Err(e) => {
+                self.unreadable += 1;
+                self.first_unreadable.get_or_insert_with(|| e.to_string());
+                None
+            }
+        }
+    }
+}
+
+fn per_phase(counts: &BTreeMap<Phase, u64>) -> String {
+    if counts.is_empty() {
+        return "0".into();
+    }
+    let parts: Vec<String> = counts
+        .iter()
+        .map(|(p, n)| format!("{} {n}", p.name()))
+        .collect();
+    parts.join(", ")
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or("-".into(), |x| format!("{x:.2}"))
+}
+
+impl fmt::Display for Inspection {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let state = match (&self.stopped, self.complete) {
+            (_, true) => "complete".to_string(),
+            (Some(reason), false) => {
+                format!("incomplete (read up to the last complete record: {reason})")
+            }
+            (None, false) => "incomplete".to_string(),
+        };
+        writeln!(f, "file:         {state}, {} chunks", self.chunks)?;
+        writeln!(f, "channels:")?;
+        for (topic, n) in &self.channels {
+            writeln!(f, "  {topic:<18} {n:>9} messages")?;
+        }
+        writeln!(f, "metadata:     {}", self.metadata.join(", "))?;
+        let attachments: Vec<String> = self
+            .attachments
+            .iter()
+            .map(|(name, n)| format!("{name} ({n} bytes)"))
+            .collect();
+        writeln!(
+            f,
+            "attachments:  {}",
+            if attachments.is_empty() {
+                "none".into()
+            } else {
+                attachments.join(", ")
+            }
+        )?;
+        for (name, run) in &self.runs {
+            writeln!(f, "run {name}:")?;
+            writeln!(f, "  steps:          {}", per_phase(&run.steps))?;
+            writeln!(
+                f,
+                "  with feedback:  {}",
+                per_phase(&run.steps_with_feedback)
+            )?;
+            writeln!(f, "  feedback events {}", run.feedback_events)?;
+            writeln!(f, "  episodes:       {}", per_phase(&run.episodes))?;
+            writeln!(f, "  train feedback rate {}", opt(run.train_feedback_rate))?;
+            writeln!(
+                f,
+                "  evaluations:    {} (last mean {}, best {}, solved at {})",
+                run.evaluations,
+                opt(run.last_evaluation_mean),
+                opt(run.best_evaluation_mean),
+                run.solved_at.map_or("-".into(), |e| format!("episode {e}"))
+            )?;
+        }
+        if let Some(e) = &self.first_unreadable {
+            writeln!(f, "unreadable:   {} messages (first: {e})", self.unreadable)?;
+        }
+        Ok(())
+    }
+}

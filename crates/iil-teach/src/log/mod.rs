@@ -1,0 +1,73 @@
+//! The MCAP log of a run (`docs/mcap.md`): JSON-schema channels with JSON messages, so
+//! Foxglove and the official `mcap` readers open it without our code.
+//!
+//! - [`RunLog`] writes: `/iil/transition`, `/iil/feedback`, `/iil/episode`, `/iil/evaluation`,
+//!   `/iil/camera`, the `iil.config` metadata record and safetensors attachments, in zstd
+//!   chunks closed by a [`ChunkPolicy`].
+//! - [`scan`] reads any log linearly, a finished one or one whose writer died.
+//! - [`recover`] rebuilds a clean file from what [`scan`] can read; [`inspect`] summarises it.
+//!
+//! ```
+//! use std::path::Path;
+//! use iil_teach::log::{ChunkPolicy, RunInfo, RunLog, inspect_reader};
+//! use iil_teach::records::{EpisodeSummary, Phase};
+//!
+//! let info = RunInfo { run: "demo".into(), config: serde_json::json!({"env": "CartPole-v0"}), seed: 0 };
+//! let mut log = RunLog::new(Vec::new(), Path::new("demo.mcap"), &info, ChunkPolicy::default()).unwrap();
+//! let summary = EpisodeSummary { run: "demo".into(), phase: Phase::Train, episode: 0,
+//!     episode_return: 21.0, length: 21, feedback_count: 12, feedback_rate: 12.0 / 21.0,
+//!     terminated: true, truncated: false };
+//! log.episode(420_000_000, &summary).unwrap();
+//! let bytes = log.finish().unwrap();
+//! let inspection = inspect_reader(bytes.as_slice()).unwrap();
+//! assert_eq!(inspection.channels["/iil/episode"], 1);
+//! assert!(inspection.complete);
+//! ```
+
+mod chunks;
+mod image;
+mod inspect;
+mod recover;
+mod scan;
+mod topic;
+mod writer;
+
+use std::path::{Path, PathBuf};
+
+pub use chunks::ChunkPolicy;
+pub use image::{RawImage, Time, base64};
+pub use inspect::{Inspection, RunStats, inspect, inspect_reader};
+pub use recover::{Recovery, recover, recover_to};
+pub use scan::{Item, ScanEnd, scan};
+pub use topic::Topic;
+pub use writer::{CONFIG_METADATA, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write_options};
+
+/// Everything writing or reading a log can fail with.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("reading the log: {0}")]
+    Read(std::io::Error),
+    #[error("MCAP: {0}")]
+    Mcap(#[from] mcap::McapError),
+    #[error("cannot encode a {topic} message as JSON: {source}")]
+    Json {
+        topic: &'static str,
+        source: serde_json::Error,
+    },
+    #[error("{}: the output is the input file; choose another output path", .0.display())]
+    SameFile(PathBuf),
+}
+
+impl LogError {
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        LogError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,182 @@
+//! The messages of the protocol, both directions, as serde types: one JSON object per line,
+//! tagged by `"type"`, unknown fields refused.
+
+use iil_envs::{Action, Space};
+use serde::{Deserialize, Serialize};
+
+use super::ErrorReply;
+use crate::{
+    keys::{KeyEvent, KeyInput},
+    records::{EpisodeSummary, EvaluationSummary, Phase},
+};
+
+/// A message from a teacher (a scripted client, the terminal client) to the daemon.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TeacherMessage {
+    /// Optional, first: the protocol version the client speaks and its name.
+    Hello {
+        protocol: u32,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        client: Option<String>,
+    },
+    /// A correction for step `step`, in the space of [`FeedbackSpace`]: h per component, each
+    /// in [−1, 1] or `null` (not corrected); for a discrete action space, `[k]`.
+    Feedback { step: u64, h: Vec<Option<f32>> },
+    /// The teacher's own action for step `step` (a number for a discrete space, an array for
+    /// a box).
+    Intervene { step: u64, action: Action },
+    /// No feedback for step `step` (lockstep clock only).
+    Step { step: u64 },
+    /// A person's key went down or up.
+    Key { key: KeyInput, event: KeyEvent },
+    /// End the current episode now and start the next.
+    Reset {},
+    /// Stop the clock after the current step.
+    Pause {},
+    /// Restart the clock.
+    Resume {},
+    /// Attach the current weights (and buffers, counters) to the log.
+    Checkpoint {},
+    /// Ask for a [`StatusReply`].
+    Status {},
+    /// Finish the current step, write the summary, close the log, exit.
+    Shutdown {},
+}
+
+impl TeacherMessage {
+    /// The `"type"` of every teacher message.
+    pub const TYPES: [&'static str; 11] = [
+        "hello",
+        "feedback",
+        "intervene",
+        "step",
+        "key",
+        "reset",
+        "pause",
+        "resume",
+        "checkpoint",
+        "status",
+        "shutdown",
+    ];
+
+    /// The step number this message is for, if it carries one.
+    pub fn step(&self) -> Option<u64> {
+        match self {
+            TeacherMessage::Feedback { step, .. }
+            | TeacherMessage::Intervene { step, .. }
+            | TeacherMessage::Step { step } => Some(*step),
+            _ => None,
+        }
+    }
+}
+
+/// A message from the daemon to its teacher.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DaemonMessage {
+    /// First message of a session: what the teacher is teaching and how.
+    Ready(Ready),
+    /// Every step: what a person at the screen would see.
+    Observation(ObservationMessage),
+    /// An episode finished.
+    EpisodeEnd(EpisodeSummary),
+    /// The evaluation after a training episode finished.
+    Evaluation(EvaluationSummary),
+    /// A line that could not be used.
+    Error(ErrorReply),
+    /// The answer to `status`.
+    Status(StatusReply),
+}
+
+/// The session's clock (`daemon.md`, "Clocks").
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Clock {
+    /// The daemon waits at every step for the teacher's message for that step.
+    Lockstep,
+    /// The loop ticks at `hz` whatever the teacher does.
+    Realtime { hz: f64 },
+}
+
+/// What a `feedback` message's h must look like: the algorithm's feedback space.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FeedbackSpace {
+    /// A correction per action dimension (D-COACH on a box): h in [−1, 1] per name.
+    Action { names: Vec<String> },
+    /// A corrected discrete action (D-COACH on a discrete space): h = `[k]`, 0 ≤ k < n.
+    DiscreteAction { n: usize },
+    /// A correction per feature of φ (TIPS): h in [−1, 1] per feature.
+    State { features: Vec<String> },
+    /// The algorithm takes interventions (HG-DAgger): send `intervene`, not `feedback`.
+    Intervention,
+}
+
+/// The `ready` message.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ready {
+    /// The protocol version the daemon speaks ([`PROTOCOL_VERSION`](super::PROTOCOL_VERSION)).
+    pub protocol: u32,
+    /// The env id (`"CartPole-v0"`).
+    pub env: String,
+    pub observation_space: Space,
+    pub action_space: Space,
+    /// Names of the components of `state` in observations.
+    pub state_names: Vec<String>,
+    pub feedback: FeedbackSpace,
+    /// The keys the env gives a meaning to (the key map a client shows).
+    pub keys: Vec<KeyInput>,
+    pub clock: Clock,
+}
+
+/// An image observation is not sent inline: this names the logged image instead.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageRef {
+    /// The log channel holding the image (`/iil/camera`).
+    pub topic: String,
+    /// The image message's sequence number on that channel.
+    pub sequence: u32,
+    pub height: usize,
+    pub width: usize,
+}
+
+/// The observation part of an `observation` message.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ObsPayload {
+    Vector(Vec<f32>),
+    Image(ImageRef),
+}
+
+/// The `observation` message.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObservationMessage {
+    pub episode: u64,
+    /// The step a `feedback`, `intervene` or `step` answer must name.
+    pub step: u64,
+    pub phase: Phase,
+    pub obs: ObsPayload,
+    pub state: Vec<f32>,
+    /// The agent's proposed action.
+    pub proposed: Action,
+}
+
+/// The `status` reply.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StatusReply {
+    pub run: String,
+    pub phase: Phase,
+    pub episode: u64,
+    pub step: u64,
+    /// Steps over all phases so far.
+    pub global_step: u64,
+    pub paused: bool,
+    pub clock: Clock,
+    /// Steps with feedback so far in this run.
+    pub feedback_count: u64,
+}

@@ -1,0 +1,162 @@
+//! The typed records of a teaching session: what the log stores on its channels and what the
+//! daemon streams to its clients. One struct per record; the JSON schemas of the log
+//! (`log/schemas/`) describe exactly these serde forms.
+
+use iil_envs::Action;
+use serde::{Deserialize, Serialize};
+
+use crate::keys::{KeyEvent, KeyInput};
+
+/// The phase of a run a step or an episode belongs to (`experiments.md`).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// TIPS' pre-training of the forward dynamics model, before the taught episodes.
+    Pretrain,
+    /// A taught episode.
+    Train,
+    /// An evaluation episode after a training episode: no teacher, no updates.
+    Eval,
+    /// The test phase with the frozen policy.
+    Test,
+}
+
+impl Phase {
+    /// Every phase, in run order.
+    pub const ALL: [Phase; 4] = [Phase::Pretrain, Phase::Train, Phase::Eval, Phase::Test];
+
+    /// The protocol / log name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Pretrain => "pretrain",
+            Phase::Train => "train",
+            Phase::Eval => "eval",
+            Phase::Test => "test",
+        }
+    }
+}
+
+/// Who produced a feedback signal.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeedbackSource {
+    /// A scripted teacher running in-process.
+    Scripted,
+    /// A client of the daemon sending `feedback` / `intervene` messages.
+    Protocol,
+    /// A person's keys (`key` messages).
+    Keyboard,
+}
+
+/// The feedback applied at one step, as it reached the algorithm.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AppliedFeedback {
+    /// A correction in action space: h per action dimension (`null`: not corrected), or for a
+    /// discrete action space a one-element h holding the corrected action.
+    ActionCorrection {
+        h: Vec<Option<f32>>,
+        source: FeedbackSource,
+    },
+    /// A correction in state space: h per feature of φ (`null`: that feature not corrected).
+    StateCorrection {
+        h: Vec<Option<f32>>,
+        source: FeedbackSource,
+    },
+    /// The teacher's own action, which replaced the agent's.
+    Intervention {
+        action: Action,
+        source: FeedbackSource,
+    },
+}
+
+/// One step of any phase (channel `/iil/transition`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Transition {
+    /// The run's name (one file per run; a resumed session keeps the name).
+    pub run: String,
+    /// Episode index within its phase, from 0.
+    pub episode: u64,
+    /// Step index within the episode, from 0.
+    pub step: u64,
+    pub phase: Phase,
+    /// The observation vector; `None` for image observations (see `/iil/camera`).
+    pub obs: Option<Vec<f32>>,
+    /// The env's privileged state (`EnvSpec::state_names`).
+    pub state: Vec<f32>,
+    /// The agent's proposed action.
+    pub proposed: Action,
+    /// The teacher's feedback at this step, if any.
+    pub feedback: Option<AppliedFeedback>,
+    /// The action label the feedback produced (action-space algorithms).
+    pub label: Option<Vec<f32>>,
+    /// The desired next state the feedback produced (state-space algorithms).
+    pub desired_state: Option<Vec<f32>>,
+    /// The action the env was stepped with (the proposed one unless a teacher intervened).
+    pub executed: Action,
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+}
+
+/// A raw feedback signal as the daemon received it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FeedbackSignal {
+    /// A key press or release.
+    Key { key: KeyInput, event: KeyEvent },
+    /// A correction h for `step` (action or state space).
+    Correction { step: u64, h: Vec<Option<f32>> },
+    /// An intervention for `step`.
+    Intervention { step: u64, action: Action },
+}
+
+/// Every raw feedback event as received, with its arrival time (channel `/iil/feedback`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeedbackEvent {
+    pub run: String,
+    /// Nanoseconds since the session started when the event arrived: wall time with the
+    /// realtime clock, simulated time in lockstep.
+    pub arrival_ns: u64,
+    /// The global step count (over all phases) at arrival.
+    pub global_step: u64,
+    pub source: FeedbackSource,
+    pub signal: FeedbackSignal,
+}
+
+/// The summary of one finished episode (channel `/iil/episode`, message `episode_end`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EpisodeSummary {
+    pub run: String,
+    pub phase: Phase,
+    /// Episode index within its phase, from 0.
+    pub episode: u64,
+    #[serde(rename = "return")]
+    pub episode_return: f64,
+    /// Steps taken.
+    pub length: u64,
+    /// Steps that had feedback (the thesis' h_counter).
+    pub feedback_count: u64,
+    /// `feedback_count / length` (0 for an empty episode).
+    pub feedback_rate: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+}
+
+/// The evaluation after one training episode (channel `/iil/evaluation`, message `evaluation`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvaluationSummary {
+    pub run: String,
+    /// The training episode this evaluation follows.
+    pub after_episode: u64,
+    /// The returns of the evaluation episodes (9 in the thesis' protocol).
+    pub returns: Vec<f64>,
+    /// Their mean: the learning curve's point for `after_episode`.
+    pub mean: f64,
+    /// `mean` reached the env's solved threshold.
+    pub solved: bool,
+}
