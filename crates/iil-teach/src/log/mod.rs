@@ -38,7 +38,7 @@ pub use chunks::ChunkPolicy;
 pub use image::{RawImage, Time, base64};
 pub use inspect::{Inspection, RunStats, inspect, inspect_reader};
 pub use recover::{Recovery, recover, recover_to};
-pub use scan::{Item, ScanEnd, scan};
+pub use scan::{Item, MAX_RECORD_BYTES, ScanEnd, scan};
 pub use topic::Topic;
 pub use writer::{CONFIG_METADATA, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write_options};
 

@@ -6,8 +6,8 @@ use std::{borrow::Cow, io::Read};
 
 use mcap::{
     Attachment, Message,
-    read::{ChannelAccumulator, ChunkReader},
-    records::{Metadata, Record},
+    read::ChannelAccumulator,
+    records::{Metadata, Record, op},
     sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions},
 };
 
@@ -23,6 +23,9 @@ pub enum Item {
     /// The end of a complete chunk (after its messages).
     ChunkEnd,
 }
+
+/// The largest record (or decompressed chunk) a scan accepts; a larger length is damage.
+pub const MAX_RECORD_BYTES: usize = 256 << 20;
 
 /// How a scan ended.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -42,9 +45,11 @@ pub fn scan(
 ) -> Result<ScanEnd, LogError> {
     let options = LinearReaderOptions::default()
         .with_skip_end_magic(true)
-        .with_emit_chunks(true);
+        .with_emit_chunks(true)
+        .with_record_length_limit(MAX_RECORD_BYTES);
     let mut reader = LinearReader::new_with_options(options);
     let mut channels = ChannelAccumulator::default();
+    let mut raw_chunk = Vec::new();
     let mut end = ScanEnd {
         complete: false,
         stopped: None,
@@ -64,7 +69,16 @@ pub fn scan(
                 reader.notify_read(read);
                 continue;
             }
-            Ok(LinearReadEvent::Record { opcode, data }) => mcap::parse_record(opcode, data),
+            Ok(LinearReadEvent::Record { opcode, data }) => {
+                if opcode == op::CHUNK {
+                    // Kept framed (opcode, length, body) for the chunk's own reader.
+                    raw_chunk.clear();
+                    raw_chunk.push(op::CHUNK);
+                    raw_chunk.extend_from_slice(&(data.len() as u64).to_le_bytes());
+                    raw_chunk.extend_from_slice(data);
+                }
+                mcap::parse_record(opcode, data)
+            }
             Err(e) => Err(e),
         };
         let step = match record {
@@ -72,8 +86,8 @@ pub fn scan(
                 end.complete = true;
                 return Ok(end);
             }
-            Ok(Record::Chunk { header, data }) => {
-                chunk(header, &data, &mut channels, &mut visit).map(|()| end.chunks += 1)
+            Ok(Record::Chunk { .. }) => {
+                chunk(&raw_chunk, &mut channels, &mut visit).map(|()| end.chunks += 1)
             }
             Ok(record) => outside_chunk(record, &mut channels, &mut visit),
             Err(e) => Err(Halt::Stop(e.to_string())),
@@ -105,17 +119,37 @@ impl From<mcap::McapError> for Halt {
     }
 }
 
+/// Delivers the records of one chunk record (`framed`: opcode, length, body), all or none:
+/// the whole chunk is decompressed and its CRC checked before any record is delivered.
 fn chunk(
-    header: mcap::records::ChunkHeader,
-    data: &[u8],
+    framed: &[u8],
     channels: &mut ChannelAccumulator<'static>,
     visit: &mut impl FnMut(Item) -> Result<(), LogError>,
 ) -> Result<(), Halt> {
-    // Decompress and check the whole chunk (CRC included) before delivering any of it.
-    let records: Vec<Record<'static>> = ChunkReader::new(header, data)?
-        .map(|r| r.map(Record::into_owned))
-        .collect::<Result<_, _>>()
-        .map_err(|e| Halt::Stop(format!("damaged chunk: {e}")))?;
+    let options = LinearReaderOptions::default()
+        .with_skip_start_magic(true)
+        .with_skip_end_magic(true)
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(MAX_RECORD_BYTES);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut input = framed;
+    let mut records = Vec::new();
+    while let Some(event) = reader.next_event() {
+        match event {
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let n = need.min(input.len());
+                reader.insert(n).copy_from_slice(&input[..n]);
+                reader.notify_read(n);
+                input = &input[n..];
+            }
+            Ok(LinearReadEvent::Record { opcode, data }) => {
+                let record = mcap::parse_record(opcode, data)
+                    .map_err(|e| Halt::Stop(format!("damaged chunk: {e}")))?;
+                records.push(record.into_owned());
+            }
+            Err(e) => return Err(Halt::Stop(format!("damaged chunk: {e}"))),
+        }
+    }
     for record in records {
         outside_chunk(record, channels, visit)?;
     }
