@@ -55,9 +55,20 @@ pub fn transition(
         *x = (*x * 0.98 + 0.02 * g.unit() * (i as f32 + 1.0)).clamp(-2.4, 2.4);
     }
     let proposed = (g.next() & 1) as usize;
-    let feedback = (g.next() % 10 < 6).then(|| AppliedFeedback::ActionCorrection {
-        h: vec![Some((1 - proposed) as f32)],
-        source: FeedbackSource::Scripted,
+    // Mostly action corrections, now and then the other kinds (for schema coverage).
+    let feedback = (g.next() % 10 < 6).then(|| match g.next() % 8 {
+        0 => AppliedFeedback::StateCorrection {
+            h: vec![Some(1.0), None],
+            source: FeedbackSource::Keyboard,
+        },
+        1 => AppliedFeedback::Intervention {
+            action: Action::Discrete(1 - proposed),
+            source: FeedbackSource::Protocol,
+        },
+        _ => AppliedFeedback::ActionCorrection {
+            h: vec![Some((1 - proposed) as f32)],
+            source: FeedbackSource::Scripted,
+        },
     });
     let label = feedback.as_ref().map(|_| vec![(1 - proposed) as f32]);
     Transition {
@@ -104,9 +115,19 @@ pub fn write_run<W: Write>(
                     arrival_ns: t * DT_NS,
                     global_step: t,
                     source: FeedbackSource::Keyboard,
-                    signal: FeedbackSignal::Key {
-                        key: KeyInput::Feedback(Key::Left),
-                        event: KeyEvent::Press,
+                    signal: match step % 30 {
+                        0 => FeedbackSignal::Key {
+                            key: KeyInput::Feedback(Key::Left),
+                            event: KeyEvent::Press,
+                        },
+                        10 => FeedbackSignal::Correction {
+                            step,
+                            h: vec![Some(-1.0), None],
+                        },
+                        _ => FeedbackSignal::Intervention {
+                            step,
+                            action: Action::Continuous(vec![0.5, -0.25]),
+                        },
                     },
                 };
                 log.feedback(t * DT_NS, &event)?;

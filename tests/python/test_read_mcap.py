@@ -1,0 +1,64 @@
+"""The official Python `mcap` reader opens iil's logs, finished or cut: run with pytest.
+
+Builds the sample logs with `cargo run -p iil-teach --example sample_log` and compares what
+Python reads with what `iil-teach inspect --json` reports.
+"""
+
+import json
+import pathlib
+import subprocess
+
+import pytest
+
+from read_mcap import read, read_indexed
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def cargo(*args):
+    out = subprocess.run(["cargo", "run", "-q", "-p", "iil-teach", *args], cwd=ROOT,
+                         check=True, capture_output=True, text=True)
+    return out.stdout
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("logs")
+    cargo("--example", "sample_log", "--", str(d))
+    return d
+
+
+def inspect(path):
+    return json.loads(cargo("--", "inspect", "--json", str(path)))
+
+
+def test_complete_log_reads_and_validates(logs):
+    s = read(logs / "complete.mcap")
+    assert s["complete"]
+    assert s["channels"] == {"/iil/camera": 2, "/iil/episode": 3, "/iil/evaluation": 3,
+                             "/iil/feedback": 36, "/iil/transition": 360}
+    config = s["metadata"]["iil.config"]
+    assert json.loads(config["config"])["env"] == "CartPole-v0"
+    assert config["seed"] == "0"
+    assert s["attachments"][0]["name"] == "policy.safetensors"
+    assert s["attachments"][0]["media_type"] == "application/x-safetensors"
+    assert read_indexed(logs / "complete.mcap") == s["channels"]
+    assert inspect(logs / "complete.mcap")["channels"] == s["channels"]
+
+
+def test_cut_log_reads_up_to_the_last_complete_chunk(logs):
+    s = read(logs / "cut.mcap")
+    full = read(logs / "complete.mcap")
+    assert not s["complete"]
+    assert 0 < s["channels"]["/iil/transition"] < full["channels"]["/iil/transition"]
+    # Python's linear read and our own inspect agree message for message.
+    assert inspect(logs / "cut.mcap")["channels"] == s["channels"]
+
+
+def test_recovered_log_is_a_finished_file(logs, tmp_path):
+    out = tmp_path / "recovered.mcap"
+    cargo("--", "recover", str(logs / "cut.mcap"), str(out))
+    s = read(out)
+    assert s["complete"]
+    assert s["channels"] == read(logs / "cut.mcap")["channels"]
+    assert read_indexed(out) == s["channels"]
