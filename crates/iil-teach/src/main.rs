@@ -55,7 +55,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let inspection =
                 log::inspect(&file).with_context(|| format!("inspecting {}", file.display()))?;
             if json {
-                serde_json::to_writer_pretty(&mut stdout, &inspection)?;
+                serde_json::to_writer_pretty(&mut stdout, &inspection).map_err(io::Error::from)?;
                 writeln!(stdout)?;
             } else {
                 write!(stdout, "{inspection}")?;

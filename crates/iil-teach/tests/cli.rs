@@ -1,0 +1,157 @@
+//! The `iil-teach` binary: `inspect` and `recover`, their errors, `--help`, broken pipes.
+
+mod common;
+
+use std::{
+    path::{Path, PathBuf},
+    process::{Command, Output, Stdio},
+};
+
+use iil_teach::log::{ChunkPolicy, RunLog};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_iil-teach"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A finished log and a copy cut at 70% of its length, in a directory of their own.
+fn logs(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli")
+        .join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let complete = dir.join("complete.mcap");
+    let mut log = RunLog::create(&complete, &common::info(), ChunkPolicy::default()).unwrap();
+    common::write_run(&mut log, 3, 4, 100, |_, _| {}).unwrap();
+    log.finish().unwrap();
+    let bytes = std::fs::read(&complete).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 7 / 10]).unwrap();
+    (dir, complete, cut)
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn inspect_prints_the_summary_of_finished_and_cut_logs() {
+    let (_, complete, cut) = logs("inspect");
+    let out = run(&["inspect", path(&complete)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("file:         complete"), "{stdout}");
+    assert!(
+        stdout.contains("/iil/transition") && stdout.contains("400 messages"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("run cartpole-dcoach-s0:") && stdout.contains("episodes:       train 4")
+    );
+
+    let out = run(&["inspect", "--json", path(&cut)]);
+    assert!(out.status.success());
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["complete"], false);
+    let steps = json["channels"]["/iil/transition"].as_u64().unwrap();
+    assert!(steps > 0 && steps < 400, "{steps}");
+}
+
+#[test]
+fn recover_writes_a_finished_file_and_refuses_to_overwrite() {
+    let (dir, _, cut) = logs("recover");
+    let out_file = dir.join("recovered.mcap");
+    let _ = std::fs::remove_file(&out_file);
+    let out = run(&["recover", path(&cut), path(&out_file)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("recovered") && stdout.contains("stopped early"),
+        "{stdout}"
+    );
+    let bytes = std::fs::read(&out_file).unwrap();
+    assert!(
+        mcap::Summary::read(&bytes).unwrap().is_some(),
+        "the output has a summary"
+    );
+
+    let again = run(&["recover", path(&cut), path(&out_file)]);
+    assert_eq!(again.status.code(), Some(1));
+    let stderr = text(&again.stderr);
+    assert!(
+        stderr.starts_with("iil-teach: ") && stderr.contains("--force"),
+        "{stderr}"
+    );
+    assert!(
+        run(&["recover", "--force", path(&cut), path(&out_file)])
+            .status
+            .success()
+    );
+    let same = run(&["recover", "--force", path(&cut), path(&cut)]);
+    assert!(text(&same.stderr).contains("the output is the input file"));
+}
+
+#[test]
+fn errors_name_the_file_and_exit_non_zero() {
+    let out = run(&["inspect", "/nonexistent/run.mcap"]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("/nonexistent/run.mcap") && stderr.contains("No such file"),
+        "{stderr}"
+    );
+    let (dir, _, _) = logs("errors");
+    let junk = dir.join("junk.mcap");
+    std::fs::write(&junk, b"this is not an mcap file at all").unwrap();
+    let out = run(&["inspect", path(&junk)]);
+    assert!(
+        out.status.success(),
+        "a non-MCAP file is inspected as empty and incomplete"
+    );
+    assert!(
+        text(&out.stdout).contains("incomplete"),
+        "{}",
+        text(&out.stdout)
+    );
+}
+
+#[test]
+fn help_describes_every_subcommand_and_argument() {
+    let out = run(&["--help"]);
+    let help = text(&out.stdout);
+    assert!(
+        help.contains("inspect") && help.contains("recover"),
+        "{help}"
+    );
+    let inspect = text(&run(&["inspect", "--help"]).stdout);
+    assert!(
+        inspect.contains("no footer") && inspect.contains("--json") && inspect.contains("<FILE>"),
+        "{inspect}"
+    );
+    let recover = text(&run(&["recover", "--help"]).stdout);
+    for word in ["<INPUT>", "<OUTPUT>", "--force", "complete chunk"] {
+        assert!(recover.contains(word), "{word} missing from:\n{recover}");
+    }
+}
+
+#[test]
+fn a_closed_stdout_is_not_an_error() {
+    let (_, complete, _) = logs("pipe");
+    let mut child = bin()
+        .args(["inspect", "--json", path(&complete)])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
+}
