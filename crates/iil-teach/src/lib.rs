@@ -1,12 +1,13 @@
-//! The teaching side of iil: the daemon's protocol, a person's keys, the person model of the
-//! scripted teachers, and the MCAP log of a run.
+//! The teaching side of iil: the daemon's protocol ([`protocol`], `docs/protocol.md`), a
+//! person's keys ([`keys`]), the person model of the scripted teachers ([`person`]), the typed
+//! records of a session ([`records`]) and the MCAP log of a run ([`log`], `docs/mcap.md`).
+//! The binary `iil-teach` is a thin layer over this library.
 //!
 //! ```
-//! use iil_envs::{Action, Key, Keys};
 //! use iil_teach::person::{Person, PersonModel, Signal, View};
 //!
 //! // The `person` preset: p = 0.6, dead zone 0.1, 10% errors, 10 steps of reaction delay.
-//! let mut person = Person::new(PersonModel::person(), 0);
+//! let mut person = Person::new(PersonModel::person(), 0).unwrap();
 //! let mut given = 0;
 //! for t in 0..1000 {
 //!     // The expert's action minus the agent's: the teacher would press "right".

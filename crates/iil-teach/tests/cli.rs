@@ -109,17 +109,16 @@ fn errors_name_the_file_and_exit_non_zero() {
     );
     let (dir, _, _) = logs("errors");
     let junk = dir.join("junk.mcap");
-    std::fs::write(&junk, b"this is not an mcap file at all").unwrap();
-    let out = run(&["inspect", path(&junk)]);
-    assert!(
-        out.status.success(),
-        "a non-MCAP file is inspected as empty and incomplete"
-    );
-    assert!(
-        text(&out.stdout).contains("incomplete"),
-        "{}",
-        text(&out.stdout)
-    );
+    for bytes in [&b"this is not an mcap file at all"[..], b""] {
+        std::fs::write(&junk, bytes).unwrap();
+        let out = run(&["inspect", path(&junk)]);
+        assert_eq!(out.status.code(), Some(1));
+        let stderr = text(&out.stderr);
+        assert!(
+            stderr.contains("junk.mcap") && stderr.contains("not an MCAP file"),
+            "{stderr}"
+        );
+    }
 }
 
 #[test]

@@ -8,8 +8,8 @@ use std::{io::Cursor, path::Path, time::Duration};
 use iil_envs::Image;
 use iil_teach::{
     log::{
-        CONFIG_METADATA, ChunkPolicy, Item, RawImage, RunLog, SAFETENSORS_MEDIA_TYPE, Topic,
-        inspect_reader, recover_to, scan,
+        CONFIG_METADATA, ChunkPolicy, Item, LogError, RawImage, RunLog, SAFETENSORS_MEDIA_TYPE,
+        Topic, inspect_reader, recover_to, scan,
     },
     records::{Phase, Transition},
 };
@@ -202,7 +202,15 @@ fn recover_and_inspect_a_file_cut_at_any_offset() {
     offsets.sort_unstable();
     offsets.dedup();
     for &cut in offsets.iter().filter(|&&c| c <= bytes.len()) {
-        let (recovery, out) = recover_to(Cursor::new(&bytes[..cut]), Vec::new()).unwrap();
+        let (recovery, out) = match recover_to(Cursor::new(&bytes[..cut]), Vec::new()) {
+            Ok(recovered) => recovered,
+            // Cut inside the magic or the header record: not an MCAP file yet.
+            Err(LogError::NotMcap(_)) if cut < 64 => {
+                assert!(inspect_reader(&bytes[..cut]).is_err());
+                continue;
+            }
+            Err(e) => panic!("cut at {cut}: {e}"),
+        };
         let got = messages(&out);
         assert_eq!(got.len() as u64, recovery.messages);
         assert_eq!(&full[..got.len()], &got[..], "cut at {cut}: not a prefix");

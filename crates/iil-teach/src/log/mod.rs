@@ -59,6 +59,8 @@ pub enum LogError {
         topic: &'static str,
         source: serde_json::Error,
     },
+    #[error("not an MCAP file: {0}")]
+    NotMcap(String),
     #[error("{}: the output is the input file; choose another output path", .0.display())]
     SameFile(PathBuf),
 }

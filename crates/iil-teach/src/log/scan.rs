@@ -38,7 +38,8 @@ pub struct ScanEnd {
     pub chunks: u64,
 }
 
-/// Reads `input` linearly, calling `visit` for every item of every complete record.
+/// Reads `input` linearly, calling `visit` for every item of every complete record. An input
+/// that does not even start like an MCAP file (magic, header) is an error.
 pub fn scan(
     mut input: impl Read,
     mut visit: impl FnMut(Item) -> Result<(), LogError>,
@@ -50,6 +51,7 @@ pub fn scan(
     let mut reader = LinearReader::new_with_options(options);
     let mut channels = ChannelAccumulator::default();
     let mut raw_chunk = Vec::new();
+    let mut any_record = false;
     let mut end = ScanEnd {
         complete: false,
         stopped: None,
@@ -70,6 +72,7 @@ pub fn scan(
                 continue;
             }
             Ok(LinearReadEvent::Record { opcode, data }) => {
+                any_record = true;
                 if opcode == op::CHUNK {
                     // Kept framed (opcode, length, body) for the chunk's own reader.
                     raw_chunk.clear();
@@ -79,6 +82,7 @@ pub fn scan(
                 }
                 mcap::parse_record(opcode, data)
             }
+            Err(e) if !any_record => return Err(LogError::NotMcap(e.to_string())),
             Err(e) => Err(e),
         };
         let step = match record {
@@ -100,6 +104,9 @@ pub fn scan(
             }
             Err(Halt::Fail(e)) => return Err(e),
         }
+    }
+    if !any_record {
+        return Err(LogError::NotMcap("the file is empty".into()));
     }
     end.stopped = Some("the file ends without a data end record".into());
     Ok(end)
