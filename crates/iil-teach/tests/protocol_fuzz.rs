@@ -286,4 +286,25 @@ proptest! {
         };
         prop_assert_eq!(got, want, "{}", line);
     }
+
+    /// Every message a client can build is accepted as it serializes, whatever its values.
+    #[test]
+    fn serialized_messages_decode_to_themselves(
+        step in any::<u64>(),
+        h in prop::collection::vec(prop::option::of(-1.0f32..=1.0), 2),
+        client in any::<String>(),
+        kind in 0..4usize,
+    ) {
+        let feedback = FeedbackSpace::State { features: vec!["a".into(), "b".into()] };
+        let space = Space::uniform_box(2, -1.0, 1.0);
+        let e = Expect { step: Some(step), feedback: &feedback, action_space: &space, clock: Clock::Lockstep };
+        let message = match kind {
+            0 => TeacherMessage::Feedback { step, h },
+            1 => TeacherMessage::Step { step },
+            2 => TeacherMessage::Hello { protocol: 1, client: Some(client) },
+            _ => TeacherMessage::Checkpoint {},
+        };
+        let line = serde_json::to_string(&message).unwrap();
+        prop_assert_eq!(iil_teach::protocol::decode(1, &line, &e), Ok(message));
+    }
 }
