@@ -17,9 +17,12 @@ use iil_teach::{
 /// Simulated nanoseconds per step (CartPole's 0.02 s).
 pub const DT_NS: u64 = 20_000_000;
 
+/// The run's name.
+pub const RUN: &str = "cartpole-dcoach-s0";
+
 pub fn info() -> RunInfo {
     RunInfo {
-        run: "cartpole-dcoach-s0".into(),
+        run: RUN.into(),
         config: serde_json::json!({"env": "CartPole-v0", "algorithm": "d-coach", "teacher": "oracle"}),
         seed: 0,
     }
@@ -72,7 +75,7 @@ pub fn transition(
     });
     let label = feedback.as_ref().map(|_| vec![(1 - proposed) as f32]);
     Transition {
-        run: info().run,
+        run: RUN.to_string(),
         episode,
         step,
         phase: Phase::Train,
@@ -111,7 +114,7 @@ pub fn write_run<W: Write>(
             log.transition(t * DT_NS, &tr)?;
             if step % 10 == 0 {
                 let event = FeedbackEvent {
-                    run: info().run,
+                    run: RUN.to_string(),
                     arrival_ns: t * DT_NS,
                     global_step: t,
                     source: FeedbackSource::Keyboard,
@@ -138,7 +141,7 @@ pub fn write_run<W: Write>(
         log.episode(
             t * DT_NS,
             &EpisodeSummary {
-                run: info().run,
+                run: RUN.to_string(),
                 phase: Phase::Train,
                 episode,
                 episode_return: steps as f64,
@@ -154,7 +157,7 @@ pub fn write_run<W: Write>(
         log.evaluation(
             t * DT_NS,
             &EvaluationSummary {
-                run: info().run,
+                run: RUN.to_string(),
                 after_episode: episode,
                 mean,
                 solved: mean >= 195.0,
