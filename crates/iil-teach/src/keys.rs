@@ -14,7 +14,9 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 /// episode), which is a command to the daemon rather than feedback.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
 pub enum KeyInput {
+    /// A feedback key of the env.
     Feedback(Key),
+    /// End the episode (space).
     Restart,
 }
 
@@ -73,7 +75,9 @@ impl<'de> Deserialize<'de> for KeyInput {
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum KeyEvent {
+    /// The key went down.
     Press,
+    /// The key went up.
     Release,
 }
 

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The teaching side of iil: the daemon's protocol ([`protocol`], `docs/protocol.md`), a
 //! person's keys ([`keys`]), the person model of the scripted teachers ([`person`]), the typed
 //! records of a session ([`records`]) and the MCAP log of a run ([`log`], `docs/mcap.md`).

@@ -55,17 +55,23 @@ pub enum AppliedFeedback {
     /// A correction in action space: h per action dimension (`null`: not corrected), or for a
     /// discrete action space a one-element h holding the corrected action.
     ActionCorrection {
+        /// h per action dimension (`null`: not corrected).
         h: Vec<Option<f32>>,
+        /// Who gave it.
         source: FeedbackSource,
     },
     /// A correction in state space: h per feature of φ (`null`: that feature not corrected).
     StateCorrection {
+        /// h per feature of φ (`null`: not corrected).
         h: Vec<Option<f32>>,
+        /// Who gave it.
         source: FeedbackSource,
     },
     /// The teacher's own action, which replaced the agent's.
     Intervention {
+        /// The teacher's action.
         action: Action,
+        /// Who gave it.
         source: FeedbackSource,
     },
 }
@@ -80,6 +86,7 @@ pub struct Transition {
     pub episode: u64,
     /// Step index within the episode, from 0.
     pub step: u64,
+    /// The phase of the episode.
     pub phase: Phase,
     /// The observation vector; `None` for image observations (see `/iil/camera`).
     pub obs: Option<Vec<f32>>,
@@ -95,8 +102,11 @@ pub struct Transition {
     pub desired_state: Option<Vec<f32>>,
     /// The action the env was stepped with (the proposed one unless a teacher intervened).
     pub executed: Action,
+    /// The reward of the step.
     pub reward: f64,
+    /// The step ended the episode in a terminal state.
     pub terminated: bool,
+    /// The step limit cut the episode.
     pub truncated: bool,
 }
 
@@ -105,24 +115,42 @@ pub struct Transition {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum FeedbackSignal {
     /// A key press or release.
-    Key { key: KeyInput, event: KeyEvent },
+    Key {
+        /// Which key.
+        key: KeyInput,
+        /// Down or up.
+        event: KeyEvent,
+    },
     /// A correction h for `step` (action or state space).
-    Correction { step: u64, h: Vec<Option<f32>> },
+    Correction {
+        /// The step it was for.
+        step: u64,
+        /// The correction.
+        h: Vec<Option<f32>>,
+    },
     /// An intervention for `step`.
-    Intervention { step: u64, action: Action },
+    Intervention {
+        /// The step it was for.
+        step: u64,
+        /// The teacher's action.
+        action: Action,
+    },
 }
 
 /// Every raw feedback event as received, with its arrival time (channel `/iil/feedback`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FeedbackEvent {
+    /// The run's name.
     pub run: String,
     /// Nanoseconds since the session started when the event arrived: wall time with the
     /// realtime clock, simulated time in lockstep.
     pub arrival_ns: u64,
     /// The global step count (over all phases) at arrival.
     pub global_step: u64,
+    /// Who sent it.
     pub source: FeedbackSource,
+    /// What was sent.
     pub signal: FeedbackSignal,
 }
 
@@ -130,11 +158,14 @@ pub struct FeedbackEvent {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EpisodeSummary {
+    /// The run's name.
     pub run: String,
+    /// The phase of the episode.
     pub phase: Phase,
     /// Episode index within its phase, from 0.
     pub episode: u64,
     #[serde(rename = "return")]
+    /// The sum of the episode's rewards.
     pub episode_return: f64,
     /// Steps taken.
     pub length: u64,
@@ -142,7 +173,9 @@ pub struct EpisodeSummary {
     pub feedback_count: u64,
     /// `feedback_count / length` (0 for an empty episode).
     pub feedback_rate: f64,
+    /// The episode ended in a terminal state.
     pub terminated: bool,
+    /// The step limit cut the episode.
     pub truncated: bool,
 }
 
@@ -150,6 +183,7 @@ pub struct EpisodeSummary {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EvaluationSummary {
+    /// The run's name.
     pub run: String,
     /// The training episode this evaluation follows.
     pub after_episode: u64,

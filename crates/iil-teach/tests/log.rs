@@ -121,14 +121,14 @@ fn chunks_close_at_episode_end_and_within_max_age() {
     assert!(end.complete && end.stopped.is_none());
     // Every episode summary is the last message of its chunk (and so is every evaluation).
     for (i, item) in items.iter().enumerate() {
-        if let Some((topic, _)) = item {
-            if topic == "/iil/episode" || topic == "/iil/evaluation" {
-                assert_eq!(
-                    items[i + 1],
-                    None,
-                    "item {i}: {topic} does not end its chunk"
-                );
-            }
+        if let Some((topic, _)) = item
+            && (topic == "/iil/episode" || topic == "/iil/evaluation")
+        {
+            assert_eq!(
+                items[i + 1],
+                None,
+                "item {i}: {topic} does not end its chunk"
+            );
         }
     }
     // No chunk spans more than a second of log time.

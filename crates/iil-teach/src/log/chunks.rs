@@ -23,6 +23,7 @@ impl ChunkPolicy {
         }
     }
 
+    /// The longest log-time span of a chunk.
     pub fn max_age(&self) -> Duration {
         Duration::from_nanos(self.max_age_ns)
     }

@@ -6,11 +6,14 @@ use serde::{Deserialize, Serialize};
 /// `foxglove.RawImage`'s timestamp.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Time {
+    /// Whole seconds.
     pub sec: u64,
+    /// Nanoseconds past `sec`.
     pub nsec: u32,
 }
 
 impl Time {
+    /// The time `ns` nanoseconds after the epoch of the log (its start).
     pub fn from_nanos(ns: u64) -> Self {
         Time {
             sec: ns / 1_000_000_000,
@@ -22,9 +25,13 @@ impl Time {
 /// A `foxglove.RawImage` message: Foxglove shows it as a camera image.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RawImage {
+    /// The log time of the image.
     pub timestamp: Time,
+    /// Always `"camera"`.
     pub frame_id: String,
+    /// Pixels per row.
     pub width: u32,
+    /// Rows.
     pub height: u32,
     /// Always `"rgb8"` here.
     pub encoding: String,

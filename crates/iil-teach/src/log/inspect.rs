@@ -30,7 +30,9 @@ pub struct RunStats {
     pub train_feedback_rate: Option<f64>,
     /// Evaluations (one per training episode).
     pub evaluations: u64,
+    /// The mean of the last evaluation.
     pub last_evaluation_mean: Option<f64>,
+    /// The best evaluation mean.
     pub best_evaluation_mean: Option<f64>,
     /// The first training episode whose evaluation was solved.
     pub solved_at: Option<u64>,
@@ -47,6 +49,7 @@ pub struct Inspection {
     pub chunks: u64,
     /// Messages per channel topic.
     pub channels: BTreeMap<String, u64>,
+    /// Figures per run name.
     pub runs: BTreeMap<String, RunStats>,
     /// Metadata record names, in file order.
     pub metadata: Vec<String>,
@@ -77,10 +80,10 @@ pub fn inspect_reader(input: impl Read) -> Result<Inspection, LogError> {
                 }
             }
             Item::Metadata(m) => {
-                if m.name == CONFIG_METADATA {
-                    if let Some(run) = m.metadata.get("run") {
-                        out.runs.entry(run.clone()).or_default();
-                    }
+                if m.name == CONFIG_METADATA
+                    && let Some(run) = m.metadata.get("run")
+                {
+                    out.runs.entry(run.clone()).or_default();
                 }
                 out.metadata.push(m.name);
             }

@@ -46,22 +46,32 @@ pub use writer::{CONFIG_METADATA, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
     #[error("{}: {source}", path.display())]
+    /// A file could not be opened, created or written.
     Io {
+        /// The file.
         path: PathBuf,
+        /// What the system said.
         source: std::io::Error,
     },
     #[error("reading the log: {0}")]
+    /// The input could not be read.
     Read(std::io::Error),
     #[error("MCAP: {0}")]
+    /// The `mcap` crate refused a record.
     Mcap(#[from] mcap::McapError),
     #[error("cannot encode a {topic} message as JSON: {source}")]
+    /// A record could not be encoded.
     Json {
+        /// The channel it was for.
         topic: &'static str,
+        /// What serde_json said.
         source: serde_json::Error,
     },
     #[error("not an MCAP file: {0}")]
+    /// The input does not start like an MCAP file.
     NotMcap(String),
     #[error("{}: the output is the input file; choose another output path", .0.display())]
+    /// `recover` was asked to write over its input.
     SameFile(PathBuf),
 }
 

@@ -14,8 +14,11 @@ use super::{Item, LogError, ScanEnd, scan, write_options};
 /// What `recover` kept.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Recovery {
+    /// Messages copied.
     pub messages: u64,
+    /// Metadata records copied.
     pub metadata: u64,
+    /// Attachments copied.
     pub attachments: u64,
     /// How reading the input ended (complete chunks read, where it stopped).
     #[serde(skip)]
@@ -25,10 +28,10 @@ pub struct Recovery {
 /// Reads `input` up to its last complete record and writes everything to `output`, a new,
 /// finished MCAP file (with summary and footer). Refuses to write over `input`.
 pub fn recover(input: &Path, output: &Path) -> Result<Recovery, LogError> {
-    if let (Ok(a), Ok(b)) = (input.canonicalize(), output.canonicalize()) {
-        if a == b {
-            return Err(LogError::SameFile(input.to_path_buf()));
-        }
+    if let (Ok(a), Ok(b)) = (input.canonicalize(), output.canonicalize())
+        && a == b
+    {
+        return Err(LogError::SameFile(input.to_path_buf()));
     }
     let source = File::open(input).map_err(|e| LogError::io(input, e))?;
     let out = File::create(output).map_err(|e| LogError::io(output, e))?;

@@ -18,7 +18,9 @@ use super::LogError;
 pub enum Item {
     /// A message, linked to its channel and schema.
     Message(Message<'static>),
+    /// A metadata record (`iil.config`).
     Metadata(Metadata),
+    /// An attachment (weights).
     Attachment(Attachment<'static>),
     /// The end of a complete chunk (after its messages).
     ChunkEnd,

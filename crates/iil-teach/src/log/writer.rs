@@ -43,6 +43,7 @@ pub struct RunInfo {
     pub run: String,
     /// The full resolved configuration, as JSON.
     pub config: serde_json::Value,
+    /// The seed of the run.
     pub seed: u64,
 }
 

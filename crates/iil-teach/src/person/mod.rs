@@ -19,8 +19,11 @@ pub enum View {
     Difference(Vec<f32>),
     /// A discrete choice: the expert's action and the agent's, of `n` actions.
     Discrete {
+        /// The expert's action.
         desired: usize,
+        /// The agent's action.
         proposed: usize,
+        /// The number of actions.
         n: usize,
     },
 }
@@ -58,6 +61,7 @@ impl Person {
         })
     }
 
+    /// The model this person follows.
     pub fn model(&self) -> &PersonModel {
         &self.model
     }

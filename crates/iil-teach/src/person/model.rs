@@ -7,8 +7,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("person model: {key} = {value} is invalid: {reason}")]
 pub struct PersonError {
+    /// The knob (`p0`, `decay`, ...).
     pub key: &'static str,
+    /// Its bad value.
     pub value: String,
+    /// Why it is bad.
     pub reason: &'static str,
 }
 
@@ -55,6 +58,7 @@ pub enum Preset {
 }
 
 impl Preset {
+    /// The preset's person model.
     pub fn model(self) -> PersonModel {
         match self {
             Preset::Oracle => PersonModel::oracle(),

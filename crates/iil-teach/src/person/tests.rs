@@ -184,7 +184,7 @@ fn presses_last_exactly_m_steps() {
         7,
     );
     // The view changes every step; a press keeps its first signal for m steps.
-    let view = |t: usize| View::Difference(vec![if t % 3 == 0 { 1.0 } else { -1.0 }]);
+    let view = |t: usize| View::Difference(vec![if t.is_multiple_of(3) { 1.0 } else { -1.0 }]);
     for t in 0..40 {
         let press_start = t - t % m;
         let want = ideal_signal(&view(press_start), 0.0);

@@ -15,8 +15,11 @@ use super::{
 pub struct Expect<'a> {
     /// The step awaiting the teacher's answer (`None`: no episode is running).
     pub step: Option<u64>,
+    /// The running algorithm's feedback space.
     pub feedback: &'a FeedbackSpace,
+    /// The env's action space (for `intervene`).
     pub action_space: &'a Space,
+    /// The session's clock.
     pub clock: Clock,
 }
 
@@ -33,6 +36,7 @@ pub struct Inbox<R> {
 }
 
 impl<R: BufRead> Inbox<R> {
+    /// An inbox reading NDJSON lines from `input`.
     pub fn new(input: R) -> Self {
         Inbox {
             lines: LineReader::new(input),

@@ -52,9 +52,11 @@ impl ErrorCode {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ErrorReply {
+    /// What kind of problem.
     pub code: ErrorCode,
     /// What was wrong, naming the bad value or field.
     pub message: String,
+    /// The 1-based number of the refused line.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub line: Option<u64>,
 }

@@ -16,20 +16,40 @@ use crate::{
 pub enum TeacherMessage {
     /// Optional, first: the protocol version the client speaks and its name.
     Hello {
+        /// The protocol version the client speaks (1).
         protocol: u32,
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// The client's name, for the log.
         client: Option<String>,
     },
     /// A correction for step `step`, in the space of [`FeedbackSpace`]: h per component, each
     /// in [−1, 1] or `null` (not corrected); for a discrete action space, `[k]`.
-    Feedback { step: u64, h: Vec<Option<f32>> },
+    Feedback {
+        /// The step corrected.
+        step: u64,
+        /// The correction.
+        h: Vec<Option<f32>>,
+    },
     /// The teacher's own action for step `step` (a number for a discrete space, an array for
     /// a box).
-    Intervene { step: u64, action: Action },
+    Intervene {
+        /// The step taken over.
+        step: u64,
+        /// The teacher's action.
+        action: Action,
+    },
     /// No feedback for step `step` (lockstep clock only).
-    Step { step: u64 },
+    Step {
+        /// The step answered.
+        step: u64,
+    },
     /// A person's key went down or up.
-    Key { key: KeyInput, event: KeyEvent },
+    Key {
+        /// Which key.
+        key: KeyInput,
+        /// Down or up.
+        event: KeyEvent,
+    },
     /// End the current episode now and start the next.
     Reset {},
     /// Stop the clock after the current step.
@@ -96,7 +116,10 @@ pub enum Clock {
     /// The daemon waits at every step for the teacher's message for that step.
     Lockstep,
     /// The loop ticks at `hz` whatever the teacher does.
-    Realtime { hz: f64 },
+    Realtime {
+        /// Ticks per second.
+        hz: f64,
+    },
 }
 
 /// What a `feedback` message's h must look like: the algorithm's feedback space.
@@ -104,11 +127,20 @@ pub enum Clock {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum FeedbackSpace {
     /// A correction per action dimension (D-COACH on a box): h in [−1, 1] per name.
-    Action { names: Vec<String> },
+    Action {
+        /// The action dimensions.
+        names: Vec<String>,
+    },
     /// A corrected discrete action (D-COACH on a discrete space): h = `[k]`, 0 ≤ k < n.
-    DiscreteAction { n: usize },
+    DiscreteAction {
+        /// The number of actions.
+        n: usize,
+    },
     /// A correction per feature of φ (TIPS): h in [−1, 1] per feature.
-    State { features: Vec<String> },
+    State {
+        /// The features of φ.
+        features: Vec<String>,
+    },
     /// The algorithm takes interventions (HG-DAgger): send `intervene`, not `feedback`.
     Intervention,
 }
@@ -121,13 +153,17 @@ pub struct Ready {
     pub protocol: u32,
     /// The env id (`"CartPole-v0"`).
     pub env: String,
+    /// The env's observation space.
     pub observation_space: Space,
+    /// The env's action space.
     pub action_space: Space,
     /// Names of the components of `state` in observations.
     pub state_names: Vec<String>,
+    /// What `feedback` messages must look like.
     pub feedback: FeedbackSpace,
     /// The keys the env gives a meaning to (the key map a client shows).
     pub keys: Vec<KeyInput>,
+    /// The session's clock.
     pub clock: Clock,
 }
 
@@ -139,7 +175,9 @@ pub struct ImageRef {
     pub topic: String,
     /// The image message's sequence number on that channel.
     pub sequence: u32,
+    /// Image rows.
     pub height: usize,
+    /// Image columns.
     pub width: usize,
 }
 
@@ -147,7 +185,9 @@ pub struct ImageRef {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum ObsPayload {
+    /// The observation vector.
     Vector(Vec<f32>),
+    /// An image observation, by reference.
     Image(ImageRef),
 }
 
@@ -155,11 +195,15 @@ pub enum ObsPayload {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObservationMessage {
+    /// Episode index within its phase, from 0.
     pub episode: u64,
     /// The step a `feedback`, `intervene` or `step` answer must name.
     pub step: u64,
+    /// The phase of the episode.
     pub phase: Phase,
+    /// What the agent observes.
     pub obs: ObsPayload,
+    /// The env's privileged state (`Ready::state_names`).
     pub state: Vec<f32>,
     /// The agent's proposed action.
     pub proposed: Action,
@@ -169,13 +213,19 @@ pub struct ObservationMessage {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StatusReply {
+    /// The run's name.
     pub run: String,
+    /// The current phase.
     pub phase: Phase,
+    /// Episode index within the phase.
     pub episode: u64,
+    /// Step index within the episode.
     pub step: u64,
     /// Steps over all phases so far.
     pub global_step: u64,
+    /// The clock is paused.
     pub paused: bool,
+    /// The session's clock.
     pub clock: Clock,
     /// Steps with feedback so far in this run.
     pub feedback_count: u64,
