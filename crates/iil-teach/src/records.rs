@@ -2,6 +2,8 @@
 //! daemon streams to its clients. One struct per record; the JSON schemas of the log
 //! (`log/schemas/`) describe exactly these serde forms.
 
+use std::collections::BTreeMap;
+
 use iil_envs::Action;
 use serde::{Deserialize, Serialize};
 
@@ -108,6 +110,8 @@ pub struct Transition {
     pub terminated: bool,
     /// The step limit cut the episode.
     pub truncated: bool,
+    /// The env's extra per-step figures (`Step::info`: `final_distance`, `target`, ...).
+    pub info: BTreeMap<String, f64>,
 }
 
 /// A raw feedback signal as the daemon received it.

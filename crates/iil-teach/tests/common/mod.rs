@@ -89,6 +89,11 @@ pub fn transition(
         reward: 1.0,
         terminated: last,
         truncated: false,
+        info: if last {
+            [("final_distance".to_string(), f64::from(state[0].abs()))].into()
+        } else {
+            Default::default()
+        },
     }
 }
 
