@@ -67,7 +67,7 @@ fn classify(line: u64, text: &str) -> ErrorReply {
     let err = |code, message: String| ErrorReply::at(line, code, message);
     let value: Value = match serde_json::from_str(text) {
         Ok(value) => value,
-        Err(e) if not_finite_literal(text, e.column()) || is_out_of_range(&e) => {
+        Err(e) if has_non_finite_literal(text) || is_out_of_range(&e) => {
             return err(
                 ErrorCode::NotFinite,
                 format!("NaN, infinite or too large number ({e}); JSON numbers must be finite"),
@@ -120,14 +120,34 @@ fn kind(value: &Value) -> &'static str {
     }
 }
 
-/// `NaN`, `Infinity`, `-Infinity`, `inf` near the column where JSON parsing failed.
-fn not_finite_literal(text: &str, column: usize) -> bool {
-    let end = column.min(text.len());
-    let start = end.saturating_sub(10);
-    let window = text.get(start..(end + 8).min(text.len())).unwrap_or("");
-    ["NaN", "nan", "Infinity", "infinity", "inf"]
-        .iter()
-        .any(|literal| window.contains(literal))
+/// A bare (unquoted) `NaN`, `Infinity` or `inf` token, as other JSON writers emit for
+/// non-finite numbers (with or without a sign).
+fn has_non_finite_literal(text: &str) -> bool {
+    let bytes = text.as_bytes();
+    let (mut in_string, mut escaped) = (false, false);
+    for (i, &b) in bytes.iter().enumerate() {
+        if in_string {
+            match (escaped, b) {
+                (true, _) => escaped = false,
+                (false, b'\\') => escaped = true,
+                (false, b'"') => in_string = false,
+                _ => {}
+            }
+            continue;
+        }
+        if b == b'"' {
+            in_string = true;
+            continue;
+        }
+        let rest = &bytes[i..];
+        if ["NaN", "nan", "Infinity", "infinity", "inf"]
+            .iter()
+            .any(|l| rest.starts_with(l.as_bytes()))
+        {
+            return true;
+        }
+    }
+    false
 }
 
 fn is_out_of_range(e: &serde_json::Error) -> bool {
@@ -259,5 +279,21 @@ fn check_finite(field: &str, values: impl IntoIterator<Item = f32>) -> Result<()
             format!("{field}[{i}] = {x} is not finite (a number too large for f32?)"),
         )),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_literals_are_found_outside_strings_only() {
+        assert!(has_non_finite_literal(r#"{"h":[NaN,0]}"#));
+        assert!(has_non_finite_literal(r#"{"h":[-Infinity]}"#));
+        assert!(has_non_finite_literal(r#"{"h":[1,inf]}"#));
+        assert!(!has_non_finite_literal(r#"{"key":"info","x":"NaN"}"#));
+        assert!(!has_non_finite_literal(r#"{"s":"a \" NaN"}"#));
+        assert!(has_non_finite_literal(r#"{"s":"a \\", NaN]"#));
+        assert!(!has_non_finite_literal(r#"{"type":"key","key":"inf"#));
     }
 }
