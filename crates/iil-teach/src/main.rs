@@ -10,9 +10,9 @@ use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
 use iil_teach::log;
 
-/// The GUI-less teaching workbench: logs of teaching sessions and their tools.
+/// The iil teaching workbench: tools for the MCAP logs of teaching runs.
 #[derive(Parser)]
-#[command(name = "iil-teach", version, about, long_about = None)]
+#[command(name = "iil-teach", version)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -39,8 +39,10 @@ enum Command {
     /// OUT gets a summary section and footer, so any MCAP reader opens it.
     Recover {
         /// The damaged log.
+        #[arg(value_name = "IN")]
         input: PathBuf,
         /// Where to write the rebuilt log (must differ from IN).
+        #[arg(value_name = "OUT")]
         output: PathBuf,
         /// Overwrite OUT if it exists.
         #[arg(long)]

@@ -135,7 +135,7 @@ fn help_describes_every_subcommand_and_argument() {
         "{inspect}"
     );
     let recover = text(&run(&["recover", "--help"]).stdout);
-    for word in ["<INPUT>", "<OUTPUT>", "--force", "complete chunk"] {
+    for word in ["<IN>", "<OUT>", "--force", "complete chunk"] {
         assert!(recover.contains(word), "{word} missing from:\n{recover}");
     }
 }
