@@ -1,0 +1,27 @@
+#![warn(missing_docs)]
+//! The teaching side of iil: the daemon's protocol ([`protocol`], `docs/protocol.md`), a
+//! person's keys ([`keys`]), the person model of the scripted teachers ([`person`]), the typed
+//! records of a session ([`records`]) and the MCAP log of a run ([`log`], `docs/mcap.md`).
+//! The binary `iil-teach` is a thin layer over this library.
+//!
+//! ```
+//! use iil_teach::person::{Person, PersonModel, Signal, View};
+//!
+//! // The `person` preset: p = 0.6, dead zone 0.1, 10% errors, 10 steps of reaction delay.
+//! let mut person = Person::new(PersonModel::person(), 0).unwrap();
+//! let mut given = 0;
+//! for t in 0..1000 {
+//!     // The expert's action minus the agent's: the teacher would press "right".
+//!     if let Some(Signal::Signs(h)) = person.decide(t, View::Difference(vec![0.5])) {
+//!         assert!(h == [1.0] || h == [-1.0]);
+//!         given += 1;
+//!     }
+//! }
+//! assert!(given > 500 && given < 700, "{given}");
+//! ```
+
+pub mod keys;
+pub mod log;
+pub mod person;
+pub mod protocol;
+pub mod records;
