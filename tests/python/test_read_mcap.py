@@ -16,7 +16,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 def cargo(*args):
-    out = subprocess.run(["cargo", "run", "-q", "-p", "iil-teach", *args], cwd=ROOT,
+    out = subprocess.run(["cargo", "run", "--release", "-q", "-p", "iil-teach", *args], cwd=ROOT,
                          check=True, capture_output=True, text=True)
     return out.stdout
 
