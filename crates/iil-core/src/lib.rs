@@ -1,1 +1,3 @@
 //! Networks and interactive imitation learning algorithms.
+
+pub mod nn;

@@ -1,0 +1,53 @@
+//! Feed-forward networks on f32 slices: layers, MLP and CNN builders, MSE, Adam and SGD,
+//! initialisation, and safetensors files.
+//!
+//! Data layout: a batch is a row-major `batch × len` slice; images are channels-last
+//! (`height × width × channels`, HWC). Matrix products go through nalgebra's GEMM on views of
+//! the slices. Forward, backward and the optimiser steps reuse their buffers: after the first
+//! step with the largest batch they do not allocate. See [`io`] for the file layout.
+//!
+//! ```
+//! use iil_core::nn::{Activation, Adam, Init, MlpConfig, Network, fit_batch};
+//! use rand::SeedableRng;
+//!
+//! let config = MlpConfig {
+//!     input: 2,
+//!     hidden: vec![16],
+//!     output: 1,
+//!     activation: Activation::leaky_relu(),
+//!     output_activation: Activation::Identity,
+//!     init: Init::Glorot,
+//! };
+//! let mut net = Network::mlp(&config, &mut rand_pcg::Pcg64::seed_from_u64(0));
+//! let mut adam = Adam::new(1e-2, 0.9, 0.999, 1e-8);
+//! let (x, y) = ([0.0, 1.0, 1.0, 0.0], [1.0, -1.0]);
+//! let first = fit_batch(&mut net, &mut adam, &x, &y, 2);
+//! for _ in 0..200 {
+//!     fit_batch(&mut net, &mut adam, &x, &y, 2);
+//! }
+//! assert!(fit_batch(&mut net, &mut adam, &x, &y, 2) < first / 100.0);
+//! ```
+
+mod activation;
+mod builders;
+mod conv;
+mod error;
+mod flatten;
+mod gemm;
+mod init;
+pub mod io;
+mod layer;
+mod linear;
+mod loss;
+mod network;
+mod optim;
+
+pub use activation::{Activation, DEFAULT_LEAKY_SLOPE};
+pub use builders::{CnnConfig, ConvSpec, MlpConfig};
+pub use conv::ImageShape;
+pub use error::NnError;
+pub use init::{DEFAULT_NEAR_ZERO_STD, Init};
+pub use layer::LayerSpec;
+pub use loss::mse;
+pub use network::Network;
+pub use optim::{Adam, Optimizer, Sgd, fit_batch};

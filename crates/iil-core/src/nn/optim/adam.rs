@@ -1,0 +1,140 @@
+//! Adam (Kingma & Ba 2015, Algorithm 1).
+
+use super::Optimizer;
+use crate::nn::error::NnError;
+use crate::nn::io::{read_f32_tensor, read_metadata_entry, write_f32_tensors};
+use crate::nn::network::Network;
+use safetensors::tensor::SafeTensors;
+use std::collections::HashMap;
+
+/// Adam with explicit constants. With `t` the step count, for every parameter `θ` with
+/// gradient `g`:
+/// `m ← β1·m + (1−β1)·g`, `v ← β2·v + (1−β2)·g²`,
+/// `θ ← θ − lr · (m / (1−β1ᵗ)) / (√(v / (1−β2ᵗ)) + ε)` — the paper's Algorithm 1 and
+/// PyTorch's `torch.optim.Adam` (TensorFlow's variant puts ε inside the bias correction).
+///
+/// The moments are flat, in the order of [`Network::params`]; they are created at the first
+/// step and then reused. Checkpoints: [`to_safetensors`](Adam::to_safetensors) stores
+/// tensors `m` and `v` (`[param_count]`) and the constants and `t` as metadata.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Adam {
+    /// Learning rate.
+    pub lr: f32,
+    /// Decay of the first moment.
+    pub beta1: f32,
+    /// Decay of the second moment.
+    pub beta2: f32,
+    /// Added to the denominator.
+    pub eps: f32,
+    t: u64,
+    m: Vec<f32>,
+    v: Vec<f32>,
+}
+
+impl Adam {
+    /// Adam with every constant given (the usual ones: `Adam::new(1e-3, 0.9, 0.999, 1e-8)`).
+    pub fn new(lr: f32, beta1: f32, beta2: f32, eps: f32) -> Self {
+        Adam { lr, beta1, beta2, eps, t: 0, m: Vec::new(), v: Vec::new() }
+    }
+
+    /// Steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.t
+    }
+
+    /// Checks that this state belongs to a network of `net`'s size (after loading a checkpoint).
+    pub fn check_matches(&self, net: &Network) -> Result<(), NnError> {
+        if self.t > 0 && self.m.len() != net.param_count() {
+            return Err(NnError::ShapeMismatch {
+                name: "adam moments".into(),
+                expected: vec![net.param_count()],
+                found: vec![self.m.len()],
+            });
+        }
+        Ok(())
+    }
+
+    /// The state (constants, `t`, moments) as safetensors.
+    pub fn to_safetensors(&self) -> Vec<u8> {
+        let metadata = HashMap::from([
+            ("optimizer".to_string(), "adam".to_string()),
+            ("lr".to_string(), self.lr.to_string()),
+            ("beta1".to_string(), self.beta1.to_string()),
+            ("beta2".to_string(), self.beta2.to_string()),
+            ("eps".to_string(), self.eps.to_string()),
+            ("t".to_string(), self.t.to_string()),
+        ]);
+        let n = self.m.len();
+        let tensors =
+            [("m".to_string(), vec![n], &self.m[..]), ("v".to_string(), vec![n], &self.v[..])];
+        write_f32_tensors(tensors, metadata)
+    }
+
+    /// Restores a state written by [`to_safetensors`](Adam::to_safetensors).
+    pub fn from_safetensors(bytes: &[u8]) -> Result<Adam, NnError> {
+        let file = SafeTensors::deserialize(bytes)?;
+        let (_, header) = SafeTensors::read_metadata(bytes)?;
+        let entry = |key: &str| -> Result<&str, NnError> {
+            read_metadata_entry(header.metadata(), key)
+                .ok_or_else(|| NnError::Metadata { key: key.into(), reason: "missing".into() })
+        };
+        if entry("optimizer")? != "adam" {
+            return Err(NnError::Metadata {
+                key: "optimizer".into(),
+                reason: format!("is `{}`, expected `adam`", entry("optimizer")?),
+            });
+        }
+        let number = |key: &str| -> Result<f32, NnError> {
+            let text = entry(key)?;
+            text.parse().map_err(|_| NnError::Metadata {
+                key: key.into(),
+                reason: format!("`{text}` is not a number"),
+            })
+        };
+        let t_text = entry("t")?;
+        let t = t_text.parse().map_err(|_| NnError::Metadata {
+            key: "t".into(),
+            reason: format!("`{t_text}` is not a step count"),
+        })?;
+        let n = file.tensor("m").map_err(|_| NnError::MissingTensor("m".into()))?.shape().to_vec();
+        Ok(Adam {
+            lr: number("lr")?,
+            beta1: number("beta1")?,
+            beta2: number("beta2")?,
+            eps: number("eps")?,
+            t,
+            m: read_f32_tensor(&file, "m", &n)?,
+            v: read_f32_tensor(&file, "v", &n)?,
+        })
+    }
+}
+
+impl Optimizer for Adam {
+    /// # Panics
+    /// If the moments belong to a network of another size (see [`Adam::check_matches`]).
+    fn step(&mut self, net: &mut Network) {
+        if self.m.is_empty() {
+            self.m = vec![0.0; net.param_count()];
+            self.v = vec![0.0; net.param_count()];
+        }
+        if let Err(e) = self.check_matches(net) {
+            panic!("Adam::step: {e}");
+        }
+        self.t += 1;
+        let correction1 = 1.0 - (self.beta1 as f64).powf(self.t as f64);
+        let correction2 = 1.0 - (self.beta2 as f64).powf(self.t as f64);
+        let (b1, b2, eps, lr) = (self.beta1, self.beta2, self.eps, self.lr);
+        let (inv_c1, inv_c2) = ((1.0 / correction1) as f32, (1.0 / correction2) as f32);
+        let (mut m, mut v) = (&mut self.m[..], &mut self.v[..]);
+        net.visit_params_mut(|value, grad| {
+            let (m_here, m_rest) = std::mem::take(&mut m).split_at_mut(value.len());
+            let (v_here, v_rest) = std::mem::take(&mut v).split_at_mut(value.len());
+            (m, v) = (m_rest, v_rest);
+            for (((p, &g), mi), vi) in value.iter_mut().zip(grad).zip(m_here).zip(v_here) {
+                *mi = b1 * *mi + (1.0 - b1) * g;
+                *vi = b2 * *vi + (1.0 - b2) * g * g;
+                *p -= lr * (*mi * inv_c1) / ((*vi * inv_c2).sqrt() + eps);
+            }
+        });
+    }
+}
