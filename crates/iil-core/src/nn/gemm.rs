@@ -1,5 +1,11 @@
-//! Row-major matrix products on f32 slices, computed by nalgebra's GEMM (matrixmultiply for
-//! anything larger than 5×5) through strided views, so no data is copied or allocated.
+//! Row-major matrix products on f32 slices, computed by nalgebra's GEMM through strided views,
+//! so no data is copied or allocated.
+//!
+//! nalgebra hands dynamic products with every dimension above 5 to matrixmultiply, which takes
+//! any strides. Its fallback for smaller ones (`gemv`/`axcpy`) walks a column with the length
+//! of the underlying *slice* instead of the number of rows, which for row-strided views reads
+//! past the end (nalgebra 0.35.0, `blas_uninit.rs`, `axcpy_uninit`). Products with a dimension
+//! of 5 or less therefore use the plain loop [`small_gemm`]; they are tiny by definition.
 
 use nalgebra::{Dyn, MatrixView, MatrixViewMut};
 
@@ -26,6 +32,17 @@ impl<'a> Mat<'a> {
         Mat { data, rows, cols, transposed: true }
     }
 
+    /// Element `(i, j)` of the logical (possibly transposed) matrix.
+    #[inline(always)]
+    fn at(&self, i: usize, j: usize) -> f32 {
+        if self.transposed { self.data[j * self.cols + i] } else { self.data[i * self.cols + j] }
+    }
+
+    /// Rows and columns of the logical matrix.
+    fn shape(&self) -> (usize, usize) {
+        if self.transposed { (self.cols, self.rows) } else { (self.rows, self.cols) }
+    }
+
     fn view(self) -> View<'a> {
         let (rows, cols, rstride, cstride) = if self.transposed {
             (self.cols, self.rows, 1, self.cols)
@@ -45,9 +62,13 @@ impl<'a> Mat<'a> {
 /// `c = a · b + beta · c`, with `c` a row-major `m × n` matrix (`m` rows of `a`, `n` columns
 /// of `b`). `beta = 0` overwrites `c` without reading it.
 pub(crate) fn gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+    let ((m, k), (k2, n)) = (a.shape(), b.shape());
+    assert_eq!(k, k2, "gemm: inner dimensions differ");
+    if m <= SMALL_DIM || n <= SMALL_DIM || k <= SMALL_DIM {
+        small_gemm(&mut c[..m * n], a, b, beta);
+        return;
+    }
     let (a, b) = (a.view(), b.view());
-    let (m, n) = (a.nrows(), b.ncols());
-    debug_assert_eq!(a.ncols(), b.nrows(), "gemm: inner dimensions differ");
     let mut c = ViewMut::from_slice_with_strides_generic(
         &mut c[..m * n],
         Dyn(m),
@@ -56,6 +77,28 @@ pub(crate) fn gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
         Dyn(1),
     );
     c.gemm(1.0, &a, &b, beta);
+}
+
+/// nalgebra's threshold: above it in every dimension, matrixmultiply does the product.
+const SMALL_DIM: usize = 5;
+
+/// `c = a · b + beta · c` by definition, for products with a small dimension.
+fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+    let ((m, k), (_, n)) = (a.shape(), b.shape());
+    for i in 0..m {
+        let row = &mut c[i * n..(i + 1) * n];
+        if beta == 0.0 {
+            row.fill(0.0);
+        } else if beta != 1.0 {
+            row.iter_mut().for_each(|x| *x *= beta);
+        }
+        for p in 0..k {
+            let a_ip = a.at(i, p);
+            for (j, x) in row.iter_mut().enumerate() {
+                *x += a_ip * b.at(p, j);
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -85,7 +128,7 @@ mod tests {
     #[test]
     fn matches_naive_product_in_every_transpose_combination() {
         // Sizes on both sides of nalgebra's small-matrix threshold.
-        for &(m, k, n) in &[(2, 3, 4), (7, 9, 11), (1, 16, 2), (33, 6, 8)] {
+        for &(m, k, n) in &[(2, 3, 4), (7, 9, 11), (1, 16, 2), (33, 6, 8), (32, 16, 2), (6, 5, 9)] {
             let a: Vec<f32> = (0..m * k).map(|i| (i as f32 * 0.37).sin()).collect();
             let b: Vec<f32> = (0..k * n).map(|i| (i as f32 * 0.73).cos()).collect();
             let want = naive(&a, &b, m, k, n);
@@ -96,10 +139,13 @@ mod tests {
                 (Mat::new(&a, m, k), Mat::t(&bt, n, k)),
                 (Mat::t(&at, k, m), Mat::t(&bt, n, k)),
             ] {
-                let mut c = vec![1.0; m * n];
-                gemm(&mut c, ma, mb, 1.0);
-                for (got, want) in c.iter().zip(&want) {
-                    assert!((got - (want + 1.0)).abs() < 1e-5, "{m}x{k}x{n}: {got} vs {want}");
+                for beta in [0.0, 1.0] {
+                    let mut c = vec![1.0; m * n];
+                    gemm(&mut c, ma, mb, beta);
+                    for (got, want) in c.iter().zip(&want) {
+                        let want = want + beta;
+                        assert!((got - want).abs() < 1e-5, "{m}x{k}x{n}: {got} vs {want}");
+                    }
                 }
             }
         }
