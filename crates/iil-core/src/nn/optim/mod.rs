@@ -22,7 +22,7 @@ pub trait Optimizer {
 /// If `inputs` is not `batch × input_len` or `targets` not `batch × output_len`.
 pub fn fit_batch(
     net: &mut Network,
-    opt: &mut impl Optimizer,
+    opt: &mut (impl Optimizer + ?Sized),
     inputs: &[f32],
     targets: &[f32],
     batch: usize,

@@ -1,0 +1,110 @@
+//! Builders, configs, determinism and the near-zero init.
+
+use iil_core::nn::{
+    Activation, Adam, CnnConfig, ConvSpec, Init, MlpConfig, Network, NnError, fit_batch,
+};
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+
+fn mlp_config(init: Init) -> MlpConfig {
+    MlpConfig {
+        input: 4,
+        hidden: vec![16, 16],
+        output: 2,
+        activation: Activation::leaky_relu(),
+        output_activation: Activation::Tanh,
+        init,
+    }
+}
+
+/// The KukaReach policy network of the benches: 64×64×3 → convs 16-32-32 → 64 → 6.
+fn kuka_config() -> CnnConfig {
+    CnnConfig {
+        height: 64,
+        width: 64,
+        channels: 3,
+        convs: vec![
+            ConvSpec { out_channels: 16, kernel: 8, stride: 4, padding: 0 },
+            ConvSpec { out_channels: 32, kernel: 4, stride: 2, padding: 0 },
+            ConvSpec { out_channels: 32, kernel: 3, stride: 1, padding: 0 },
+        ],
+        hidden: vec![64],
+        output: 6,
+        activation: Activation::leaky_relu(),
+        output_activation: Activation::Tanh,
+        init: Init::Glorot,
+    }
+}
+
+#[test]
+fn mlp_sizes_and_parameter_count() {
+    let net = Network::mlp(&mlp_config(Init::Glorot), &mut Pcg64::seed_from_u64(0));
+    assert_eq!((net.input_len(), net.output_len()), (4, 2));
+    assert_eq!(net.param_count(), 4 * 16 + 16 + 16 * 16 + 16 + 16 * 2 + 2);
+    assert_eq!(net.params().len(), 6);
+    assert!(net.is_finite());
+}
+
+#[test]
+fn cnn_sizes_and_parameter_count() {
+    let net = Network::cnn(&kuka_config(), &mut Pcg64::seed_from_u64(0));
+    assert_eq!((net.input_len(), net.output_len()), (64 * 64 * 3, 6));
+    // 64 → 15 → 6 → 4 pixels per side; 4·4·32 = 512 features.
+    let convs = (8 * 8 * 3 * 16 + 16) + (4 * 4 * 16 * 32 + 32) + (3 * 3 * 32 * 32 + 32);
+    assert_eq!(net.param_count(), convs + 512 * 64 + 64 + 64 * 6 + 6);
+}
+
+#[test]
+fn same_seed_same_weights_after_training() {
+    let run = |seed| {
+        let mut net = Network::mlp(&mlp_config(Init::He), &mut Pcg64::seed_from_u64(seed));
+        let mut adam = Adam::new(1e-3, 0.9, 0.999, 1e-8);
+        let x: Vec<f32> = (0..32 * 4).map(|i| (i as f32 * 0.37).sin()).collect();
+        let y: Vec<f32> = (0..32 * 2).map(|i| (i as f32 * 0.11).cos()).collect();
+        for _ in 0..50 {
+            fit_batch(&mut net, &mut adam, &x, &y, 32);
+        }
+        net
+    };
+    assert_eq!(run(5), run(5));
+    assert_ne!(run(5), run(6));
+}
+
+#[test]
+fn near_zero_init_outputs_almost_zero() {
+    let mut net = Network::mlp(&mlp_config(Init::near_zero()), &mut Pcg64::seed_from_u64(0));
+    let out = net.forward(&[1.0, -2.0, 0.5, 3.0], 1);
+    assert!(out.iter().all(|y| y.abs() < 1e-6), "{out:?}");
+    assert!(net.params().iter().flat_map(|p| p.iter()).all(|w| w.abs() <= 2e-4));
+}
+
+#[test]
+fn batch_rows_are_independent() {
+    let mut net = Network::cnn(&kuka_config(), &mut Pcg64::seed_from_u64(1));
+    let x: Vec<f32> = (0..3 * net.input_len()).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
+    let batched = net.forward(&x, 3).to_vec();
+    for b in 0..3 {
+        let row = &x[b * net.input_len()..(b + 1) * net.input_len()];
+        let single = net.forward(row, 1).to_vec();
+        assert_eq!(single, batched[b * 6..(b + 1) * 6]);
+    }
+}
+
+#[test]
+fn invalid_configs_name_the_field() {
+    let mut rng = Pcg64::seed_from_u64(0);
+    let mut config = mlp_config(Init::Glorot);
+    config.hidden[1] = 0;
+    let err = Network::try_mlp(&config, &mut rng).unwrap_err();
+    assert!(matches!(err, NnError::InvalidConfig { ref field, .. } if field == "hidden[1]"));
+
+    let mut cnn = kuka_config();
+    cnn.convs[1].stride = 0;
+    let err = Network::try_cnn(&cnn, &mut rng).unwrap_err();
+    assert!(err.to_string().contains("convs[1].stride = 0"), "{err}");
+
+    let mut cnn = kuka_config();
+    cnn.convs[2].kernel = 9; // the input of conv 2 is 6×6
+    let err = Network::try_cnn(&cnn, &mut rng).unwrap_err();
+    assert!(err.to_string().contains("convs[2].kernel = 9"), "{err}");
+}
