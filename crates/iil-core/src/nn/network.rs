@@ -144,7 +144,8 @@ impl Network {
 
     /// Number of trainable scalars.
     pub fn param_count(&self) -> usize {
-        self.params().iter().map(|p| p.len()).sum()
+        let tensors = self.layers.iter().filter_map(Layer::params).flatten();
+        tensors.map(<[f32]>::len).sum()
     }
 
     /// Parameter tensors in file order: for each layer with parameters, weight then bias.
