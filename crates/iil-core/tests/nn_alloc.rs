@@ -86,8 +86,18 @@ fn networks() -> Vec<Network> {
         width: 20,
         channels: 3,
         convs: vec![
-            ConvSpec { out_channels: 4, kernel: 4, stride: 2, padding: 1 },
-            ConvSpec { out_channels: 8, kernel: 3, stride: 1, padding: 0 },
+            ConvSpec {
+                out_channels: 4,
+                kernel: 4,
+                stride: 2,
+                padding: 1,
+            },
+            ConvSpec {
+                out_channels: 8,
+                kernel: 3,
+                stride: 1,
+                padding: 0,
+            },
         ],
         hidden: vec![16],
         output: 6,
@@ -153,5 +163,8 @@ fn the_counter_sees_allocations() {
         std::mem::forget(kept);
         drop(std::hint::black_box(vec![1u8; 10]));
     });
-    assert_eq!((used.allocations, used.retained, used.peak_extra), (2, 1, 2));
+    assert_eq!(
+        (used.allocations, used.retained, used.peak_extra),
+        (2, 1, 2)
+    );
 }

@@ -54,7 +54,9 @@ fn check(architecture: &[LayerSpec], batch: usize, input_range: (f32, f32), seed
             if rng.random::<bool>() { x } else { -x }
         })
         .collect();
-    let r: Vec<f32> = (0..batch * net.output_len()).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let r: Vec<f32> = (0..batch * net.output_len())
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect();
     net.forward(&input, batch);
     let grad_input = net.backward(&r).to_vec();
     let grads: Vec<Vec<f32>> = net.grads().iter().map(|g| g.to_vec()).collect();
@@ -79,83 +81,158 @@ fn has_params(spec: &LayerSpec) -> bool {
 }
 
 fn image(height: usize, width: usize, channels: usize) -> ImageShape {
-    ImageShape { height, width, channels }
+    ImageShape {
+        height,
+        width,
+        channels,
+    }
 }
 
 #[test]
 fn linear() {
-    check(&[LayerSpec::Linear { input: 5, output: 3 }], 4, (0.1, 1.0), 1);
+    check(
+        &[LayerSpec::Linear {
+            input: 5,
+            output: 3,
+        }],
+        4,
+        (0.1, 1.0),
+        1,
+    );
 }
 
 #[test]
 fn leaky_relu_with_its_slope() {
     for slope in [0.2, 0.01, 0.7] {
-        let act = LayerSpec::Activation { activation: Activation::LeakyRelu(slope), len: 6 };
+        let act = LayerSpec::Activation {
+            activation: Activation::LeakyRelu(slope),
+            len: 6,
+        };
         check(&[act], 3, (0.05, 1.5), 2);
     }
 }
 
 #[test]
 fn tanh() {
-    let act = LayerSpec::Activation { activation: Activation::Tanh, len: 6 };
+    let act = LayerSpec::Activation {
+        activation: Activation::Tanh,
+        len: 6,
+    };
     check(&[act], 3, (0.0, 2.0), 3);
 }
 
 #[test]
 fn identity() {
-    let act = LayerSpec::Activation { activation: Activation::Identity, len: 4 };
+    let act = LayerSpec::Activation {
+        activation: Activation::Identity,
+        len: 4,
+    };
     check(&[act], 2, (0.0, 2.0), 4);
 }
 
 #[test]
 fn flatten() {
-    check(&[LayerSpec::Flatten { input: image(3, 2, 2) }], 2, (0.0, 1.0), 5);
+    check(
+        &[LayerSpec::Flatten {
+            input: image(3, 2, 2),
+        }],
+        2,
+        (0.0, 1.0),
+        5,
+    );
 }
 
 #[test]
 fn conv2d_stride_one_no_padding() {
-    let conv =
-        LayerSpec::Conv2d { input: image(5, 5, 2), out_channels: 3, kernel: 3, stride: 1, padding: 0 };
+    let conv = LayerSpec::Conv2d {
+        input: image(5, 5, 2),
+        out_channels: 3,
+        kernel: 3,
+        stride: 1,
+        padding: 0,
+    };
     check(&[conv], 2, (0.0, 1.0), 6);
 }
 
 #[test]
 fn conv2d_with_stride_and_padding() {
-    let conv =
-        LayerSpec::Conv2d { input: image(6, 7, 3), out_channels: 2, kernel: 3, stride: 2, padding: 1 };
+    let conv = LayerSpec::Conv2d {
+        input: image(6, 7, 3),
+        out_channels: 2,
+        kernel: 3,
+        stride: 2,
+        padding: 1,
+    };
     check(&[conv], 2, (0.0, 1.0), 7);
 }
 
 #[test]
 fn conv2d_padding_wider_than_a_stride_and_uneven_fit() {
     // The last kernel positions do not reach the bottom/right edge; padding 2 > stride.
-    let conv =
-        LayerSpec::Conv2d { input: image(7, 5, 2), out_channels: 4, kernel: 4, stride: 3, padding: 2 };
+    let conv = LayerSpec::Conv2d {
+        input: image(7, 5, 2),
+        out_channels: 4,
+        kernel: 4,
+        stride: 3,
+        padding: 2,
+    };
     check(&[conv], 3, (0.0, 1.0), 8);
 }
 
 #[test]
 fn conv2d_one_by_one_kernel() {
-    let conv =
-        LayerSpec::Conv2d { input: image(3, 4, 5), out_channels: 2, kernel: 1, stride: 1, padding: 0 };
+    let conv = LayerSpec::Conv2d {
+        input: image(3, 4, 5),
+        out_channels: 2,
+        kernel: 1,
+        stride: 1,
+        padding: 0,
+    };
     check(&[conv], 2, (0.0, 1.0), 9);
 }
 
 #[test]
 fn whole_cnn_with_every_layer_kind() {
-    let conv1 =
-        LayerSpec::Conv2d { input: image(8, 8, 2), out_channels: 3, kernel: 4, stride: 2, padding: 1 };
-    let conv2 =
-        LayerSpec::Conv2d { input: image(4, 4, 3), out_channels: 2, kernel: 3, stride: 1, padding: 0 };
+    let conv1 = LayerSpec::Conv2d {
+        input: image(8, 8, 2),
+        out_channels: 3,
+        kernel: 4,
+        stride: 2,
+        padding: 1,
+    };
+    let conv2 = LayerSpec::Conv2d {
+        input: image(4, 4, 3),
+        out_channels: 2,
+        kernel: 3,
+        stride: 1,
+        padding: 0,
+    };
     let architecture = [
         conv1,
-        LayerSpec::Activation { activation: Activation::Tanh, len: 48 },
+        LayerSpec::Activation {
+            activation: Activation::Tanh,
+            len: 48,
+        },
         conv2,
-        LayerSpec::Activation { activation: Activation::Tanh, len: 8 },
-        LayerSpec::Flatten { input: image(2, 2, 2) },
-        LayerSpec::Linear { input: 8, output: 5 },
-        LayerSpec::Activation { activation: Activation::Tanh, len: 5 },
-        LayerSpec::Linear { input: 5, output: 2 },
+        LayerSpec::Activation {
+            activation: Activation::Tanh,
+            len: 8,
+        },
+        LayerSpec::Flatten {
+            input: image(2, 2, 2),
+        },
+        LayerSpec::Linear {
+            input: 8,
+            output: 5,
+        },
+        LayerSpec::Activation {
+            activation: Activation::Tanh,
+            len: 5,
+        },
+        LayerSpec::Linear {
+            input: 5,
+            output: 2,
+        },
     ];
     check(&architecture, 2, (0.0, 1.0), 10);
 }
@@ -163,12 +240,30 @@ fn whole_cnn_with_every_layer_kind() {
 #[test]
 fn whole_mlp_leaky_relu_hidden_tanh_output() {
     let architecture = [
-        LayerSpec::Linear { input: 4, output: 16 },
-        LayerSpec::Activation { activation: Activation::LeakyRelu(0.2), len: 16 },
-        LayerSpec::Linear { input: 16, output: 7 },
-        LayerSpec::Activation { activation: Activation::LeakyRelu(0.2), len: 7 },
-        LayerSpec::Linear { input: 7, output: 2 },
-        LayerSpec::Activation { activation: Activation::Tanh, len: 2 },
+        LayerSpec::Linear {
+            input: 4,
+            output: 16,
+        },
+        LayerSpec::Activation {
+            activation: Activation::LeakyRelu(0.2),
+            len: 16,
+        },
+        LayerSpec::Linear {
+            input: 16,
+            output: 7,
+        },
+        LayerSpec::Activation {
+            activation: Activation::LeakyRelu(0.2),
+            len: 7,
+        },
+        LayerSpec::Linear {
+            input: 7,
+            output: 2,
+        },
+        LayerSpec::Activation {
+            activation: Activation::Tanh,
+            len: 2,
+        },
     ];
     check(&architecture, 3, (0.0, 1.0), 11);
 }

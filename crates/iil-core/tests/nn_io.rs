@@ -1,8 +1,6 @@
 //! Safetensors save/load of networks.
 
-use iil_core::nn::{
-    Activation, CnnConfig, ConvSpec, Init, LayerSpec, MlpConfig, Network, NnError,
-};
+use iil_core::nn::{Activation, CnnConfig, ConvSpec, Init, LayerSpec, MlpConfig, Network, NnError};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
@@ -24,8 +22,18 @@ fn cnn(seed: u64) -> Network {
         width: 10,
         channels: 3,
         convs: vec![
-            ConvSpec { out_channels: 4, kernel: 4, stride: 2, padding: 1 },
-            ConvSpec { out_channels: 5, kernel: 3, stride: 1, padding: 0 },
+            ConvSpec {
+                out_channels: 4,
+                kernel: 4,
+                stride: 2,
+                padding: 1,
+            },
+            ConvSpec {
+                out_channels: 5,
+                kernel: 3,
+                stride: 1,
+                padding: 0,
+            },
         ],
         hidden: vec![8],
         output: 3,
@@ -37,7 +45,9 @@ fn cnn(seed: u64) -> Network {
 }
 
 fn inputs(net: &Network, batch: usize) -> Vec<f32> {
-    (0..batch * net.input_len()).map(|i| ((i as f32) * 0.618).fract() - 0.5).collect()
+    (0..batch * net.input_len())
+        .map(|i| ((i as f32) * 0.618).fract() - 0.5)
+        .collect()
 }
 
 #[test]
@@ -64,9 +74,15 @@ fn load_weights_replaces_every_parameter() {
 #[test]
 fn mismatched_file_names_both_shapes() {
     let mut net = mlp(vec![16, 16], 1);
-    let err = net.load_weights(&mlp(vec![32, 16], 1).to_safetensors()).unwrap_err();
+    let err = net
+        .load_weights(&mlp(vec![32, 16], 1).to_safetensors())
+        .unwrap_err();
     match &err {
-        NnError::ShapeMismatch { name, expected, found } => {
+        NnError::ShapeMismatch {
+            name,
+            expected,
+            found,
+        } => {
             assert_eq!(name, "0.weight");
             assert_eq!(expected, &vec![16, 4]);
             assert_eq!(found, &vec![32, 4]);
@@ -74,8 +90,15 @@ fn mismatched_file_names_both_shapes() {
         other => panic!("wrong error {other:?}"),
     }
     let text = err.to_string();
-    assert!(text.contains("[16, 4]") && text.contains("[32, 4]"), "{text}");
-    assert_eq!(net, mlp(vec![16, 16], 1), "a failed load leaves the weights alone");
+    assert!(
+        text.contains("[16, 4]") && text.contains("[32, 4]"),
+        "{text}"
+    );
+    assert_eq!(
+        net,
+        mlp(vec![16, 16], 1),
+        "a failed load leaves the weights alone"
+    );
 }
 
 #[test]
@@ -101,8 +124,17 @@ fn missing_tensor_and_garbage_are_errors() {
     let smaller = mlp(vec![16], 1);
     // The smaller file has 0.* and 2.* but no 4.* tensors.
     let err = net.load_weights(&smaller.to_safetensors()).unwrap_err();
-    assert!(matches!(err, NnError::ShapeMismatch { .. } | NnError::MissingTensor(_)), "{err}");
-    assert!(matches!(Network::from_safetensors(b"not a file"), Err(NnError::Safetensors(_))));
+    assert!(
+        matches!(
+            err,
+            NnError::ShapeMismatch { .. } | NnError::MissingTensor(_)
+        ),
+        "{err}"
+    );
+    assert!(matches!(
+        Network::from_safetensors(b"not a file"),
+        Err(NnError::Safetensors(_))
+    ));
 }
 
 #[test]

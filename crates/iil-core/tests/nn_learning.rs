@@ -26,7 +26,9 @@ fn mlp_learns_a_smooth_2d_function() {
     let mut adam = Adam::new(3e-3, 0.9, 0.999, 1e-8);
     let sample = |rng: &mut Pcg64, n: usize| {
         let x: Vec<f32> = (0..2 * n).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let y = x.chunks(2).flat_map(|p| [(2.0 * p[0]).sin() * p[1].cos(), p[0] * p[1] / 2.0]);
+        let y = x
+            .chunks(2)
+            .flat_map(|p| [(2.0 * p[0]).sin() * p[1].cos(), p[0] * p[1] / 2.0]);
         let y: Vec<f32> = y.collect();
         (x, y)
     };
@@ -53,8 +55,18 @@ fn cnn_learns_where_the_square_is() {
         width: SIDE,
         channels: 3,
         convs: vec![
-            ConvSpec { out_channels: 8, kernel: 3, stride: 1, padding: 1 },
-            ConvSpec { out_channels: 8, kernel: 4, stride: 2, padding: 1 },
+            ConvSpec {
+                out_channels: 8,
+                kernel: 3,
+                stride: 1,
+                padding: 1,
+            },
+            ConvSpec {
+                out_channels: 8,
+                kernel: 4,
+                stride: 2,
+                padding: 1,
+            },
         ],
         hidden: vec![32],
         output: 2,

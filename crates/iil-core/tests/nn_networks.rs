@@ -1,8 +1,6 @@
 //! Builders, configs, determinism and the near-zero init.
 
-use iil_core::nn::{
-    Activation, Adam, CnnConfig, ConvSpec, Init, MlpConfig, Network, NnError, fit_batch,
-};
+use iil_core::nn::{Activation, Adam, CnnConfig, Init, MlpConfig, Network, NnError, fit_batch};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
@@ -17,23 +15,8 @@ fn mlp_config(init: Init) -> MlpConfig {
     }
 }
 
-/// The KukaReach policy network of the benches: 64×64×3 → convs 16-32-32 → 64 → 6.
 fn kuka_config() -> CnnConfig {
-    CnnConfig {
-        height: 64,
-        width: 64,
-        channels: 3,
-        convs: vec![
-            ConvSpec { out_channels: 16, kernel: 8, stride: 4, padding: 0 },
-            ConvSpec { out_channels: 32, kernel: 4, stride: 2, padding: 0 },
-            ConvSpec { out_channels: 32, kernel: 3, stride: 1, padding: 0 },
-        ],
-        hidden: vec![64],
-        output: 6,
-        activation: Activation::leaky_relu(),
-        output_activation: Activation::Tanh,
-        init: Init::Glorot,
-    }
+    CnnConfig::kuka_reach()
 }
 
 #[test]
@@ -75,13 +58,20 @@ fn near_zero_init_outputs_almost_zero() {
     let mut net = Network::mlp(&mlp_config(Init::near_zero()), &mut Pcg64::seed_from_u64(0));
     let out = net.forward(&[1.0, -2.0, 0.5, 3.0], 1);
     assert!(out.iter().all(|y| y.abs() < 1e-6), "{out:?}");
-    assert!(net.params().iter().flat_map(|p| p.iter()).all(|w| w.abs() <= 2e-4));
+    assert!(
+        net.params()
+            .iter()
+            .flat_map(|p| p.iter())
+            .all(|w| w.abs() <= 2e-4)
+    );
 }
 
 #[test]
 fn batch_rows_are_independent() {
     let mut net = Network::cnn(&kuka_config(), &mut Pcg64::seed_from_u64(1));
-    let x: Vec<f32> = (0..3 * net.input_len()).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
+    let x: Vec<f32> = (0..3 * net.input_len())
+        .map(|i| ((i * 7919) % 255) as f32 / 255.0)
+        .collect();
     let batched = net.forward(&x, 3).to_vec();
     for b in 0..3 {
         let row = &x[b * net.input_len()..(b + 1) * net.input_len()];

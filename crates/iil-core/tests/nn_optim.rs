@@ -1,6 +1,8 @@
 //! Optimiser golden numbers and checkpoints.
 
-use iil_core::nn::{Activation, Adam, Init, MlpConfig, Network, NnError, Optimizer, Sgd, fit_batch};
+use iil_core::nn::{
+    Activation, Adam, Init, MlpConfig, Network, NnError, Optimizer, Sgd, fit_batch,
+};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
@@ -24,8 +26,12 @@ fn golden_net() -> Network {
 }
 
 fn golden_batch() -> (Vec<f32>, Vec<f32>) {
-    let x = (0..4).flat_map(|i| (0..3).map(move |j| 0.1 * (i * 3 + j) as f32 - 0.5)).collect();
-    let y = (0..4).flat_map(|i| (0..2).map(move |j| 0.8 * ((i + j) as f32).cos())).collect();
+    let x = (0..4)
+        .flat_map(|i| (0..3).map(move |j| 0.1 * (i * 3 + j) as f32 - 0.5))
+        .collect();
+    let y = (0..4)
+        .flat_map(|i| (0..2).map(move |j| 0.8 * ((i + j) as f32).cos()))
+        .collect();
     (x, y)
 }
 
@@ -43,17 +49,45 @@ fn adam_matches_pytorch_after_five_steps() {
     let mut net = golden_net();
     let (x, y) = golden_batch();
     let mut adam = Adam::new(0.05, 0.9, 0.999, 1e-8);
-    let losses: Vec<f32> = (0..5).map(|_| fit_batch(&mut net, &mut adam, &x, &y, 4)).collect();
-    assert_all_close(&losses, &[0.406126022, 0.299800605, 0.236776292, 0.210733294, 0.195520714], 1e-6);
+    let losses: Vec<f32> = (0..5)
+        .map(|_| fit_batch(&mut net, &mut adam, &x, &y, 4))
+        .collect();
+    assert_all_close(
+        &losses,
+        &[
+            0.406126022,
+            0.299800605,
+            0.236776292,
+            0.210733294,
+            0.195520714,
+        ],
+        1e-6,
+    );
     let want: [&[f32]; 4] = [
         &[
-            -0.214997783, 0.11838454, 0.296462446, 0.350519717, 0.0461123958, -0.314078778,
-            -0.308751702, -0.364272356, -0.188762173, 0.255901635, 0.571481884, 0.732459903,
+            -0.214997783,
+            0.11838454,
+            0.296462446,
+            0.350519717,
+            0.0461123958,
+            -0.314078778,
+            -0.308751702,
+            -0.364272356,
+            -0.188762173,
+            0.255901635,
+            0.571481884,
+            0.732459903,
         ],
         &[0.257032484, 0.317977399, 0.207843557, 0.213936016],
         &[
-            0.246723965, 0.0344480202, 0.120738529, -0.652961791, -0.475367516, -0.195198968,
-            0.198162213, 0.0632469654,
+            0.246723965,
+            0.0344480202,
+            0.120738529,
+            -0.652961791,
+            -0.475367516,
+            -0.195198968,
+            0.198162213,
+            0.0632469654,
         ],
         &[-0.0546653122, -0.0784487799],
     ];
@@ -69,7 +103,11 @@ fn sgd_step_is_parameter_minus_lr_times_gradient() {
     let (x, y) = golden_batch();
     let mut reference = net.clone();
     let out = reference.forward(&x, 4).to_vec();
-    let grad_out: Vec<f32> = out.iter().zip(&y).map(|(o, t)| 2.0 * (o - t) / 8.0).collect();
+    let grad_out: Vec<f32> = out
+        .iter()
+        .zip(&y)
+        .map(|(o, t)| 2.0 * (o - t) / 8.0)
+        .collect();
     reference.backward(&grad_out);
     let want: Vec<Vec<f32>> = reference
         .params()

@@ -64,6 +64,33 @@ pub struct CnnConfig {
     pub init: Init,
 }
 
+impl CnnConfig {
+    /// The KukaReach image policy (thesis 5.6; "CNN 16-32-32 + 64" in the defaults table):
+    /// a 64×64×3 image → conv 16 (8×8, stride 4) → conv 32 (4×4, stride 2) → conv 32 (3×3,
+    /// stride 1), no padding, so 15×15 → 6×6 → 4×4 pixels and 512 features → 64 → 6, LeakyReLU
+    /// 0.2 and a tanh output. The kernel/stride pattern is the classic Atari encoder's (8/4,
+    /// 4/2, 3/1), the thesis does not list its own.
+    pub fn kuka_reach() -> CnnConfig {
+        let conv = |out_channels, kernel, stride| ConvSpec {
+            out_channels,
+            kernel,
+            stride,
+            padding: 0,
+        };
+        CnnConfig {
+            height: 64,
+            width: 64,
+            channels: 3,
+            convs: vec![conv(16, 8, 4), conv(32, 4, 2), conv(32, 3, 1)],
+            hidden: vec![64],
+            output: 6,
+            activation: Activation::leaky_relu(),
+            output_activation: Activation::Tanh,
+            init: Init::Glorot,
+        }
+    }
+}
+
 impl Network {
     /// Builds an MLP.
     ///
@@ -78,7 +105,13 @@ impl Network {
         check_positive("input", config.input)?;
         let mut layers = Vec::new();
         let acts = (config.activation, config.output_activation);
-        push_dense_stack(&mut layers, config.input, &config.hidden, config.output, acts)?;
+        push_dense_stack(
+            &mut layers,
+            config.input,
+            &config.hidden,
+            config.output,
+            acts,
+        )?;
         Network::from_architecture(&layers, config.init, rng)
     }
 
@@ -95,8 +128,11 @@ impl Network {
         check_positive("height", config.height)?;
         check_positive("width", config.width)?;
         check_positive("channels", config.channels)?;
-        let mut shape =
-            ImageShape { height: config.height, width: config.width, channels: config.channels };
+        let mut shape = ImageShape {
+            height: config.height,
+            width: config.width,
+            channels: config.channels,
+        };
         let mut layers = Vec::new();
         for (i, c) in config.convs.iter().enumerate() {
             let conv = LayerSpec::Conv2d {
@@ -107,14 +143,22 @@ impl Network {
                 padding: c.padding,
             };
             conv.validate(&format!("convs[{i}]"))?;
-            let out = conv.image_output().expect("a conv spec has an image output");
+            let out = conv
+                .image_output()
+                .expect("a conv spec has an image output");
             layers.push(conv);
             push_activation(&mut layers, config.activation, out.len());
             shape = out;
         }
         layers.push(LayerSpec::Flatten { input: shape });
         let acts = (config.activation, config.output_activation);
-        push_dense_stack(&mut layers, shape.len(), &config.hidden, config.output, acts)?;
+        push_dense_stack(
+            &mut layers,
+            shape.len(),
+            &config.hidden,
+            config.output,
+            acts,
+        )?;
         Network::from_architecture(&layers, config.init, rng)
     }
 }
@@ -131,12 +175,18 @@ fn push_dense_stack(
     let mut prev = input;
     for (i, &h) in hidden.iter().enumerate() {
         check_positive(&format!("hidden[{i}]"), h)?;
-        layers.push(LayerSpec::Linear { input: prev, output: h });
+        layers.push(LayerSpec::Linear {
+            input: prev,
+            output: h,
+        });
         push_activation(layers, hidden_activation, h);
         prev = h;
     }
     check_positive("output", output)?;
-    layers.push(LayerSpec::Linear { input: prev, output });
+    layers.push(LayerSpec::Linear {
+        input: prev,
+        output,
+    });
     push_activation(layers, output_activation, output);
     Ok(())
 }
@@ -149,5 +199,9 @@ fn push_activation(layers: &mut Vec<LayerSpec>, activation: Activation, len: usi
 }
 
 fn check_positive(field: &str, value: usize) -> Result<(), NnError> {
-    if value == 0 { Err(invalid(field, value, "must be at least 1")) } else { Ok(()) }
+    if value == 0 {
+        Err(invalid(field, value, "must be at least 1"))
+    } else {
+        Ok(())
+    }
 }

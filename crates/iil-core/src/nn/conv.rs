@@ -79,7 +79,12 @@ impl Conv2d {
         let k2 = geometry.kernel * geometry.kernel;
         let n = geometry.out_channels * geometry.patch_len();
         let mut weight = vec![0.0; n];
-        init.fill(&mut weight, k2 * geometry.input.channels, k2 * geometry.out_channels, rng);
+        init.fill(
+            &mut weight,
+            k2 * geometry.input.channels,
+            k2 * geometry.out_channels,
+            rng,
+        );
         Conv2d {
             geometry,
             weight,
@@ -112,12 +117,7 @@ impl Conv2d {
     }
 
     /// Sets the parameter gradients and, if asked, the input gradient (GEMM, then col2im).
-    pub fn backward(
-        &mut self,
-        grad_output: &[f32],
-        grad_input: Option<&mut [f32]>,
-        batch: usize,
-    ) {
+    pub fn backward(&mut self, grad_output: &[f32], grad_input: Option<&mut [f32]>, batch: usize) {
         let g = self.geometry;
         let pixels = batch * g.output().height * g.output().width;
         gemm(
@@ -153,7 +153,11 @@ type Span = std::ops::Range<usize>;
 /// the span of the im2col buffer and either the span of the (batched HWC) input it copies or
 /// `None` where the span lies in the zero padding.
 fn for_each_patch_span(g: &ConvGeometry, batch: usize, mut f: impl FnMut(Span, Option<Span>)) {
-    let ImageShape { height: h, width: w, channels: c } = g.input;
+    let ImageShape {
+        height: h,
+        width: w,
+        channels: c,
+    } = g.input;
     let out = g.output();
     let (k, s, p) = (g.kernel as isize, g.stride as isize, g.padding as isize);
     let row_len = g.kernel * c;

@@ -1,12 +1,14 @@
-//! Row-major matrix products on f32 slices, computed by nalgebra's GEMM through strided views,
-//! so no data is copied or allocated.
+//! Row-major matrix products on f32 slices, without copying the operands.
 //!
-//! nalgebra hands dynamic products with every dimension above 5 to matrixmultiply, which takes
-//! any strides. Its fallback for smaller ones (`gemv`/`axcpy`) walks a column with the length
-//! of the underlying *slice* instead of the number of rows, which for row-strided views reads
-//! past the end (nalgebra 0.35.0, `blas_uninit.rs`, `axcpy_uninit`). Products with a dimension
-//! of 5 or less therefore use the plain loop [`small_gemm`]; they are tiny by definition.
+//! Large products go to nalgebra's GEMM through strided views; nalgebra hands dynamic products
+//! with every dimension above 5 to matrixmultiply (packed, SIMD micro-kernels, any strides),
+//! which allocates one transient packing buffer per call. Small products — the policy MLPs of
+//! the thesis, where that packing and allocation would cost more than the arithmetic — use
+//! the loops of [`super::small_gemm`], which allocate nothing. (nalgebra's own small-matrix
+//! fallback is no option: `axcpy_uninit` in nalgebra 0.35.0 walks a column with the length of
+//! the underlying *slice*, which for row-strided views reads past its end.)
 
+use super::small_gemm::small_gemm;
 use nalgebra::{Dyn, MatrixView, MatrixViewMut};
 
 type View<'a> = MatrixView<'a, f32, Dyn, Dyn, Dyn, Dyn>;
@@ -24,23 +26,39 @@ pub(crate) struct Mat<'a> {
 impl<'a> Mat<'a> {
     /// The matrix as stored.
     pub fn new(data: &'a [f32], rows: usize, cols: usize) -> Self {
-        Mat { data, rows, cols, transposed: false }
+        Mat {
+            data,
+            rows,
+            cols,
+            transposed: false,
+        }
     }
 
     /// The transpose of the stored matrix (a `cols × rows` view of the same memory).
     pub fn t(data: &'a [f32], rows: usize, cols: usize) -> Self {
-        Mat { data, rows, cols, transposed: true }
+        Mat {
+            data,
+            rows,
+            cols,
+            transposed: true,
+        }
     }
 
-    /// Element `(i, j)` of the logical (possibly transposed) matrix.
-    #[inline(always)]
-    fn at(&self, i: usize, j: usize) -> f32 {
-        if self.transposed { self.data[j * self.cols + i] } else { self.data[i * self.cols + j] }
+    /// The transpose of this logical matrix (same memory).
+    pub fn transpose(self) -> Self {
+        Mat {
+            transposed: !self.transposed,
+            ..self
+        }
     }
 
     /// Rows and columns of the logical matrix.
-    fn shape(&self) -> (usize, usize) {
-        if self.transposed { (self.cols, self.rows) } else { (self.rows, self.cols) }
+    pub fn shape(&self) -> (usize, usize) {
+        if self.transposed {
+            (self.cols, self.rows)
+        } else {
+            (self.rows, self.cols)
+        }
     }
 
     fn view(self) -> View<'a> {
@@ -64,42 +82,26 @@ impl<'a> Mat<'a> {
 pub(crate) fn gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
     let ((m, k), (k2, n)) = (a.shape(), b.shape());
     assert_eq!(k, k2, "gemm: inner dimensions differ");
-    if m <= SMALL_DIM || n <= SMALL_DIM || k <= SMALL_DIM {
+    if m <= NALGEBRA_SMALL_DIM
+        || n <= NALGEBRA_SMALL_DIM
+        || k <= NALGEBRA_SMALL_DIM
+        || m * n * k < LARGE_PRODUCT
+    {
         small_gemm(&mut c[..m * n], a, b, beta);
         return;
     }
     let (a, b) = (a.view(), b.view());
-    let mut c = ViewMut::from_slice_with_strides_generic(
-        &mut c[..m * n],
-        Dyn(m),
-        Dyn(n),
-        Dyn(n),
-        Dyn(1),
-    );
+    let mut c =
+        ViewMut::from_slice_with_strides_generic(&mut c[..m * n], Dyn(m), Dyn(n), Dyn(n), Dyn(1));
     c.gemm(1.0, &a, &b, beta);
 }
 
 /// nalgebra's threshold: above it in every dimension, matrixmultiply does the product.
-const SMALL_DIM: usize = 5;
+const NALGEBRA_SMALL_DIM: usize = 5;
 
-/// `c = a · b + beta · c` by definition, for products with a small dimension.
-fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
-    let ((m, k), (_, n)) = (a.shape(), b.shape());
-    for i in 0..m {
-        let row = &mut c[i * n..(i + 1) * n];
-        if beta == 0.0 {
-            row.fill(0.0);
-        } else if beta != 1.0 {
-            row.iter_mut().for_each(|x| *x *= beta);
-        }
-        for p in 0..k {
-            let a_ip = a.at(i, p);
-            for (j, x) in row.iter_mut().enumerate() {
-                *x += a_ip * b.at(p, j);
-            }
-        }
-    }
-}
+/// Multiply-adds from which matrixmultiply's packing pays off (measured on the MLP benches:
+/// a 32×16·16×16 product is faster in the plain loops).
+const LARGE_PRODUCT: usize = 32 * 32 * 32;
 
 #[cfg(test)]
 mod tests {
@@ -128,7 +130,19 @@ mod tests {
     #[test]
     fn matches_naive_product_in_every_transpose_combination() {
         // Sizes on both sides of nalgebra's small-matrix threshold.
-        for &(m, k, n) in &[(2, 3, 4), (7, 9, 11), (1, 16, 2), (33, 6, 8), (32, 16, 2), (6, 5, 9)] {
+        for &(m, k, n) in &[
+            (2, 3, 4),
+            (7, 9, 11),
+            (1, 16, 2),
+            (33, 6, 8),
+            (32, 16, 2),
+            (6, 5, 9),
+            (40, 37, 35),
+            (16, 32, 4),
+            (9, 7, 3),
+            (3, 19, 17),
+            (64, 40, 48),
+        ] {
             let a: Vec<f32> = (0..m * k).map(|i| (i as f32 * 0.37).sin()).collect();
             let b: Vec<f32> = (0..k * n).map(|i| (i as f32 * 0.73).cos()).collect();
             let want = naive(&a, &b, m, k, n);

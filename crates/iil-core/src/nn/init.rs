@@ -29,7 +29,9 @@ pub enum Init {
 impl Init {
     /// `NearZero` with the default σ = 1e-4.
     pub fn near_zero() -> Self {
-        Init::NearZero { std: DEFAULT_NEAR_ZERO_STD }
+        Init::NearZero {
+            std: DEFAULT_NEAR_ZERO_STD,
+        }
     }
 
     /// Fills `weights` for a layer with the given fans.

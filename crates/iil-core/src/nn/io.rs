@@ -28,9 +28,11 @@ impl Network {
     pub fn to_safetensors(&self) -> Vec<u8> {
         let architecture =
             serde_json::to_string(&self.architecture()).expect("layer specs serialise to JSON");
-        let tensors = self.tensor_layout().into_iter().zip(self.params()).map(
-            |((name, shape), values)| (name, shape, values),
-        );
+        let tensors = self
+            .tensor_layout()
+            .into_iter()
+            .zip(self.params())
+            .map(|((name, shape), values)| (name, shape, values));
         let metadata = HashMap::from([
             ("format".to_string(), FORMAT.to_string()),
             ("architecture".to_string(), architecture),
@@ -86,7 +88,10 @@ fn read_architecture(bytes: &[u8]) -> Result<Option<Vec<LayerSpec>>, NnError> {
     };
     serde_json::from_str(json)
         .map(Some)
-        .map_err(|e| NnError::Metadata { key: "architecture".into(), reason: e.to_string() })
+        .map_err(|e| NnError::Metadata {
+            key: "architecture".into(),
+            reason: e.to_string(),
+        })
 }
 
 /// One metadata entry.
@@ -105,7 +110,11 @@ pub(crate) fn write_f32_tensors<'a>(
     let owned: Vec<(String, Vec<usize>, Vec<u8>)> = tensors
         .into_iter()
         .map(|(name, shape, values)| {
-            (name, shape, values.iter().flat_map(|v| v.to_le_bytes()).collect())
+            (
+                name,
+                shape,
+                values.iter().flat_map(|v| v.to_le_bytes()).collect(),
+            )
         })
         .collect();
     let views = owned.iter().map(|(name, shape, bytes)| {
@@ -122,7 +131,9 @@ pub(crate) fn read_f32_tensor(
     name: &str,
     shape: &[usize],
 ) -> Result<Vec<f32>, NnError> {
-    let tensor = file.tensor(name).map_err(|_| NnError::MissingTensor(name.to_string()))?;
+    let tensor = file
+        .tensor(name)
+        .map_err(|_| NnError::MissingTensor(name.to_string()))?;
     if tensor.dtype() != Dtype::F32 {
         return Err(NnError::WrongDtype {
             name: name.to_string(),

@@ -75,9 +75,19 @@ impl LayerSpec {
 
     fn geometry(&self) -> Option<ConvGeometry> {
         match *self {
-            LayerSpec::Conv2d { input, out_channels, kernel, stride, padding } => {
-                Some(ConvGeometry { input, out_channels, kernel, stride, padding })
-            }
+            LayerSpec::Conv2d {
+                input,
+                out_channels,
+                kernel,
+                stride,
+                padding,
+            } => Some(ConvGeometry {
+                input,
+                out_channels,
+                kernel,
+                stride,
+                padding,
+            }),
             _ => None,
         }
     }
@@ -109,7 +119,13 @@ impl LayerSpec {
                 positive("width", input.width)?;
                 positive("channels", input.channels)
             }
-            LayerSpec::Conv2d { input, out_channels, kernel, stride, padding } => {
+            LayerSpec::Conv2d {
+                input,
+                out_channels,
+                kernel,
+                stride,
+                padding,
+            } => {
                 positive("height", input.height)?;
                 positive("width", input.width)?;
                 positive("channels", input.channels)?;
@@ -167,10 +183,14 @@ impl Layer {
     /// The layer's description.
     pub fn spec(&self) -> LayerSpec {
         match self {
-            Layer::Linear(l) => LayerSpec::Linear { input: l.input, output: l.output },
-            Layer::Activation { activation, len } => {
-                LayerSpec::Activation { activation: *activation, len: *len }
-            }
+            Layer::Linear(l) => LayerSpec::Linear {
+                input: l.input,
+                output: l.output,
+            },
+            Layer::Activation { activation, len } => LayerSpec::Activation {
+                activation: *activation,
+                len: *len,
+            },
             Layer::Conv2d(c) => {
                 let g = c.geometry;
                 LayerSpec::Conv2d {
@@ -250,7 +270,10 @@ impl Layer {
             Layer::Conv2d(c) => (&mut c.weight, &mut c.bias, &c.grad_weight, &c.grad_bias),
             _ => return None,
         };
-        Some([ParamMut { value: w, grad: gw }, ParamMut { value: b, grad: gb }])
+        Some([
+            ParamMut { value: w, grad: gw },
+            ParamMut { value: b, grad: gb },
+        ])
     }
 
     /// Shapes of `[weight, bias]` as stored in safetensors (row-major).

@@ -41,6 +41,7 @@ mod linear;
 mod loss;
 mod network;
 mod optim;
+mod small_gemm;
 
 pub use activation::{Activation, DEFAULT_LEAKY_SLOPE};
 pub use builders::{CnnConfig, ConvSpec, MlpConfig};

@@ -45,9 +45,17 @@ impl Network {
         for (i, spec) in architecture.iter().enumerate() {
             spec.validate(&format!("layers[{i}]"))?;
         }
-        let layers: Vec<Layer> = architecture.iter().map(|s| Layer::new(s, init, rng)).collect();
+        let layers: Vec<Layer> = architecture
+            .iter()
+            .map(|s| Layer::new(s, init, rng))
+            .collect();
         let n = layers.len() + 1;
-        Ok(Network { layers, batch: 0, values: vec![Vec::new(); n], deltas: vec![Vec::new(); n] })
+        Ok(Network {
+            layers,
+            batch: 0,
+            values: vec![Vec::new(); n],
+            deltas: vec![Vec::new(); n],
+        })
     }
 
     /// The layer descriptions (what the safetensors metadata stores).
@@ -150,17 +158,29 @@ impl Network {
 
     /// Parameter tensors in file order: for each layer with parameters, weight then bias.
     pub fn params(&self) -> Vec<&[f32]> {
-        self.layers.iter().filter_map(Layer::params).flatten().collect()
+        self.layers
+            .iter()
+            .filter_map(Layer::params)
+            .flatten()
+            .collect()
     }
 
     /// Mutable parameter tensors, in the order of [`params`](Network::params).
     pub fn params_mut(&mut self) -> Vec<&mut [f32]> {
-        self.layers.iter_mut().filter_map(Layer::params_mut).flatten().collect()
+        self.layers
+            .iter_mut()
+            .filter_map(Layer::params_mut)
+            .flatten()
+            .collect()
     }
 
     /// Gradients from the last backward pass, in the order of [`params`](Network::params).
     pub fn grads(&self) -> Vec<&[f32]> {
-        self.layers.iter().filter_map(Layer::grads).flatten().collect()
+        self.layers
+            .iter()
+            .filter_map(Layer::grads)
+            .flatten()
+            .collect()
     }
 
     /// Calls `f(parameters, gradient)` for every parameter tensor in the order of
@@ -175,7 +195,9 @@ impl Network {
 
     /// Whether every parameter is finite (no NaN or infinity).
     pub fn is_finite(&self) -> bool {
-        self.params().iter().all(|p| p.iter().all(|x| x.is_finite()))
+        self.params()
+            .iter()
+            .all(|p| p.iter().all(|x| x.is_finite()))
     }
 
     /// Safetensors name and row-major shape of every parameter tensor, in the order of

@@ -1,0 +1,81 @@
+//! Times the network workloads of `benches/nn.rs` and prints one JSON object of medians in
+//! microseconds (read by `benchmarks/torch_nn.py`, which puts PyTorch beside them):
+//! `wall_us` (elapsed time) and, on Linux, `cpu_us` (time this thread was on a CPU, from
+//! `/proc/thread-self/schedstat`), which is what matters on a machine shared with other jobs.
+//!
+//! `cargo run --release -p iil-core --example nn_speed`
+
+use std::time::Instant;
+
+#[path = "../benches/workloads.rs"]
+mod workloads;
+use workloads::{CnnWorkload, MlpWorkload};
+
+/// Nanoseconds this thread has run on a CPU (Linux), or `None`.
+fn on_cpu_ns() -> Option<u64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    stat.split_whitespace().next()?.parse().ok()
+}
+
+/// Median over `rounds` of the mean (wall, on-CPU) time of `iters` calls, in microseconds.
+fn time_us(rounds: usize, iters: usize, mut f: impl FnMut()) -> (f64, Option<f64>) {
+    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
+    for _ in 0..rounds {
+        let (start, start_cpu) = (Instant::now(), on_cpu_ns());
+        for _ in 0..iters {
+            f();
+        }
+        wall.push(start.elapsed().as_secs_f64() * 1e6 / iters as f64);
+        if let (Some(a), Some(b)) = (start_cpu, on_cpu_ns()) {
+            cpu.push((b - a) as f64 * 1e-3 / iters as f64);
+        }
+    }
+    (median(&mut wall).expect("rounds > 0"), median(&mut cpu))
+}
+
+fn median(values: &mut [f64]) -> Option<f64> {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied()
+}
+
+fn main() {
+    let mut mlp = MlpWorkload::new();
+    let mut cnn = CnnWorkload::new();
+    let timings = [
+        ("mlp_forward_1", time_us(21, 20000, || mlp.forward_1())),
+        (
+            "mlp_adam_fit_1",
+            time_us(21, 10000, || {
+                let _ = mlp.fit_1();
+            }),
+        ),
+        (
+            "mlp_adam_fit_32",
+            time_us(21, 5000, || {
+                let _ = mlp.fit_32();
+            }),
+        ),
+        (
+            "dcoach_feedback_step",
+            time_us(21, 5000, || {
+                let _ = mlp.feedback_step();
+            }),
+        ),
+        ("cnn_forward_1", time_us(11, 200, || cnn.forward_1())),
+        (
+            "cnn_adam_train_step_32",
+            time_us(7, 10, || {
+                let _ = cnn.train_step_32();
+            }),
+        ),
+    ];
+    let wall: serde_json::Map<_, _> = timings
+        .iter()
+        .map(|(name, (wall, _))| (name.to_string(), (*wall).into()))
+        .collect();
+    let cpu: serde_json::Map<_, _> = timings
+        .iter()
+        .filter_map(|(name, (_, cpu))| Some((name.to_string(), (*cpu)?.into())))
+        .collect();
+    println!("{}", serde_json::json!({ "wall_us": wall, "cpu_us": cpu }));
+}

@@ -1,0 +1,159 @@
+//! `c = a · b + beta · c` for small row-major matrices, in loops the compiler vectorises.
+//!
+//! The workhorse is [`accumulate_row`]: a row of `c` gains `Σ_p a(i, p) · b[p]` over the
+//! contiguous rows of `b`, with a block of sums held in registers. A transposed `b` (the
+//! `x · Wᵀ` of a linear layer) is first transposed into a stack buffer when enough rows of `a`
+//! share it; otherwise its rows are contiguous dot products.
+
+use super::gemm::Mat;
+use std::mem::MaybeUninit;
+
+/// `c = a · b + beta · c`; `c` is row-major `m × n`.
+///
+/// On x86-64 CPUs with AVX2 and FMA (checked at run time, as matrixmultiply does) the loops
+/// are compiled for them; the portable build targets SSE2 only.
+pub(crate) fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has the features `small_gemm_avx2` is compiled for.
+        return unsafe { small_gemm_avx2(c, a, b, beta) };
+    }
+    small_gemm_portable(c, a, b, beta)
+}
+
+/// [`small_gemm_portable`] compiled for AVX2 + FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn small_gemm_avx2(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+    small_gemm_portable(c, a, b, beta)
+}
+
+/// Largest transposed `b` (in values) that is repacked on the stack (16 KiB).
+const PACK: usize = 4096;
+/// Rows of `a` from which repacking a transposed `b` pays off.
+const PACK_MIN_ROWS: usize = 4;
+/// Columns of `b` from which the repacked product beats dot products (narrower products would
+/// run in the slower column tail of [`accumulate_row`]).
+const PACK_MIN_COLUMNS: usize = 8;
+
+#[inline(always)]
+fn small_gemm_portable(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+    let ((m, k), (_, n)) = (a.shape(), b.shape());
+    if beta == 0.0 {
+        c.fill(0.0);
+    } else if beta != 1.0 {
+        c.iter_mut().for_each(|x| *x *= beta);
+    }
+    if b.transposed && k * n <= PACK && m >= PACK_MIN_ROWS && n >= PACK_MIN_COLUMNS {
+        // b = dᵀ with d stored n × k: write b (k × n) row-major.
+        let mut packed = [MaybeUninit::<f32>::uninit(); PACK];
+        for (j, d_row) in b.data[..n * k].chunks_exact(k).enumerate() {
+            for (p, &x) in d_row.iter().enumerate() {
+                packed[p * n + j].write(x);
+            }
+        }
+        // SAFETY: the loops wrote every index p·n + j of 0..k·n (j < n, p < k), and
+        // MaybeUninit<f32> has the layout of f32.
+        let packed = unsafe { std::slice::from_raw_parts(packed.as_ptr().cast::<f32>(), k * n) };
+        let b = Mat::new(packed, k, n);
+        return accumulate(c, a, b);
+    }
+    if a.transposed
+        && !b.transposed
+        && n < PACK_MIN_COLUMNS
+        && m >= PACK_MIN_COLUMNS
+        && m * n <= PACK
+    {
+        // Few columns but many rows (a first layer's weight gradient): cᵀ = bᵀ · aᵀ has many
+        // columns, so compute it on the stack and add its transpose.
+        let mut c_t = [MaybeUninit::<f32>::uninit(); PACK];
+        for x in &mut c_t[..n * m] {
+            x.write(0.0);
+        }
+        // SAFETY: the first n·m values were just written; MaybeUninit<f32> has f32's layout.
+        let c_t = unsafe { std::slice::from_raw_parts_mut(c_t.as_mut_ptr().cast::<f32>(), n * m) };
+        accumulate(c_t, b.transpose(), a.transpose());
+        for (j, c_t_row) in c_t.chunks_exact(m).enumerate() {
+            for (i, &x) in c_t_row.iter().enumerate() {
+                c[i * n + j] += x;
+            }
+        }
+        return;
+    }
+    if !b.transposed {
+        return accumulate(c, a, b);
+    }
+    // c[i][j] += a(i) · d[j], with b = dᵀ and d's rows contiguous.
+    for (i, c_row) in c.chunks_exact_mut(n).enumerate() {
+        for (d_row, x) in b.data.chunks_exact(k).zip(c_row.iter_mut()) {
+            *x += if a.transposed {
+                (0..k).map(|p| a.data[p * m + i] * d_row[p]).sum::<f32>()
+            } else {
+                dot(&a.data[i * k..(i + 1) * k], d_row)
+            };
+        }
+    }
+}
+
+/// `c += a · b` for a `b` stored as is.
+#[inline(always)]
+fn accumulate(c: &mut [f32], a: Mat<'_>, b: Mat<'_>) {
+    let ((m, k), (_, n)) = (a.shape(), b.shape());
+    for (i, c_row) in c.chunks_exact_mut(n).enumerate() {
+        if a.transposed {
+            accumulate_row(c_row, k, |p| a.data[p * m + i], b.data);
+        } else {
+            let a_row = &a.data[i * k..(i + 1) * k];
+            accumulate_row(c_row, k, |p| a_row[p], b.data);
+        }
+    }
+}
+
+/// `Σ x[i] · y[i]` with eight independent accumulators (so the sum vectorises).
+#[inline(always)]
+fn dot(x: &[f32], y: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
+    let (x_rest, y_rest) = (xc.remainder(), yc.remainder());
+    for (xs, ys) in xc.zip(yc) {
+        for l in 0..8 {
+            acc[l] = xs[l].mul_add(ys[l], acc[l]);
+        }
+    }
+    let tail: f32 = x_rest.iter().zip(y_rest).map(|(a, b)| a * b).sum();
+    acc.iter().sum::<f32>() + tail
+}
+
+/// Columns of `c` accumulated in registers at once.
+const BLOCK: usize = 16;
+
+/// `c_row += Σ_p a_at(p) · b[p]` for a row-major `b` with `c_row.len()` columns. The sums of a
+/// block of columns stay in registers over all `p` (a row AXPY per `p` would store and reload
+/// `c_row` every time, and wait on that round trip).
+#[inline(always)]
+fn accumulate_row(c_row: &mut [f32], k: usize, a_at: impl Fn(usize) -> f32, b: &[f32]) {
+    let n = c_row.len();
+    let b = &b[..k * n];
+    let mut j0 = 0;
+    while j0 + BLOCK <= n {
+        let mut acc: [f32; BLOCK] = c_row[j0..j0 + BLOCK].try_into().expect("a full block");
+        for (p, b_row) in b.chunks_exact(n).enumerate() {
+            let a = a_at(p);
+            let b_block: &[f32; BLOCK] = b_row[j0..j0 + BLOCK].try_into().expect("a full block");
+            for jj in 0..BLOCK {
+                acc[jj] = b_block[jj].mul_add(a, acc[jj]);
+            }
+        }
+        c_row[j0..j0 + BLOCK].copy_from_slice(&acc);
+        j0 += BLOCK;
+    }
+    if j0 < n {
+        let tail = &mut c_row[j0..];
+        for (p, b_row) in b.chunks_exact(n).enumerate() {
+            let a = a_at(p);
+            for (s, &x) in tail.iter_mut().zip(&b_row[j0..]) {
+                *s = x.mul_add(a, *s);
+            }
+        }
+    }
+}
