@@ -1,7 +1,7 @@
 //! Times the network workloads of `benches/nn.rs` and prints one JSON object of medians in
 //! microseconds (read by `benchmarks/torch_nn.py`, which puts PyTorch beside them):
-//! `wall_us` (elapsed time) and, on Linux, `cpu_us` (time this thread was on a CPU, from
-//! `/proc/thread-self/schedstat`), which is what matters on a machine shared with other jobs.
+//! `wall_us` (elapsed time) and `cpu_us` (this thread's CPU time, `CLOCK_THREAD_CPUTIME_ID`),
+//! which is what matters on a machine shared with other jobs.
 //!
 //! `cargo run --release -p iil-core --example nn_speed`
 
@@ -11,31 +11,35 @@ use std::time::Instant;
 mod workloads;
 use workloads::{CnnWorkload, MlpWorkload};
 
-/// Nanoseconds this thread has run on a CPU (Linux), or `None`.
-fn on_cpu_ns() -> Option<u64> {
-    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    stat.split_whitespace().next()?.parse().ok()
+/// Nanoseconds of CPU time this thread has used.
+fn thread_cpu_ns() -> u64 {
+    let mut now = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `now` is a valid timespec to write to; the clock id is a constant of libc.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut now) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    now.tv_sec as u64 * 1_000_000_000 + now.tv_nsec as u64
 }
 
 /// Median over `rounds` of the mean (wall, on-CPU) time of `iters` calls, in microseconds.
-fn time_us(rounds: usize, iters: usize, mut f: impl FnMut()) -> (f64, Option<f64>) {
+fn time_us(rounds: usize, iters: usize, mut f: impl FnMut()) -> (f64, f64) {
     let (mut wall, mut cpu) = (Vec::new(), Vec::new());
     for _ in 0..rounds {
-        let (start, start_cpu) = (Instant::now(), on_cpu_ns());
+        let (start, start_cpu) = (Instant::now(), thread_cpu_ns());
         for _ in 0..iters {
             f();
         }
         wall.push(start.elapsed().as_secs_f64() * 1e6 / iters as f64);
-        if let (Some(a), Some(b)) = (start_cpu, on_cpu_ns()) {
-            cpu.push((b - a) as f64 * 1e-3 / iters as f64);
-        }
+        cpu.push((thread_cpu_ns() - start_cpu) as f64 * 1e-3 / iters as f64);
     }
-    (median(&mut wall).expect("rounds > 0"), median(&mut cpu))
+    (median(&mut wall), median(&mut cpu))
 }
 
-fn median(values: &mut [f64]) -> Option<f64> {
+fn median(values: &mut [f64]) -> f64 {
     values.sort_by(f64::total_cmp);
-    values.get(values.len() / 2).copied()
+    values[values.len() / 2]
 }
 
 fn main() {
@@ -75,7 +79,7 @@ fn main() {
         .collect();
     let cpu: serde_json::Map<_, _> = timings
         .iter()
-        .filter_map(|(name, (_, cpu))| Some((name.to_string(), (*cpu)?.into())))
+        .map(|(name, (_, cpu))| (name.to_string(), (*cpu).into()))
         .collect();
     println!("{}", serde_json::json!({ "wall_us": wall, "cpu_us": cpu }));
 }

@@ -4,9 +4,9 @@
 //!
 //! The one exception is not ours: nalgebra hands products with every dimension above 5 to
 //! matrixmultiply, which allocates one packing buffer per product and frees it before
-//! returning. So a step with large products may allocate, but at most one block is live at any
-//! time and nothing is retained; a step with only small products (a batch of one through
-//! 4-16-16-2, the D-COACH immediate update) allocates nothing at all.
+//! returning. So a step with large products (the CNN's) may allocate, but at most one block is
+//! live at any time and nothing is retained; the policy MLPs' products are small and their
+//! steps (the D-COACH feedback step on 4-16-16-2) allocate nothing at all.
 
 use iil_core::nn::{
     Activation, Adam, CnnConfig, ConvSpec, Init, MlpConfig, Network, Sgd, fit_batch,
@@ -140,17 +140,18 @@ fn steps_after_warm_up_retain_nothing_and_hold_at_most_one_transient_block() {
 }
 
 #[test]
-fn small_products_do_not_allocate_at_all() {
+fn mlp_steps_do_not_allocate_at_all() {
     let mut net = networks().remove(0);
-    let (x, y) = ([0.1, -0.2, 0.3, 0.4], [0.5, -0.5]);
+    let (x, y) = (vec![0.3f32; 32 * 4], vec![0.1f32; 32 * 2]);
     let mut adam = Adam::new(1e-3, 0.9, 0.999, 1e-8);
-    fit_batch(&mut net, &mut adam, &x, &y, 1);
+    fit_batch(&mut net, &mut adam, &x, &y, 32);
     net.backward(&y);
     let used = heap_use(|| {
         for _ in 0..10 {
-            net.forward(&x, 1);
-            net.backward(&y);
-            fit_batch(&mut net, &mut adam, &x, &y, 1);
+            net.forward(&x[..4], 1);
+            net.backward(&y[..2]);
+            fit_batch(&mut net, &mut adam, &x[..4], &y[..2], 1);
+            fit_batch(&mut net, &mut adam, &x, &y, 32);
         }
     });
     assert_eq!(used.allocations, 0, "{used:?}");
