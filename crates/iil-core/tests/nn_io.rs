@@ -157,3 +157,30 @@ fn file_layout_is_the_documented_one() {
     let value = f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
     assert_eq!(value, net.params()[0][4 + 2]);
 }
+
+#[test]
+fn files_without_metadata_load_when_the_tensors_match() {
+    // What numpy's `safetensors.numpy.save_file(tensors)` writes: tensors, no metadata.
+    let source = mlp(vec![16], 3);
+    let bytes = source.to_safetensors();
+    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let bare = safetensors::serialize(file.tensors(), None).unwrap();
+    let mut target = mlp(vec![16], 4);
+    target.load_weights(&bare).unwrap();
+    assert_eq!(target, source);
+    assert!(
+        Network::from_safetensors(&bare).is_err(),
+        "no architecture to build from"
+    );
+}
+
+#[test]
+fn a_foreign_format_is_an_error() {
+    let net = mlp(vec![16], 3);
+    let bytes = net.to_safetensors();
+    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let metadata = std::collections::HashMap::from([("format".to_string(), "pt".to_string())]);
+    let foreign = safetensors::serialize(file.tensors(), Some(metadata)).unwrap();
+    let err = Network::from_safetensors(&foreign).unwrap_err();
+    assert!(err.to_string().contains("`pt`"), "{err}");
+}

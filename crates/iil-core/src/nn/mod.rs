@@ -2,9 +2,12 @@
 //! initialisation, and safetensors files.
 //!
 //! Data layout: a batch is a row-major `batch × len` slice; images are channels-last
-//! (`height × width × channels`, HWC). Matrix products go through nalgebra's GEMM on views of
-//! the slices. Forward, backward and the optimiser steps reuse their buffers: after the first
-//! step with the largest batch they do not allocate. See [`io`] for the file layout.
+//! (`height × width × channels`, HWC). Matrix products work on the slices in place: large ones
+//! (a CNN's im2col GEMMs) through nalgebra's GEMM, small ones (the policy MLPs) in
+//! register-blocked loops. Forward, backward and the optimiser steps reuse their buffers: after
+//! the first step with the largest batch they do not allocate, except that nalgebra's GEMM
+//! (matrixmultiply) takes and frees one packing buffer per large product. See [`io`] for the
+//! file layout and `benches/nn.rs` for the speed.
 //!
 //! ```
 //! use iil_core::nn::{Activation, Adam, Init, MlpConfig, Network, fit_batch};
