@@ -4,12 +4,12 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-#[path = "workloads.rs"]
+#[path = "support/workloads.rs"]
 mod workloads;
 use workloads::{CnnWorkload, MlpWorkload};
 
 fn mlp(c: &mut Criterion) {
-    let mut w = MlpWorkload::new();
+    let mut w = MlpWorkload::warmed_up();
     c.bench_function("mlp_4_16_16_2/forward_1", |b| b.iter(|| w.forward_1()));
     c.bench_function("mlp_4_16_16_2/adam_fit_1", |b| {
         b.iter(|| black_box(w.fit_1()))
@@ -23,7 +23,7 @@ fn mlp(c: &mut Criterion) {
 }
 
 fn cnn(c: &mut Criterion) {
-    let mut w = CnnWorkload::new();
+    let mut w = CnnWorkload::warmed_up();
     c.bench_function("cnn_kuka_64x64x3_6/forward_1", |b| b.iter(|| w.forward_1()));
     let mut group = c.benchmark_group("cnn_kuka_64x64x3_6");
     group.sample_size(20);

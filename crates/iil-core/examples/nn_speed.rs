@@ -7,7 +7,7 @@
 
 use std::time::Instant;
 
-#[path = "../benches/workloads.rs"]
+#[path = "../benches/support/workloads.rs"]
 mod workloads;
 use workloads::{CnnWorkload, MlpWorkload};
 
@@ -43,8 +43,8 @@ fn median(values: &mut [f64]) -> f64 {
 }
 
 fn main() {
-    let mut mlp = MlpWorkload::new();
-    let mut cnn = CnnWorkload::new();
+    let mut mlp = MlpWorkload::warmed_up();
+    let mut cnn = CnnWorkload::warmed_up();
     let timings = [
         ("mlp_forward_1", time_us(21, 20000, || mlp.forward_1())),
         (

@@ -44,7 +44,9 @@ fn assert_all_close(got: &[f32], want: &[f32], tolerance: f32) {
 
 /// Golden values from PyTorch 2.15 (float32): the same network, `nn.MSELoss()` and
 /// `torch.optim.Adam(lr=0.05, betas=(0.9, 0.999), eps=1e-8)`, five steps on the batch above.
+/// The numbers are pasted as PyTorch printed them (9 digits).
 #[test]
+#[allow(clippy::excessive_precision)]
 fn adam_matches_pytorch_after_five_steps() {
     let mut net = golden_net();
     let (x, y) = golden_batch();

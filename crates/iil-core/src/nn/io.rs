@@ -84,13 +84,13 @@ impl Network {
 /// is an error.
 fn read_architecture(bytes: &[u8]) -> Result<Option<Vec<LayerSpec>>, NnError> {
     let (_, header) = SafeTensors::read_metadata(bytes)?;
-    if let Some(format) = read_metadata_entry(header.metadata(), "format") {
-        if format != FORMAT {
-            return Err(NnError::Metadata {
-                key: "format".into(),
-                reason: format!("is `{format}`, expected `{FORMAT}`"),
-            });
-        }
+    if let Some(format) = read_metadata_entry(header.metadata(), "format")
+        && format != FORMAT
+    {
+        return Err(NnError::Metadata {
+            key: "format".into(),
+            reason: format!("is `{format}`, expected `{FORMAT}`"),
+        });
     }
     let Some(json) = read_metadata_entry(header.metadata(), "architecture") else {
         return Ok(None);

@@ -107,10 +107,10 @@ impl LayerSpec {
                 positive("output", *output)
             }
             LayerSpec::Activation { activation, len } => {
-                if let Activation::LeakyRelu(slope) = activation {
-                    if !slope.is_finite() {
-                        return Err(invalid(format!("{field}.slope"), slope, "must be finite"));
-                    }
+                if let Activation::LeakyRelu(slope) = activation
+                    && !slope.is_finite()
+                {
+                    return Err(invalid(format!("{field}.slope"), slope, "must be finite"));
                 }
                 positive("len", *len)
             }

@@ -58,7 +58,7 @@ pub struct MlpWorkload {
 }
 
 impl MlpWorkload {
-    pub fn new() -> Self {
+    pub fn warmed_up() -> Self {
         let config = MlpConfig {
             input: 4,
             hidden: vec![16, 16],
@@ -111,7 +111,7 @@ pub struct CnnWorkload {
 }
 
 impl CnnWorkload {
-    pub fn new() -> Self {
+    pub fn warmed_up() -> Self {
         let mut rng = Pcg64::seed_from_u64(0);
         let net = Network::cnn(&CnnConfig::kuka_reach(), &mut rng);
         let pool = Pool::new(&mut rng, net.input_len(), net.output_len());
