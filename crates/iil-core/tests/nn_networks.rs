@@ -66,17 +66,23 @@ fn near_zero_init_outputs_almost_zero() {
     );
 }
 
+/// A sample's output does not depend on the rest of its batch. Different batch sizes may take
+/// different product kernels (summation orders), so they agree to rounding, not bitwise.
 #[test]
 fn batch_rows_are_independent() {
-    let mut net = Network::cnn(&kuka_config(), &mut Pcg64::seed_from_u64(1));
-    let x: Vec<f32> = (0..3 * net.input_len())
-        .map(|i| ((i * 7919) % 255) as f32 / 255.0)
-        .collect();
-    let batched = net.forward(&x, 3).to_vec();
-    for b in 0..3 {
-        let row = &x[b * net.input_len()..(b + 1) * net.input_len()];
-        let single = net.forward(row, 1).to_vec();
-        assert_eq!(single, batched[b * 6..(b + 1) * 6]);
+    let mut cnn = Network::cnn(&kuka_config(), &mut Pcg64::seed_from_u64(1));
+    let mut mlp = Network::mlp(&mlp_config(Init::He), &mut Pcg64::seed_from_u64(1));
+    for net in [&mut cnn, &mut mlp] {
+        let n = net.input_len();
+        let x: Vec<f32> = (0..5 * n).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
+        let batched = net.forward(&x, 5).to_vec();
+        let m = net.output_len();
+        for b in 0..5 {
+            let single = net.forward(&x[b * n..(b + 1) * n], 1).to_vec();
+            for (s, t) in single.iter().zip(&batched[b * m..(b + 1) * m]) {
+                assert!((s - t).abs() <= 1e-5 * (1.0 + t.abs()), "sample {b}: {s} vs {t}");
+            }
+        }
     }
 }
 
