@@ -74,13 +74,18 @@ fn batch_rows_are_independent() {
     let mut mlp = Network::mlp(&mlp_config(Init::He), &mut Pcg64::seed_from_u64(1));
     for net in [&mut cnn, &mut mlp] {
         let n = net.input_len();
-        let x: Vec<f32> = (0..5 * n).map(|i| ((i * 7919) % 255) as f32 / 255.0).collect();
+        let x: Vec<f32> = (0..5 * n)
+            .map(|i| ((i * 7919) % 255) as f32 / 255.0)
+            .collect();
         let batched = net.forward(&x, 5).to_vec();
         let m = net.output_len();
         for b in 0..5 {
             let single = net.forward(&x[b * n..(b + 1) * n], 1).to_vec();
             for (s, t) in single.iter().zip(&batched[b * m..(b + 1) * m]) {
-                assert!((s - t).abs() <= 1e-5 * (1.0 + t.abs()), "sample {b}: {s} vs {t}");
+                assert!(
+                    (s - t).abs() <= 1e-5 * (1.0 + t.abs()),
+                    "sample {b}: {s} vs {t}"
+                );
             }
         }
     }

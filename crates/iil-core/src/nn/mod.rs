@@ -44,6 +44,7 @@ mod linear;
 mod loss;
 mod network;
 mod optim;
+mod simd;
 mod small_gemm;
 
 pub use activation::{Activation, DEFAULT_LEAKY_SLOPE};

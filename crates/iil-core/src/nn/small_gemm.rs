@@ -6,26 +6,14 @@
 //! share it; otherwise its rows are contiguous dot products.
 
 use super::gemm::Mat;
+use super::simd::multiversion;
 use std::mem::MaybeUninit;
 
-/// `c = a · b + beta · c`; `c` is row-major `m × n`.
-///
-/// On x86-64 CPUs with AVX2 and FMA (checked at run time, as matrixmultiply does) the loops
-/// are compiled for them; the portable build targets SSE2 only.
-pub(crate) fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-        // SAFETY: the CPU has the features `small_gemm_avx2` is compiled for.
-        return unsafe { small_gemm_avx2(c, a, b, beta) };
+multiversion! {
+    /// `c = a · b + beta · c`; `c` is row-major `m × n`.
+    pub(crate) fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+        small_gemm_portable(c, a, b, beta)
     }
-    small_gemm_portable(c, a, b, beta)
-}
-
-/// [`small_gemm_portable`] compiled for AVX2 + FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn small_gemm_avx2(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
-    small_gemm_portable(c, a, b, beta)
 }
 
 /// Largest transposed `b` (in values) that is repacked on the stack (16 KiB).

@@ -4,6 +4,7 @@ use super::Optimizer;
 use crate::nn::error::NnError;
 use crate::nn::io::{read_f32_tensor, read_metadata_entry, write_f32_tensors};
 use crate::nn::network::Network;
+use crate::nn::simd::multiversion;
 use safetensors::tensor::SafeTensors;
 use std::collections::HashMap;
 
@@ -146,20 +147,43 @@ impl Optimizer for Adam {
         self.t += 1;
         let correction1 = 1.0 - (self.beta1 as f64).powf(self.t as f64);
         let correction2 = 1.0 - (self.beta2 as f64).powf(self.t as f64);
-        let (b1, b2, eps, lr) = (self.beta1, self.beta2, self.eps, self.lr);
-        let (inv_c1, inv_c2) = ((1.0 / correction1) as f32, (1.0 / correction2) as f32);
+        let constants = Step {
+            lr: self.lr,
+            beta1: self.beta1,
+            beta2: self.beta2,
+            eps: self.eps,
+            inv_correction1: (1.0 / correction1) as f32,
+            inv_correction2: (1.0 / correction2) as f32,
+        };
         let (mut m, mut v) = (&mut self.m[..], &mut self.v[..]);
         net.visit_params_mut(|value, grad| {
             let (m_here, m_rest) = std::mem::take(&mut m).split_at_mut(value.len());
             let (v_here, v_rest) = std::mem::take(&mut v).split_at_mut(value.len());
             (m, v) = (m_rest, v_rest);
-            for (((p, &g), mi), vi) in value.iter_mut().zip(grad).zip(m_here).zip(v_here) {
-                let g = flush(g, TINY_GRADIENT);
-                *mi = flush(b1 * *mi + (1.0 - b1) * g, TINY_MOMENT);
-                *vi = flush(b2 * *vi + (1.0 - b2) * g * g, TINY_MOMENT);
-                *p -= lr * (*mi * inv_c1) / ((*vi * inv_c2).sqrt() + eps);
-            }
+            update(value, grad, m_here, v_here, &constants);
         });
+    }
+}
+
+/// The constants of one step, with the bias corrections `1 / (1 − βᵗ)`.
+struct Step {
+    lr: f32,
+    beta1: f32,
+    beta2: f32,
+    eps: f32,
+    inv_correction1: f32,
+    inv_correction2: f32,
+}
+
+multiversion! {
+    /// Updates one parameter tensor and its moments.
+    fn update(value: &mut [f32], grad: &[f32], m: &mut [f32], v: &mut [f32], k: &Step) {
+        for (((p, &g), mi), vi) in value.iter_mut().zip(grad).zip(m).zip(v) {
+            let g = flush(g, TINY_GRADIENT);
+            *mi = flush(k.beta1 * *mi + (1.0 - k.beta1) * g, TINY_MOMENT);
+            *vi = flush(k.beta2 * *vi + (1.0 - k.beta2) * g * g, TINY_MOMENT);
+            *p -= k.lr * (*mi * k.inv_correction1) / ((*vi * k.inv_correction2).sqrt() + k.eps);
+        }
     }
 }
 

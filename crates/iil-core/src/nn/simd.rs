@@ -1,0 +1,31 @@
+//! Run-time CPU dispatch for the element loops: the portable build targets SSE2 only, so hot
+//! loops are compiled a second time for AVX2 + FMA and that copy runs when the CPU has them
+//! (checked at run time, as matrixmultiply does for its kernels).
+
+/// Defines `fn name(args)` whose body runs compiled for AVX2 + FMA on CPUs that have them, and
+/// as portable code elsewhere. Everything the body calls should be `#[inline(always)]` so that
+/// it is compiled into both copies.
+macro_rules! multiversion {
+    ($(#[$attr:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
+        $(#[$attr])*
+        $vis fn $name($($arg: $ty),*) {
+            #[inline(always)]
+            fn portable($($arg: $ty),*) $body
+
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn avx2_fma($($arg: $ty),*) {
+                portable($($arg),*)
+            }
+
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU has the features `avx2_fma` is compiled for.
+                return unsafe { avx2_fma($($arg),*) };
+            }
+            portable($($arg),*)
+        }
+    };
+}
+
+pub(crate) use multiversion;
