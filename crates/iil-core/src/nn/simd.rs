@@ -1,6 +1,8 @@
 //! Run-time CPU dispatch for the element loops: the portable build targets SSE2 only, so hot
 //! loops are compiled a second time for AVX2 + FMA and that copy runs when the CPU has them
-//! (checked at run time, as matrixmultiply does for its kernels).
+//! (checked at run time, as matrixmultiply does for its kernels). The loops use `f32::mul_add`,
+//! which is one instruction with FMA (and on aarch64); only on x86-64 CPUs without FMA (before
+//! 2013) does the portable copy fall back to the slower library `fmaf`.
 
 /// Defines `fn name(args)` whose body runs compiled for AVX2 + FMA on CPUs that have them, and
 /// as portable code elsewhere. Everything the body calls should be `#[inline(always)]` so that
