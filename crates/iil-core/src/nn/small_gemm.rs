@@ -3,7 +3,9 @@
 //! The workhorse is [`accumulate_row`]: a row of `c` gains `Σ_p a(i, p) · b[p]` over the
 //! contiguous rows of `b`, with a block of sums held in registers. A transposed `b` (the
 //! `x · Wᵀ` of a linear layer) is first transposed into a stack buffer when enough rows of `a`
-//! share it; otherwise its rows are contiguous dot products.
+//! share it; otherwise its rows are contiguous dot products. A product with few columns but
+//! many rows (a first layer's weight gradient) is computed as `cᵀ = bᵀ · aᵀ` and transposed
+//! back. Each case is covered by the product test in `gemm.rs`.
 
 use super::gemm::Mat;
 use super::simd::multiversion;
