@@ -1,0 +1,85 @@
+//! Times the network workloads of `benches/nn.rs` and prints one JSON object of medians in
+//! microseconds (read by `benchmarks/torch_nn.py`, which puts PyTorch beside them):
+//! `wall_us` (elapsed time) and `cpu_us` (this thread's CPU time, `CLOCK_THREAD_CPUTIME_ID`),
+//! which is what matters on a machine shared with other jobs.
+//!
+//! `cargo run --release -p iil-core --example nn_speed`
+
+use std::time::Instant;
+
+#[path = "../benches/support/workloads.rs"]
+mod workloads;
+use workloads::{CnnWorkload, MlpWorkload};
+
+/// Nanoseconds of CPU time this thread has used.
+fn thread_cpu_ns() -> u64 {
+    let mut now = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `now` is a valid timespec to write to; the clock id is a constant of libc.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut now) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    now.tv_sec as u64 * 1_000_000_000 + now.tv_nsec as u64
+}
+
+/// Median over `rounds` of the mean (wall, on-CPU) time of `iters` calls, in microseconds.
+fn time_us(rounds: usize, iters: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
+    for _ in 0..rounds {
+        let (start, start_cpu) = (Instant::now(), thread_cpu_ns());
+        for _ in 0..iters {
+            f();
+        }
+        wall.push(start.elapsed().as_secs_f64() * 1e6 / iters as f64);
+        cpu.push((thread_cpu_ns() - start_cpu) as f64 * 1e-3 / iters as f64);
+    }
+    (median(&mut wall), median(&mut cpu))
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+fn main() {
+    let mut mlp = MlpWorkload::warmed_up();
+    let mut cnn = CnnWorkload::warmed_up();
+    let timings = [
+        ("mlp_forward_1", time_us(21, 20000, || mlp.forward_1())),
+        (
+            "mlp_adam_fit_1",
+            time_us(21, 10000, || {
+                let _ = mlp.fit_1();
+            }),
+        ),
+        (
+            "mlp_adam_fit_32",
+            time_us(21, 5000, || {
+                let _ = mlp.fit_32();
+            }),
+        ),
+        (
+            "dcoach_feedback_step",
+            time_us(21, 5000, || {
+                let _ = mlp.feedback_step();
+            }),
+        ),
+        ("cnn_forward_1", time_us(11, 200, || cnn.forward_1())),
+        (
+            "cnn_adam_train_step_32",
+            time_us(7, 10, || {
+                let _ = cnn.train_step_32();
+            }),
+        ),
+    ];
+    let wall: serde_json::Map<_, _> = timings
+        .iter()
+        .map(|(name, (wall, _))| (name.to_string(), (*wall).into()))
+        .collect();
+    let cpu: serde_json::Map<_, _> = timings
+        .iter()
+        .map(|(name, (_, cpu))| (name.to_string(), (*cpu).into()))
+        .collect();
+    println!("{}", serde_json::json!({ "wall_us": wall, "cpu_us": cpu }));
+}
