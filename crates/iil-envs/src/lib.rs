@@ -21,6 +21,8 @@
 mod env;
 mod error;
 pub mod feedback;
+mod frame_png;
+pub mod kuka;
 mod options;
 mod registry;
 mod space;
@@ -28,6 +30,7 @@ mod space;
 pub use env::{Env, EnvSpec, Step};
 pub use error::EnvError;
 pub use feedback::{ActionCorrection, FeatureCorrection, FeedbackMap, Key, Keys};
+pub use frame_png::write_png;
 pub use options::{Options, episode_options, merge_options, parse_options};
 pub use registry::{REGISTRY, Registration, ids, make};
 pub use space::{Action, Image, Observation, Space};

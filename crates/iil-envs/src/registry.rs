@@ -11,7 +11,18 @@ pub struct Registration {
 }
 
 /// All registered envs, in a stable order.
-pub const REGISTRY: &[Registration] = &[];
+pub const REGISTRY: &[Registration] = &[
+    Registration {
+        id: "KukaReach-v0",
+        summary: "KUKA iiwa reaches one of 4 targets from camera images, Discrete(6) tip moves",
+        make: crate::kuka::make_discrete,
+    },
+    Registration {
+        id: "KukaReachContinuous-v0",
+        summary: "KUKA iiwa reaches one of 4 targets from camera images, Box(3) tip velocity",
+        make: crate::kuka::make_continuous,
+    },
+];
 
 /// The registered ids.
 pub fn ids() -> impl Iterator<Item = &'static str> {

@@ -1,0 +1,26 @@
+//! KukaReach speed: one 64×64 camera frame, and one full env step (IK + physics + frame).
+//! Goals: ≥ 1000 frames/s and ≥ 500 steps/s on one core.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use iil_envs::Env;
+use iil_envs::kuka::KukaReach;
+
+fn render(c: &mut Criterion) {
+    let mut env = KukaReach::new(false, &Default::default()).unwrap();
+    env.reset(Some(0), None).unwrap();
+    let mut group = c.benchmark_group("kuka");
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("render_64x64", |b| b.iter(|| env.render()));
+    group.bench_function("env_step_image_64x64", |b| {
+        b.iter(|| {
+            let action = env.expert();
+            if env.step(&action).unwrap().done() {
+                env.reset(None, None).unwrap();
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, render);
+criterion_main!(benches);

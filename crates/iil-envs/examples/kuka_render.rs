@@ -1,0 +1,55 @@
+//! Renders KukaReach frames and prints the rate as JSON; `benchmarks/kuka_render.py` runs it
+//! next to PyBullet's TinyRenderer.
+//!
+//! `cargo run --release -p iil-envs --example kuka_render -- [--frames N] [--size S] [--png PATH]`
+
+use std::time::Instant;
+
+use iil_envs::kuka::KukaReach;
+use iil_envs::{Env, Options, write_png};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut frames = 2000usize;
+    let mut size = 64usize;
+    let mut png = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        let mut value = || args.next().ok_or(format!("{arg} needs a value"));
+        match arg.as_str() {
+            "--frames" => frames = value()?.parse()?,
+            "--size" => size = value()?.parse()?,
+            "--png" => png = Some(value()?),
+            other => return Err(format!("unknown argument {other}").into()),
+        }
+    }
+    let options: Options =
+        serde_json::from_value(serde_json::json!({"width": size, "height": size}))?;
+    let mut env = KukaReach::new(false, &options)?;
+    env.reset(Some(0), Some(&serde_json::from_str(r#"{"target": 3}"#)?))?;
+    for _ in 0..5 {
+        let action = env.expert();
+        env.step(&action)?;
+    }
+    let start = Instant::now();
+    let mut checksum = 0u64;
+    for _ in 0..frames {
+        checksum += env.render().rgb.iter().map(|&b| b as u64).sum::<u64>();
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    if let Some(path) = png {
+        write_png(&env.render(), path.as_ref())?;
+    }
+    println!(
+        "{}",
+        serde_json::json!({
+            "renderer": "iil ray caster",
+            "width": size,
+            "height": size,
+            "frames": frames,
+            "seconds": seconds,
+            "frames_per_second": frames as f64 / seconds,
+            "checksum": checksum,
+        })
+    );
+    Ok(())
+}

@@ -1,0 +1,99 @@
+//! The options of `KukaReach-v0` and `KukaReachContinuous-v0`.
+
+use serde::{Deserialize, Serialize};
+
+use super::scene::TARGET_POSITIONS;
+use crate::EnvError;
+
+/// What the agent observes.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KukaObservation {
+    /// The camera image, `height × width × 3` u8.
+    Image,
+    /// Joint angles (7), end-effector position (3) and target position (3), f32.
+    Vector,
+}
+
+/// Options (a JSON object; unknown keys are errors). At `reset`, only `step`, `target` and
+/// `start_noise` may change; the others fix the spaces or the model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct KukaReachOptions {
+    /// End-effector move per step (m): the discrete step, and the continuous step at |a| = 1.
+    pub step: f64,
+    pub observation: KukaObservation,
+    /// Image size in pixels.
+    pub width: usize,
+    pub height: usize,
+    /// A fixed target position (index into the four places); `None` draws one at each reset.
+    pub target: Option<usize>,
+    /// The start position of the end effector is the home position plus U(−n, n) per axis (m).
+    pub start_noise: f64,
+    /// Another URDF file for the arm (default: the bundled `data/kuka_iiwa/kuka_iiwa.urdf`).
+    pub urdf: Option<String>,
+}
+
+impl Default for KukaReachOptions {
+    fn default() -> Self {
+        KukaReachOptions {
+            step: 0.02,
+            observation: KukaObservation::Image,
+            width: 64,
+            height: 64,
+            target: None,
+            start_noise: 0.05,
+            urdf: None,
+        }
+    }
+}
+
+impl KukaReachOptions {
+    /// Checks the values; errors name `env`, the option and the value.
+    pub fn validate(&self, env: &str) -> Result<(), EnvError> {
+        let bad = |message: String| {
+            Err(EnvError::BadOption {
+                env: env.to_string(),
+                message,
+            })
+        };
+        if !(self.step > 0.0 && self.step <= 0.1) {
+            return bad(format!("step must be in (0, 0.1] m, got {}", self.step));
+        }
+        for (name, value) in [("width", self.width), ("height", self.height)] {
+            if !(8..=1024).contains(&value) {
+                return bad(format!("{name} must be in 8..=1024 pixels, got {value}"));
+            }
+        }
+        if let Some(t) = self.target.filter(|&t| t >= TARGET_POSITIONS.len()) {
+            return bad(format!(
+                "target must be 0..{}, got {t}",
+                TARGET_POSITIONS.len()
+            ));
+        }
+        if !(0.0..=0.1).contains(&self.start_noise) {
+            return bad(format!(
+                "start_noise must be in [0, 0.1] m, got {}",
+                self.start_noise
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks that the reset options `episode` only change what may change per episode.
+    pub fn check_episode(&self, env: &str, episode: &KukaReachOptions) -> Result<(), EnvError> {
+        let fixed = [
+            ("observation", self.observation != episode.observation),
+            ("width", self.width != episode.width),
+            ("height", self.height != episode.height),
+            ("urdf", self.urdf != episode.urdf),
+        ];
+        match fixed.iter().find(|(_, changed)| *changed) {
+            Some((name, _)) => Err(EnvError::BadOption {
+                env: env.to_string(),
+                message: format!("{name} is fixed at make() and cannot change at reset()"),
+            }),
+            None => episode.validate(env),
+        }
+    }
+}
