@@ -37,9 +37,9 @@ pub const MAX_EPISODE_STEPS: usize = 100;
 fn camera(width: usize, height: usize) -> Camera {
     use rapier3d::math::Vector;
     Camera::new(
-        Vector::new(1.75, 0.75, 1.2),
-        Vector::new(0.35, 0.0, 0.2),
-        45.0,
+        Vector::new(1.6, 0.6, 1.05),
+        Vector::new(0.38, 0.0, 0.28),
+        44.0,
         width,
         height,
     )
@@ -176,7 +176,7 @@ impl KukaReach {
             action_space,
             max_episode_steps: MAX_EPISODE_STEPS,
             solved_threshold: SOLVED_THRESHOLD,
-            control_dt: CONTROL_SUBSTEPS as f64 * PHYSICS_DT as f64,
+            control_dt: CONTROL_SUBSTEPS as f64 * PHYSICS_DT,
             state_names,
         };
         Ok(KukaReach {
@@ -313,8 +313,7 @@ impl Env for KukaReach {
         let tip = self.model.chain.forward(&q).translation.vector;
         let goal = Isometry3::from_parts(Translation3::from(tip + delta), tool_down());
         let q_target = self.ik.solve(&self.model.chain, &q, &goal, &self.home);
-        self.scene.set_motor_targets(&q_target);
-        self.scene.step(CONTROL_SUBSTEPS);
+        self.scene.track(&q_target, CONTROL_SUBSTEPS);
 
         let tip = self.tip();
         let distance = (tip - self.target()).norm();

@@ -15,7 +15,9 @@ use super::model::{ArmModel, EE_LINK, collision_colours, isometry};
 use crate::EnvError;
 
 /// Physics time step (s), PyBullet's default.
-pub const PHYSICS_DT: f32 = 1.0 / 240.0;
+pub const PHYSICS_DT: f64 = 1.0 / 240.0;
+/// The part of a control period over which the joint targets move (see [`Scene::track`]).
+const RAMP_FRACTION: f64 = 2.0 / 3.0;
 /// Height of the table top (m): the robot stands on the table at the world origin.
 pub const TABLE_TOP: f32 = 0.0;
 /// The table top spans this box in x and y (m).
@@ -32,10 +34,11 @@ pub const TARGET_POSITIONS: [[f32; 3]; 4] = [
     [0.65, -0.2, TABLE_TOP + TARGET_RADIUS],
     [0.65, 0.2, TABLE_TOP + TARGET_RADIUS],
 ];
-/// Motor stiffness and damping per joint (acceleration based: rad/s² per rad and per rad/s),
-/// a critically damped response with a time constant of 1/150 s.
-const MOTOR_STIFFNESS: f32 = 150.0 * 150.0;
-const MOTOR_DAMPING: f32 = 2.0 * 150.0;
+/// Motor stiffness and damping per joint (acceleration based: rad/s² per rad and per rad/s):
+/// critically damped at ω = 1000 rad/s, so the joints follow their targets within a few
+/// physics steps; the torque stays within the URDF's `effort` limit.
+const MOTOR_STIFFNESS: f32 = 1000.0 * 1000.0;
+const MOTOR_DAMPING: f32 = 2.0 * 1000.0;
 
 const TABLE_COLOUR: [f32; 3] = [0.62, 0.45, 0.28];
 const FLOOR_COLOUR: [f32; 3] = [0.55, 0.55, 0.55];
@@ -78,6 +81,8 @@ pub struct Scene {
     pipeline: Pipeline,
     /// The multibody joint of each actuated joint, base to flange.
     joints: [MultibodyJointHandle; DOF],
+    /// The largest torque of each joint motor (N m), the URDF's `effort`.
+    efforts: Joints,
     /// The body the end effector is fixed to, and the end effector's pose in that body.
     tip_body: RigidBodyHandle,
     tip_offset: Pose,
@@ -172,7 +177,7 @@ impl Scene {
         colliders.insert_with_parent(ball, target, &mut bodies);
 
         let params = IntegrationParameters {
-            dt: PHYSICS_DT,
+            dt: PHYSICS_DT as Real,
             ..IntegrationParameters::default()
         };
         let mut scene = Scene {
@@ -188,11 +193,17 @@ impl Scene {
             params,
             pipeline: Pipeline(PhysicsPipeline::new()),
             joints,
+            efforts: Joints::from_iterator(
+                model
+                    .actuated
+                    .iter()
+                    .map(|&j| model.robot.joints[j].limit.effort),
+            ),
             tip_body,
             tip_offset,
             target,
         };
-        scene.set_motor_targets(&Joints::zeros());
+        scene.set_motor_targets(&Joints::zeros(), &Joints::zeros());
         Ok(scene)
     }
 
@@ -236,24 +247,43 @@ impl Scene {
         multibody.generalized_velocity_mut().fill(0.0);
         multibody.forward_kinematics(&self.bodies, false);
         multibody.update_rigid_bodies(&mut self.bodies, true);
-        self.set_motor_targets(q);
+        self.set_motor_targets(q, &Joints::zeros());
     }
 
-    /// The position each joint motor drives its joint to.
-    pub fn set_motor_targets(&mut self, q: &Joints) {
+    /// The position (and velocity) each joint motor drives its joint to.
+    pub fn set_motor_targets(&mut self, q: &Joints, velocity: &Joints) {
         for (i, handle) in self.joints.iter().enumerate() {
             let (multibody, link) = self.multibody_joints.get_mut(*handle).expect("arm joint");
-            multibody
-                .link_mut(link)
-                .expect("arm link")
-                .joint
+            let joint = &mut multibody.link_mut(link).expect("arm link").joint;
+            joint
                 .data
-                .set_motor_position(
+                .set_motor(
                     JointAxis::AngX,
                     q[i] as Real,
+                    velocity[i] as Real,
                     MOTOR_STIFFNESS,
                     MOTOR_DAMPING,
-                );
+                )
+                .set_motor_max_force(JointAxis::AngX, self.efforts[i] as Real);
+        }
+    }
+
+    /// Moves the arm from its posture to `goal` in `substeps` physics steps: the motor targets
+    /// follow a smooth-step path in joint space (zero velocity at both ends, its velocity as
+    /// feed-forward) over the first [`RAMP_FRACTION`] of the period, then hold `goal`.
+    pub fn track(&mut self, goal: &Joints, substeps: usize) {
+        let start = self.joints();
+        let ramp = ((substeps as f64 * RAMP_FRACTION).round() as usize).max(1);
+        let duration = ramp as f64 * PHYSICS_DT;
+        for k in 1..=substeps {
+            let s = (k as f64 / ramp as f64).min(1.0);
+            let position = s * s * (3.0 - 2.0 * s);
+            let speed = 6.0 * s * (1.0 - s) / duration;
+            self.set_motor_targets(
+                &(start + (goal - start) * position),
+                &((goal - start) * speed),
+            );
+            self.step(1);
         }
     }
 
@@ -268,7 +298,7 @@ impl Scene {
     }
 
     /// Advances the simulation by `substeps` physics steps.
-    pub fn step(&mut self, substeps: usize) {
+    fn step(&mut self, substeps: usize) {
         for _ in 0..substeps {
             self.pipeline.0.step(
                 Vector::new(0.0, 0.0, -9.81),
