@@ -223,7 +223,7 @@ impl KukaReach {
         let renderer = self
             .renderer
             .get_or_insert_with(|| Renderer::new(camera(self.options.width, self.options.height)));
-        renderer.render(self.scene.drawables())
+        renderer.render(&self.scene)
     }
 
     fn observe(&mut self) -> Observation {

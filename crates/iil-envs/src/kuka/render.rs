@@ -3,13 +3,16 @@
 //!
 //! Each collider is cast only against the pixels inside the projection of its bounding box,
 //! with the nearest depth so far as the ray's length, so a frame costs about one ray cast per
-//! pixel per overlapping collider.
+//! pixel per overlapping collider. The colliders of fixed bodies (table, floor, target) are
+//! drawn once into a background layer, kept while they stay where they are; each frame starts
+//! from it and casts only the moving colliders (the arm).
 
 use rapier3d::math::{Pose, Vector};
 use rapier3d::parry::query::Ray;
 use rapier3d::parry::shape::{Cylinder, Shape};
 
 use super::camera::Camera;
+use super::scene::{Drawable, Scene};
 use crate::Image;
 
 /// Direction towards the light (unnormalised): above, in front and to the side of the arm.
@@ -19,40 +22,96 @@ const AMBIENT: f32 = 0.35;
 /// Colour of a pixel whose ray hits nothing.
 const SKY: [u8; 3] = [200, 215, 235];
 
-/// Renders frames of one camera; keeps its rays and depth buffer between frames.
+/// The fixed colliders drawn alone: what they were, and their depth and colour per pixel.
+#[derive(Clone, Debug)]
+struct Background {
+    key: Vec<(Pose, [f32; 3], usize)>,
+    depth: Vec<f32>,
+    rgb: Vec<u8>,
+}
+
+/// Renders frames of one camera; keeps its rays and background between frames.
 #[derive(Clone, Debug)]
 pub struct Renderer {
     camera: Camera,
     rays: Vec<Vector>,
-    depth: Vec<f32>,
     light: Vector,
+    background: Option<Background>,
 }
 
 impl Renderer {
     pub fn new(camera: Camera) -> Self {
         let rays = camera.ray_directions();
         Renderer {
-            depth: vec![f32::INFINITY; rays.len()],
             rays,
             camera,
             light: Vector::from(LIGHT).normalize(),
+            background: None,
         }
     }
 
-    /// Draws `drawables` (world pose, shape, flat colour) into an image.
-    pub fn render<'a>(
-        &mut self,
-        drawables: impl Iterator<Item = (Pose, &'a dyn Shape, [f32; 3])>,
-    ) -> Image {
-        let (width, height) = (self.camera.width, self.camera.height);
-        let mut rgb: Vec<u8> = SKY
+    /// The image of `scene` from the camera.
+    pub fn render(&mut self, scene: &Scene) -> Image {
+        let fixed: Vec<Drawable> = scene.drawables(false).collect();
+        let key: Vec<_> = fixed
             .iter()
-            .copied()
-            .cycle()
-            .take(3 * width * height)
+            .map(|d| {
+                (
+                    d.pose,
+                    d.colour,
+                    d.shape as *const dyn Shape as *const () as usize,
+                )
+            })
             .collect();
-        self.depth.fill(f32::INFINITY);
-        for (pose, shape, colour) in drawables {
+        if self.background.as_ref().is_none_or(|b| b.key != key) {
+            let (depth, rgb) = self.draw(fixed.into_iter(), None);
+            self.background = Some(Background { key, depth, rgb });
+        }
+        let background = self.background.as_ref().expect("just drawn");
+        let (_, rgb) = self.draw(scene.drawables(true), Some(background));
+        Image {
+            height: self.camera.height,
+            width: self.camera.width,
+            rgb,
+        }
+    }
+
+    /// The image of `scene` drawn in one pass, without the background layer (for tests).
+    #[cfg(test)]
+    pub fn render_all(&self, scene: &Scene) -> Image {
+        let all = scene.drawables(false).chain(scene.drawables(true));
+        let (_, rgb) = self.draw(all, None);
+        Image {
+            height: self.camera.height,
+            width: self.camera.width,
+            rgb,
+        }
+    }
+
+    /// Draws `drawables` over `background` (or the sky): the depth and colour per pixel.
+    fn draw<'a>(
+        &self,
+        drawables: impl Iterator<Item = Drawable<'a>>,
+        background: Option<&Background>,
+    ) -> (Vec<f32>, Vec<u8>) {
+        let (width, height) = (self.camera.width, self.camera.height);
+        let (mut depth, mut rgb) = match background {
+            Some(b) => (b.depth.clone(), b.rgb.clone()),
+            None => (
+                vec![f32::INFINITY; width * height],
+                SKY.iter()
+                    .copied()
+                    .cycle()
+                    .take(3 * width * height)
+                    .collect(),
+            ),
+        };
+        for Drawable {
+            pose,
+            shape,
+            colour,
+        } in drawables
+        {
             let Some([c0, c1, r0, r1]) = self.screen_rect(&pose, shape) else {
                 continue;
             };
@@ -60,13 +119,13 @@ impl Renderer {
                 for col in c0..=c1 {
                     let i = row * width + col;
                     let ray = Ray::new(self.camera.eye, self.rays[i]);
-                    let Some((toi, normal)) = cast(shape, &pose, &ray, self.depth[i]) else {
+                    let Some((toi, normal)) = cast(shape, &pose, &ray, depth[i]) else {
                         continue;
                     };
-                    if toi >= self.depth[i] {
+                    if toi >= depth[i] {
                         continue;
                     }
-                    self.depth[i] = toi;
+                    depth[i] = toi;
                     let normal = if normal.dot(ray.dir) > 0.0 {
                         -normal
                     } else {
@@ -79,7 +138,7 @@ impl Renderer {
                 }
             }
         }
-        Image { height, width, rgb }
+        (depth, rgb)
     }
 
     /// The pixel rectangle [col0, col1, row0, row1] covering the projection of the shape's

@@ -56,6 +56,14 @@ pub fn unpack_colour(data: u128) -> [f32; 3] {
     [16, 8, 0].map(|shift| ((data >> shift) & 0xff) as f32 / 255.0)
 }
 
+/// A collider as the camera sees it.
+#[derive(Copy, Clone)]
+pub struct Drawable<'a> {
+    pub pose: Pose,
+    pub shape: &'a dyn Shape,
+    pub colour: [f32; 3],
+}
+
 /// rapier's pipeline is workspace only: a clone starts with a fresh one.
 struct Pipeline(PhysicsPipeline);
 
@@ -318,13 +326,20 @@ impl Scene {
         }
     }
 
-    /// Every collider as (world pose, shape, flat colour), in a stable order. Poses come from
-    /// the bodies, so they are current even before the first physics step.
-    pub fn drawables(&self) -> impl Iterator<Item = (Pose, &dyn Shape, [f32; 3])> {
-        self.colliders.iter().filter_map(|(_, collider)| {
+    /// The colliders of fixed (`moving = false`) or moving bodies as drawables, in a stable
+    /// order. Poses come from the bodies, so they are current even before the first physics
+    /// step.
+    pub fn drawables(&self, moving: bool) -> impl Iterator<Item = Drawable<'_>> {
+        self.colliders.iter().filter_map(move |(_, collider)| {
             let body = &self.bodies[collider.parent()?];
-            let pose = body.position() * collider.position_wrt_parent()?;
-            Some((pose, collider.shape(), unpack_colour(collider.user_data)))
+            if body.is_fixed() == moving {
+                return None;
+            }
+            Some(Drawable {
+                pose: body.position() * collider.position_wrt_parent()?,
+                shape: collider.shape(),
+                colour: unpack_colour(collider.user_data),
+            })
         })
     }
 }

@@ -130,3 +130,30 @@ fn ik_holds_limits_when_pushed_against_them() {
         );
     }
 }
+
+#[test]
+fn cached_background_renders_the_same_as_one_pass() {
+    use super::camera::Camera;
+    use super::render::Renderer;
+    use rapier3d::math::Vector;
+    let model = bundled();
+    let mut scene = Scene::build(&model, "test").unwrap();
+    let camera = Camera::new(
+        Vector::new(1.6, 0.6, 1.05),
+        Vector::new(0.38, 0.0, 0.28),
+        44.0,
+        40,
+        30,
+    );
+    let mut renderer = Renderer::new(camera);
+    let mut rng = Pcg64::seed_from_u64(4);
+    for k in 0..6 {
+        scene.set_joints(&random_joints(&model, &mut rng));
+        if k % 2 == 0 {
+            scene.set_target(Vector::new(0.4 + 0.05 * k as f32, 0.1, 0.03));
+        }
+        let layered = renderer.render(&scene);
+        let one_pass = renderer.render_all(&scene);
+        assert_eq!(layered, one_pass, "frame {k}");
+    }
+}
