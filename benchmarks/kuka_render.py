@@ -6,7 +6,9 @@ iil's ray caster on KukaReach, in one run, both pinned to one core.
 
 PyBullet scene: pybullet_data's kuka_iiwa/model.urdf (triangle meshes), its table and a small
 sphere, a camera at the pose KukaReach uses. Ours: the `kuka_render` example (release build),
-which prints JSON. The script prints both rates and their ratio.
+which prints JSON: the env's renderer (fixed bodies cached in a background layer, as every
+env step renders) and the same image in one pass (every collider every frame, as PyBullet
+does). The script prints the rates and the ratios. `--png PATH` saves PyBullet's frame.
 """
 
 import argparse
@@ -24,7 +26,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 EYE, LOOK_AT, FOV_Y = [1.6, 0.6, 1.05], [0.38, 0.0, 0.28], 44.0
 
 
-def pybullet_fps(frames: int, size: int) -> float:
+def pybullet_fps(frames: int, size: int, png: str | None) -> float:
     client = p.connect(p.DIRECT)
     p.setAdditionalSearchPath(pybullet_data.getDataPath())
     p.loadURDF("kuka_iiwa/model.urdf", [0, 0, 0], useFixedBase=True)
@@ -42,6 +44,14 @@ def pybullet_fps(frames: int, size: int) -> float:
     for _ in range(frames):
         render()
     seconds = time.perf_counter() - start
+    if png:
+        import numpy as np
+        import zlib, struct
+        rgb = np.reshape(render()[2], (size, size, 4))[:, :, :3].astype(np.uint8)
+        raw = b"".join(b"\x00" + row.tobytes() for row in rgb)
+        chunk = lambda tag, data: struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
+        header = struct.pack(">IIBBBBB", size, size, 8, 2, 0, 0, 0)
+        pathlib.Path(png).write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
     p.disconnect(client)
     return frames / seconds
 
@@ -61,17 +71,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=2000)
     parser.add_argument("--size", type=int, default=64)
+    parser.add_argument("--png", help="save PyBullet's frame here")
     args = parser.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     ours = iil_fps(args.frames, args.size)
-    theirs = pybullet_fps(args.frames, args.size)
+    theirs = pybullet_fps(args.frames, args.size, args.png)
     result = {
         "size": args.size,
         "frames": args.frames,
         "pybullet_tiny_renderer_fps": round(theirs, 1),
         "iil_ray_caster_fps": round(ours["frames_per_second"], 1),
+        "iil_ray_caster_one_pass_fps": round(ours["frames_per_second_one_pass"], 1),
         "ratio_iil_over_pybullet": round(ours["frames_per_second"] / theirs, 2),
+        "ratio_iil_one_pass_over_pybullet": round(ours["frames_per_second_one_pass"] / theirs, 2),
     }
     print(json.dumps(result, indent=2))
 

@@ -11,7 +11,21 @@ fn render(c: &mut Criterion) {
     let mut group = c.benchmark_group("kuka");
     group.throughput(Throughput::Elements(1));
     group.bench_function("render_64x64", |b| b.iter(|| env.render()));
+    group.bench_function("render_64x64_one_pass", |b| {
+        b.iter(|| env.render_one_pass())
+    });
     group.bench_function("env_step_image_64x64", |b| {
+        b.iter(|| {
+            let action = env.expert();
+            if env.step(&action).unwrap().done() {
+                env.reset(None, None).unwrap();
+            }
+        })
+    });
+    let vector: iil_envs::Options = serde_json::from_str(r#"{"observation": "vector"}"#).unwrap();
+    let mut env = KukaReach::new(false, &vector).unwrap();
+    env.reset(Some(0), None).unwrap();
+    group.bench_function("env_step_vector", |b| {
         b.iter(|| {
             let action = env.expert();
             if env.step(&action).unwrap().done() {

@@ -1,5 +1,6 @@
-//! Renders KukaReach frames and prints the rate as JSON; `benchmarks/kuka_render.py` runs it
-//! next to PyBullet's TinyRenderer.
+//! Renders KukaReach frames and prints the rate as JSON, with the cached background of fixed
+//! bodies (as the env renders) and in one pass (every collider every frame);
+//! `benchmarks/kuka_render.py` runs it next to PyBullet's TinyRenderer.
 //!
 //! `cargo run --release -p iil-envs --example kuka_render -- [--frames N] [--size S] [--png PATH]`
 
@@ -36,6 +37,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         checksum += env.render().rgb.iter().map(|&b| b as u64).sum::<u64>();
     }
     let seconds = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    for _ in 0..frames {
+        checksum += env
+            .render_one_pass()
+            .rgb
+            .iter()
+            .map(|&b| b as u64)
+            .sum::<u64>();
+    }
+    let seconds_one_pass = start.elapsed().as_secs_f64();
     if let Some(path) = png {
         write_png(&env.render(), path.as_ref())?;
     }
@@ -48,6 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "frames": frames,
             "seconds": seconds,
             "frames_per_second": frames as f64 / seconds,
+            "frames_per_second_one_pass": frames as f64 / seconds_one_pass,
             "checksum": checksum,
         })
     );

@@ -226,6 +226,16 @@ impl KukaReach {
         renderer.render(&self.scene)
     }
 
+    /// The same image as [`KukaReach::render`], drawn without the cached background of fixed
+    /// bodies (every collider cast every frame), for speed comparisons.
+    pub fn render_one_pass(&mut self) -> crate::Image {
+        self.render();
+        self.renderer
+            .as_ref()
+            .expect("created by render")
+            .render_all(&self.scene)
+    }
+
     fn observe(&mut self) -> Observation {
         if self.options.observation == KukaObservation::Image {
             return Observation::Image(self.render());

@@ -76,8 +76,8 @@ impl Renderer {
         }
     }
 
-    /// The image of `scene` drawn in one pass, without the background layer (for tests).
-    #[cfg(test)]
+    /// The image of `scene` drawn in one pass, without the background layer: the same image
+    /// as [`Renderer::render`], at the cost of casting the fixed colliders too.
     pub fn render_all(&self, scene: &Scene) -> Image {
         let all = scene.drawables(false).chain(scene.drawables(true));
         let (_, rgb) = self.draw(all, None);
