@@ -5,7 +5,9 @@ use rapier3d::math::Vector;
 /// A pinhole camera looking from `eye` at `look_at`, z up, with a vertical field of view.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
+    /// The camera position.
     pub eye: Vector,
+    /// Image size in pixels.
     pub width: usize,
     pub height: usize,
     forward: Vector,
@@ -18,6 +20,7 @@ pub struct Camera {
 }
 
 impl Camera {
+    /// A camera at `eye` looking at `look_at` with a vertical field of view in degrees.
     pub fn new(
         eye: Vector,
         look_at: Vector,

@@ -17,6 +17,7 @@ pub struct IkSolver {
     pub rest_gain: f64,
     /// Largest joint change per iteration (rad).
     pub max_joint_step: f64,
+    /// Iteration budget per solve.
     pub max_iterations: usize,
     /// Stop when the position error is below this (m).
     pub tolerance: f64,

@@ -18,7 +18,9 @@ pub const EE_LINK: &str = "iiwa_tool_tip";
 /// A parsed and checked arm description.
 #[derive(Clone, Debug)]
 pub struct ArmModel {
+    /// The URDF as parsed.
     pub robot: Robot,
+    /// Base to end effector, for the inverse kinematics.
     pub chain: KinematicChain,
     /// Indices into `robot.joints` of the [`DOF`] revolute joints, base to flange.
     pub actuated: Vec<usize>,
@@ -72,7 +74,9 @@ pub fn load(file: &str, text: &str) -> Result<ArmModel, EnvError> {
                 let axis = Unit::try_new(Vector3::new(x, y, z), 1e-9).ok_or_else(|| {
                     bad(format!("<joint name=\"{}\"> has a zero <axis>", joint.name))
                 })?;
-                if !(joint.limit.lower < joint.limit.upper) {
+                if joint.limit.lower.partial_cmp(&joint.limit.upper)
+                    != Some(std::cmp::Ordering::Less)
+                {
                     return Err(bad(format!(
                         "<joint name=\"{}\"> needs a <limit> with lower < upper (got {} .. {})",
                         joint.name, joint.limit.lower, joint.limit.upper

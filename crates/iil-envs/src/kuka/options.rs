@@ -22,9 +22,11 @@ pub enum KukaObservation {
 pub struct KukaReachOptions {
     /// End-effector move per step (m): the discrete step, and the continuous step at |a| = 1.
     pub step: f64,
+    /// Camera image or vector observations.
     pub observation: KukaObservation,
-    /// Image size in pixels.
+    /// Image width in pixels.
     pub width: usize,
+    /// Image height in pixels.
     pub height: usize,
     /// A fixed target position (index into the four places); `None` draws one at each reset.
     pub target: Option<usize>,

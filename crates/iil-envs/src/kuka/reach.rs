@@ -88,14 +88,19 @@ struct Episode {
 /// - **State** (`state()`): q (7), q̇ (7), tip (3), target (3), target index.
 /// - **Expert**: moves along the axis of largest remaining tip–target error (discrete: that
 ///   axis' action; continuous: that axis only, magnitude min(1, error/step)).
-/// - **Feedback**: see the `feedback` module table (one key per direction, one-hot label).
+/// - **Feedback**: one key per direction — Left/Right −x/+x, Back/Forward −y/+y, Down/Up
+///   −z/+z; the label is that direction's action (one-hot), or for the continuous variant a
+///   Shift of that axis by ±e; Hold stops (continuous only). Table in [`super::feedback`].
 /// - **Options**: `step` (0.02), `observation` ("image" | "vector"), `width`, `height` (64),
 ///   `target` (none), `start_noise` (0.05), `urdf` (path to another arm description).
+/// - **Solved**: mean return ≥ −7 (expert −5.6, random −41).
 /// - **Versions**: v0, this port.
 /// - **Difference from the reference (PyBullet)**: PyBullet renders triangle meshes with its
-///   TinyRenderer; we render the URDF's primitive shapes by ray casting. The bundled arm has
-///   the real kinematic chain but primitive shapes. Motor tracking: after one discrete step
-///   from rest the tip is within 2 mm of the commanded move (tested).
+///   TinyRenderer; we render the URDF's primitive shapes by ray casting (same camera pose in
+///   `benchmarks/kuka_render.py`). The bundled arm has the real kinematic chain (forward
+///   kinematics equal to the DH parameters to 1e-9, tested) but primitive shapes. Motor
+///   tracking: every discrete step, from rest or mid-motion, moves the tip within 2 mm of the
+///   commanded 2 cm (measured worst ≈ 1 mm, tested).
 #[derive(Clone)]
 pub struct KukaReach {
     spec: EnvSpec,
@@ -261,8 +266,9 @@ impl KukaReach {
     }
 }
 
-/// The solved threshold on the mean return.
-pub const SOLVED_THRESHOLD: f64 = -5.0;
+/// The solved threshold on the mean return: the expert averages −5.6 (29 steps, final
+/// distance 0.025 m over 200 seeds), a uniform random policy −41.
+pub const SOLVED_THRESHOLD: f64 = -7.0;
 
 impl Env for KukaReach {
     fn spec(&self) -> &EnvSpec {

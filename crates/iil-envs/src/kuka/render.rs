@@ -40,6 +40,7 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// A renderer for `camera`'s images.
     pub fn new(camera: Camera) -> Self {
         let rays = camera.ray_directions();
         Renderer {

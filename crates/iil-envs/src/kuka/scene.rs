@@ -59,8 +59,10 @@ pub fn unpack_colour(data: u128) -> [f32; 3] {
 /// A collider as the camera sees it.
 #[derive(Copy, Clone)]
 pub struct Drawable<'a> {
+    /// World pose of the shape.
     pub pose: Pose,
     pub shape: &'a dyn Shape,
+    /// Flat RGB colour in [0, 1].
     pub colour: [f32; 3],
 }
 
@@ -76,8 +78,8 @@ impl Clone for Pipeline {
 /// Everything rapier simulates. `Clone` is a snapshot.
 #[derive(Clone)]
 pub struct Scene {
-    pub bodies: RigidBodySet,
-    pub colliders: ColliderSet,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
     impulse_joints: ImpulseJointSet,
     multibody_joints: MultibodyJointSet,
     soft_bodies: SoftBodySet,
