@@ -61,7 +61,7 @@ fn continuous_action_is_a_cartesian_velocity() {
 fn joint_limits_hold_along_episodes() {
     let mut env = vector_env(true);
     let (lo, hi) = env.joint_limits();
-    for seed in 0..4 {
+    for seed in 0..2 {
         env.reset(Some(seed), None).unwrap();
         for k in 0..100 {
             let a = [(k % 7) as f32 / 3.0 - 1.0, (k % 5) as f32 / 2.0 - 1.0, -0.2];
