@@ -98,7 +98,8 @@ struct Episode {
 /// - **Difference from the reference (PyBullet)**: PyBullet renders triangle meshes with its
 ///   TinyRenderer; we render the URDF's primitive shapes by ray casting (same camera pose in
 ///   `benchmarks/kuka_render.py`). The bundled arm has the real kinematic chain (forward
-///   kinematics equal to the DH parameters to 1e-9, tested) but primitive shapes. Motor
+///   kinematics equal to the DH parameters to 1e-9, tested; PyBullet's FK of its
+///   `kuka_iiwa/model.urdf` agrees to 1e-7 m over 200 random postures) but primitive shapes. Motor
 ///   tracking: every discrete step, from rest or mid-motion, moves the tip within 2 mm of the
 ///   commanded 2 cm (measured worst ≈ 1 mm, tested).
 #[derive(Clone)]
