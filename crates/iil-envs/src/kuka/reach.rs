@@ -34,7 +34,7 @@ const HOME_SEED: [f64; DOF] = [0.0, 0.6, 0.0, -1.3, 0.0, 1.2, 0.0];
 pub const MAX_EPISODE_STEPS: usize = 100;
 
 /// The camera: behind and above the far edge of the table, looking back at the arm.
-fn camera(width: usize, height: usize) -> Camera {
+pub(super) fn camera(width: usize, height: usize) -> Camera {
     use rapier3d::math::Vector;
     Camera::new(
         Vector::new(1.6, 0.6, 1.05),

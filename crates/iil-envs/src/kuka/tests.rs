@@ -133,18 +133,11 @@ fn ik_holds_limits_when_pushed_against_them() {
 
 #[test]
 fn cached_background_renders_the_same_as_one_pass() {
-    use super::camera::Camera;
     use super::render::Renderer;
     use rapier3d::math::Vector;
     let model = bundled();
     let mut scene = Scene::build(&model, "test").unwrap();
-    let camera = Camera::new(
-        Vector::new(1.6, 0.6, 1.05),
-        Vector::new(0.38, 0.0, 0.28),
-        44.0,
-        40,
-        30,
-    );
+    let camera = super::reach::camera(40, 30);
     let mut renderer = Renderer::new(camera);
     let mut rng = Pcg64::seed_from_u64(4);
     for k in 0..6 {
@@ -155,5 +148,39 @@ fn cached_background_renders_the_same_as_one_pass() {
         let layered = renderer.render(&scene);
         let one_pass = renderer.render_all(&scene);
         assert_eq!(layered, one_pass, "frame {k}");
+    }
+}
+
+#[test]
+fn target_blob_sits_where_the_camera_projects_the_target() {
+    use super::render::Renderer;
+    use super::scene::TARGET_POSITIONS;
+    use rapier3d::math::Vector;
+    let model = bundled();
+    let mut scene = Scene::build(&model, "test").unwrap();
+    scene.set_joints(&Joints::from([0.0, -0.6, 0.0, 1.3, 0.0, -1.2, 0.0]));
+    let camera = super::reach::camera(96, 96);
+    let mut renderer = Renderer::new(camera.clone());
+    for position in TARGET_POSITIONS {
+        let centre = Vector::from(position);
+        scene.set_target(centre);
+        let image = renderer.render(&scene);
+        let green: Vec<[f32; 2]> = image
+            .rgb
+            .chunks(3)
+            .enumerate()
+            .filter(|(_, px)| px[1] as i32 > px[0] as i32 + 60 && px[1] as i32 > px[2] as i32 + 60)
+            .map(|(i, _)| [(i % 96) as f32, (i / 96) as f32])
+            .collect();
+        assert!(green.len() >= 4, "target at {position:?} hardly visible");
+        let n = green.len() as f32;
+        let mean = green
+            .iter()
+            .fold([0.0, 0.0], |m, p| [m[0] + p[0] / n, m[1] + p[1] / n]);
+        let [col, row] = camera.project(centre).unwrap();
+        assert!(
+            (mean[0] - col).abs() < 1.0 && (mean[1] - row).abs() < 1.0,
+            "{mean:?} vs {col}, {row}"
+        );
     }
 }
