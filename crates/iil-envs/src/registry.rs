@@ -32,6 +32,16 @@ pub const REGISTRY: &[Registration] = &[
         summary: "Reacher-v5 with the target fixed at (0.1, 0.1) and hidden from the agent",
         make: Reacher::make_fixed_goal,
     },
+    Registration {
+        id: "KukaReach-v0",
+        summary: "KUKA iiwa reaches one of 4 targets from camera images, Discrete(6) tip moves",
+        make: crate::kuka::make_discrete,
+    },
+    Registration {
+        id: "KukaReachContinuous-v0",
+        summary: "KUKA iiwa reaches one of 4 targets from camera images, Box(3) tip velocity",
+        make: crate::kuka::make_continuous,
+    },
 ];
 
 /// The registered ids.
