@@ -1,1 +1,52 @@
 //! Networks and interactive imitation learning algorithms.
+//!
+//! D-COACH (corrections in action space, thesis Table 3.1), TIPS (corrections in state space
+//! through a learned forward dynamics model, Table 4.1), HG-DAgger and BC, on f32 slices and a
+//! small [`ActionSpace`]: no physics and no env types, so every env and every teacher plugs in.
+//! Every algorithm implements [`Agent`], the interface the teaching loop drives.
+//!
+//! ```
+//! use iil_core::{Action, ActionCorrection, ActionSpace, Agent, DCoach, DCoachConfig, Feedback, Mode, Moment, Transition};
+//!
+//! let space = ActionSpace::uniform_box(2, -1.0, 1.0);
+//! let mut agent = DCoach::new(8, space, DCoachConfig::lunar_lander_continuous(), 7).unwrap();
+//! let obs = [0.0f32; 8];
+//! let proposed = agent.act(&obs, Mode::Train).unwrap();
+//! let up = Feedback::Action(ActionCorrection::Shift { h: vec![1.0, 0.0], zero_uncorrected: false });
+//! let report = agent.feedback(Moment { obs: &obs, action: &proposed }, &up).unwrap();
+//! assert_eq!(report.updates.immediate, 5);
+//! agent.step_done(Transition { obs: &obs, action: &report.label.action, next_obs: &obs }).unwrap();
+//! ```
+
+mod action;
+mod action_correction;
+mod agent;
+mod bc;
+pub mod buffers;
+pub mod checkpoint;
+pub mod config;
+mod dcoach;
+mod error;
+mod exploration;
+mod feedback;
+mod hg_dagger;
+mod learner;
+pub mod nn;
+mod policy;
+mod presets;
+pub mod tips;
+
+pub use action::{Action, ActionSpace, clip};
+pub use action_correction::ActionCorrection;
+pub use agent::{Agent, Mode, Moment, Transition};
+pub use bc::{Bc, BcConfig};
+pub use buffers::{DemoBuffer, ExperienceBuffer};
+pub use dcoach::{DCoach, DCoachConfig};
+pub use error::CoreError;
+pub use exploration::Exploration;
+pub use feedback::{Feedback, FeatureCorrection, FeedbackReport, Label, Updates};
+pub use hg_dagger::{HgDagger, HgDaggerConfig};
+pub use learner::PolicyLearner;
+pub use policy::{Policy, argmax};
+pub use presets::PRESET_ENVS;
+pub use tips::{Tips, TipsConfig};

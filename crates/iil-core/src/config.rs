@@ -1,0 +1,151 @@
+//! The configuration pieces every algorithm shares: networks, the optimiser, and the policy
+//! learner (buffer, batch, interval, updates per event, exploration). Every constant explicit.
+
+use serde::{Deserialize, Serialize};
+
+use crate::nn::{Adam, Init};
+use crate::{ActionSpace, CoreError, Exploration};
+
+/// An MLP's hidden layers, LeakyReLU slope and initialisation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkConfig {
+    /// Hidden layer widths (thesis: 16-16 for CartPole, 32-32 elsewhere; FDM 64-64).
+    pub hidden: Vec<usize>,
+    /// Negative slope of the LeakyReLU between layers (0.2, as the TIPS code).
+    pub leaky_relu_slope: f32,
+    /// Weight initialisation.
+    pub init: Init,
+}
+
+impl NetworkConfig {
+    /// Hidden widths `hidden`, LeakyReLU 0.2, Glorot init.
+    pub fn new(hidden: &[usize]) -> Self {
+        NetworkConfig { hidden: hidden.to_vec(), leaky_relu_slope: 0.2, init: Init::Glorot }
+    }
+
+    /// Checks the widths and the slope; errors name `field`.
+    pub fn validate(&self, field: &str) -> Result<(), CoreError> {
+        if let Some(i) = self.hidden.iter().position(|&w| w == 0) {
+            return Err(CoreError::config(format!("{field}.hidden[{i}]"), "a layer must have ≥ 1 unit"));
+        }
+        if !self.leaky_relu_slope.is_finite() {
+            return Err(CoreError::config(format!("{field}.leaky_relu_slope"), "must be finite"));
+        }
+        if let Init::NearZero { std } = self.init
+            && !(std > 0.0 && std.is_finite())
+        {
+            return Err(CoreError::config(format!("{field}.init.std"), format!("must be > 0, got {std}")));
+        }
+        Ok(())
+    }
+}
+
+/// Adam's constants (Kingma & Ba defaults, as the thesis code).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdamConfig {
+    pub lr: f32,
+    pub beta1: f32,
+    pub beta2: f32,
+    pub eps: f32,
+}
+
+impl Default for AdamConfig {
+    /// lr 1e-3, β1 0.9, β2 0.999, ε 1e-8.
+    fn default() -> Self {
+        AdamConfig { lr: 1e-3, beta1: 0.9, beta2: 0.999, eps: 1e-8 }
+    }
+}
+
+impl AdamConfig {
+    /// A fresh optimiser with these constants.
+    pub fn build(&self) -> Adam {
+        Adam::new(self.lr, self.beta1, self.beta2, self.eps)
+    }
+
+    /// Checks lr > 0, 0 ≤ β < 1, ε > 0; errors name `field`.
+    pub fn validate(&self, field: &str) -> Result<(), CoreError> {
+        let check = |name: &str, ok: bool, v: f32, want: &str| {
+            if ok { Ok(()) } else { Err(CoreError::config(format!("{field}.{name}"), format!("must be {want}, got {v}"))) }
+        };
+        check("lr", self.lr > 0.0 && self.lr.is_finite(), self.lr, "> 0")?;
+        check("beta1", (0.0..1.0).contains(&self.beta1), self.beta1, "in [0, 1)")?;
+        check("beta2", (0.0..1.0).contains(&self.beta2), self.beta2, "in [0, 1)")?;
+        check("eps", self.eps > 0.0 && self.eps.is_finite(), self.eps, "> 0")
+    }
+}
+
+/// How the policy learns from its demo buffer: Table 3.1's N, K, b and the number of updates
+/// per event (thesis 3.3.4: 1 each, 5 for LunarLanderContinuous).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearnerConfig {
+    /// The policy network.
+    pub policy: NetworkConfig,
+    /// The policy's optimiser.
+    pub optimizer: AdamConfig,
+    /// Minibatch size N.
+    pub batch_size: usize,
+    /// Demo buffer capacity K (oldest out first).
+    pub buffer_capacity: usize,
+    /// Batch update interval b, in steps.
+    pub update_interval: usize,
+    /// Updates on the new pair after each feedback (Table 3.1 line 10).
+    pub immediate_updates: usize,
+    /// Minibatch updates after each feedback (line 11).
+    pub batch_updates: usize,
+    /// Minibatch updates every b steps (line 14).
+    pub interval_updates: usize,
+    /// Training-time action sampling (thesis 5.4.4).
+    pub exploration: Exploration,
+}
+
+impl LearnerConfig {
+    /// Policy `hidden`, batch N, K 4000, b 10, one update of each kind, no sampling, Adam 1e-3.
+    pub fn new(hidden: &[usize], batch_size: usize) -> Self {
+        LearnerConfig {
+            policy: NetworkConfig::new(hidden),
+            optimizer: AdamConfig::default(),
+            batch_size,
+            buffer_capacity: 4000,
+            update_interval: 10,
+            immediate_updates: 1,
+            batch_updates: 1,
+            interval_updates: 1,
+            exploration: Exploration::Mean,
+        }
+    }
+
+    /// Every update count set to `n` (thesis 3.3.4 uses 5 for LunarLanderContinuous).
+    pub fn with_updates(mut self, n: usize) -> Self {
+        self.immediate_updates = n;
+        self.batch_updates = n;
+        self.interval_updates = n;
+        self
+    }
+
+    /// Checks N ≥ 1, K ≥ N, b ≥ 1, the networks and exploration; errors name `field`.
+    pub fn validate(&self, field: &str, space: &ActionSpace) -> Result<(), CoreError> {
+        self.policy.validate(&format!("{field}.policy"))?;
+        self.optimizer.validate(&format!("{field}.optimizer"))?;
+        if self.batch_size == 0 {
+            return Err(CoreError::config(format!("{field}.batch_size"), "must be ≥ 1"));
+        }
+        if self.buffer_capacity < self.batch_size {
+            return Err(CoreError::config(
+                format!("{field}.buffer_capacity"),
+                format!("K = {} is smaller than the batch size {}", self.buffer_capacity, self.batch_size),
+            ));
+        }
+        if self.update_interval == 0 {
+            return Err(CoreError::config(format!("{field}.update_interval"), "b must be ≥ 1"));
+        }
+        self.exploration.validate(&format!("{field}.exploration"), space)
+    }
+}
+
+/// Checks that the error constant `e` is finite and > 0; the error names `field`.
+pub fn validate_error_constant(field: &str, e: f32) -> Result<(), CoreError> {
+    if e > 0.0 && e.is_finite() { Ok(()) } else { Err(CoreError::config(field, format!("e must be > 0, got {e}"))) }
+}

@@ -1,0 +1,128 @@
+//! HG-DAgger (seed Table 1.1): when the teacher intervenes, its action is executed and stored
+//! as the label; the agent's own actions are not stored; π is fit on the aggregate D every b
+//! steps and at episode end.
+
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+use crate::agent::{Agent, Mode, Moment, Transition};
+use crate::checkpoint::{CheckpointReader, CheckpointWriter};
+use crate::config::LearnerConfig;
+use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates};
+
+/// HG-DAgger's hyperparameters. The learner's `interval_updates` are the minibatch updates
+/// every b steps; its `immediate_updates` and `batch_updates` (0 in the plain algorithm) are
+/// made on each intervention as in D-COACH.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HgDaggerConfig {
+    pub learner: LearnerConfig,
+    /// Minibatch updates on D at each episode end.
+    pub episode_updates: usize,
+}
+
+impl HgDaggerConfig {
+    /// Policy `hidden`, batch N, K 4000, b 10: no update per intervention, 1 minibatch update
+    /// every b steps, 100 at episode end.
+    pub fn new(hidden: &[usize], batch_size: usize) -> Self {
+        let mut learner = LearnerConfig::new(hidden, batch_size);
+        learner.immediate_updates = 0;
+        learner.batch_updates = 0;
+        HgDaggerConfig { learner, episode_updates: 100 }
+    }
+
+    /// Checks every field for `space`; errors name the field.
+    pub fn validate(&self, space: &ActionSpace) -> Result<(), CoreError> {
+        self.learner.validate("learner", space)
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct Identity {
+    obs_dim: usize,
+    space: ActionSpace,
+    config: HgDaggerConfig,
+}
+
+/// An HG-DAgger agent.
+#[derive(Clone, Debug)]
+pub struct HgDagger {
+    id: Identity,
+    learner: PolicyLearner,
+    rng: Pcg64,
+    t: u64,
+}
+
+impl HgDagger {
+    /// A fresh agent for `obs_dim` observations in `space`; `seed` seeds its one PRNG.
+    pub fn new(obs_dim: usize, space: ActionSpace, config: HgDaggerConfig, seed: u64) -> Result<Self, CoreError> {
+        space.validate("space")?;
+        config.validate(&space)?;
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng);
+        Ok(HgDagger { id: Identity { obs_dim, space, config }, learner, rng, t: 0 })
+    }
+
+    /// The policy learner (π, its optimiser, D).
+    pub fn learner(&self) -> &PolicyLearner {
+        &self.learner
+    }
+}
+
+/// The intervention in `feedback` as a label, checked against `space` (HG-DAgger and BC).
+pub(crate) fn intervention_label(algorithm: &'static str, feedback: &Feedback, space: &ActionSpace) -> Result<Label, CoreError> {
+    match feedback {
+        Feedback::Intervention(action) => {
+            space.check("intervention", action)?;
+            Ok(Label::action(action.clone()))
+        }
+        other => Err(CoreError::Feedback { algorithm, feedback: other.kind(), reason: "it learns from the teacher's interventions".into() }),
+    }
+}
+
+impl Agent for HgDagger {
+    fn algorithm(&self) -> &'static str {
+        "hg-dagger"
+    }
+
+    fn act(&mut self, obs: &[f32], mode: Mode) -> Result<Action, CoreError> {
+        self.learner.act(obs, mode, &mut self.rng)
+    }
+
+    fn label(&mut self, _at: Moment<'_>, feedback: &Feedback) -> Result<Label, CoreError> {
+        intervention_label("HG-DAgger", feedback, &self.id.space)
+    }
+
+    fn learn(&mut self, obs: &[f32], label: &Label) -> Result<Updates, CoreError> {
+        self.learner.learn(obs, &label.action, &mut self.rng)
+    }
+
+    fn step_done(&mut self, _transition: Transition<'_>) -> Result<Updates, CoreError> {
+        self.t += 1;
+        Ok(self.learner.interval_update(self.t, &mut self.rng))
+    }
+
+    fn end_episode(&mut self) -> Result<Updates, CoreError> {
+        Ok(self.learner.fit(self.id.config.episode_updates, &mut self.rng))
+    }
+
+    fn save(&self) -> Result<Vec<u8>, CoreError> {
+        let mut w = CheckpointWriter::new(self.algorithm());
+        w.json("identity", &self.id)?;
+        w.json("t", &self.t)?;
+        w.json("rng", &self.rng)?;
+        self.learner.save(&mut w, "policy");
+        w.finish()
+    }
+
+    fn load(&mut self, checkpoint: &[u8]) -> Result<(), CoreError> {
+        let r = CheckpointReader::new(checkpoint, self.algorithm())?;
+        r.expect_json("identity", &self.id)?;
+        let mut learner = self.learner.clone();
+        learner.load(&r, "policy")?;
+        let (t, rng) = (r.json("t")?, r.json("rng")?);
+        (self.learner, self.t, self.rng) = (learner, t, rng);
+        Ok(())
+    }
+}

@@ -1,0 +1,161 @@
+//! `PolicyLearner`: the policy, its optimiser and its demo buffer, and the updates Tables 3.1
+//! and 4.1 share — immediate updates on a new pair, minibatch updates from the buffer, the
+//! every-b-steps update. D-COACH, TIPS and HG-DAgger each own one.
+
+use rand_pcg::Pcg64;
+
+use crate::checkpoint::{CheckpointReader, CheckpointWriter};
+use crate::config::LearnerConfig;
+use crate::nn::{Adam, fit_batch};
+use crate::{Action, ActionSpace, CoreError, DemoBuffer, Mode, Policy, Updates};
+
+/// π, its Adam state and D, with preallocated minibatch buffers.
+#[derive(Clone, Debug)]
+pub struct PolicyLearner {
+    cfg: LearnerConfig,
+    policy: Policy,
+    optimizer: Adam,
+    demos: DemoBuffer,
+    batch_states: Vec<f32>,
+    batch_labels: Vec<f32>,
+    label: Vec<f32>,
+}
+
+impl PolicyLearner {
+    /// A fresh policy for `obs_dim` observations in `space`, initialised from `rng`.
+    /// `cfg` must have been validated.
+    pub fn new(obs_dim: usize, space: ActionSpace, cfg: &LearnerConfig, rng: &mut Pcg64) -> Self {
+        let outputs = space.policy_outputs();
+        PolicyLearner {
+            policy: Policy::new(obs_dim, space, &cfg.policy, rng),
+            optimizer: cfg.optimizer.build(),
+            demos: DemoBuffer::new(obs_dim, outputs, cfg.buffer_capacity),
+            batch_states: vec![0.0; cfg.batch_size * obs_dim],
+            batch_labels: vec![0.0; cfg.batch_size * outputs],
+            label: vec![0.0; outputs],
+            cfg: cfg.clone(),
+        }
+    }
+
+    /// The policy.
+    pub fn policy(&self) -> &Policy {
+        &self.policy
+    }
+
+    /// The demo buffer D.
+    pub fn demos(&self) -> &DemoBuffer {
+        &self.demos
+    }
+
+    /// The action to execute: π(o) in `Mode::Eval`, sampled per the exploration config in
+    /// `Mode::Train`, uniformly random in `Mode::Random`.
+    pub fn act(&mut self, obs: &[f32], mode: Mode, rng: &mut Pcg64) -> Result<Action, CoreError> {
+        match mode {
+            Mode::Random => Ok(self.policy.space().sample(rng)),
+            Mode::Eval => self.policy.mean(obs),
+            Mode::Train => {
+                let mean = self.policy.mean(obs)?;
+                Ok(self.cfg.exploration.apply(mean, self.policy.space(), rng))
+            }
+        }
+    }
+
+    /// Learns the pair (o, label): `immediate_updates` updates on it, `batch_updates` minibatch
+    /// updates from D (when D holds ≥ N pairs), then appends it to D (Table 3.1 lines 10–12).
+    pub fn learn(&mut self, obs: &[f32], label: &Action, rng: &mut Pcg64) -> Result<Updates, CoreError> {
+        if obs.len() != self.policy.obs_dim() {
+            return Err(CoreError::shape("observation", self.policy.obs_dim(), obs.len()));
+        }
+        self.policy.target(label, &mut self.label)?;
+        let mut loss = LossSum::default();
+        for _ in 0..self.cfg.immediate_updates {
+            loss.add(fit_batch(self.policy.network_mut(), &mut self.optimizer, obs, &self.label, 1));
+        }
+        let immediate = self.cfg.immediate_updates;
+        let batch = self.batch_updates(self.cfg.batch_updates, rng, &mut loss);
+        self.demos.push(obs, &self.label);
+        Ok(Updates { immediate, batch, policy_loss: loss.mean(), ..Updates::default() })
+    }
+
+    /// Appends (o, label) to D without updating (HG-DAgger's aggregation).
+    pub fn store(&mut self, obs: &[f32], label: &Action) -> Result<(), CoreError> {
+        if obs.len() != self.policy.obs_dim() {
+            return Err(CoreError::shape("observation", self.policy.obs_dim(), obs.len()));
+        }
+        self.policy.target(label, &mut self.label)?;
+        self.demos.push(obs, &self.label);
+        Ok(())
+    }
+
+    /// The every-b-steps update (Table 3.1 lines 13–14): `interval_updates` minibatch updates
+    /// when `t mod b == 0` and D holds ≥ N pairs.
+    pub fn interval_update(&mut self, t: u64, rng: &mut Pcg64) -> Updates {
+        if t % self.cfg.update_interval as u64 != 0 {
+            return Updates::default();
+        }
+        self.fit(self.cfg.interval_updates, rng)
+    }
+
+    /// `n` minibatch updates from D (none while D holds fewer than N pairs).
+    pub fn fit(&mut self, n: usize, rng: &mut Pcg64) -> Updates {
+        let mut loss = LossSum::default();
+        let batch = self.batch_updates(n, rng, &mut loss);
+        Updates { batch, policy_loss: loss.mean(), ..Updates::default() }
+    }
+
+    fn batch_updates(&mut self, n: usize, rng: &mut Pcg64, loss: &mut LossSum) -> usize {
+        let size = self.cfg.batch_size;
+        if self.demos.len() < size {
+            return 0;
+        }
+        for _ in 0..n {
+            self.demos.sample_into(rng, size, &mut self.batch_states, &mut self.batch_labels);
+            let l = fit_batch(self.policy.network_mut(), &mut self.optimizer, &self.batch_states, &self.batch_labels, size);
+            loss.add(l);
+        }
+        n
+    }
+
+    /// Writes π, Adam's moments and D under `prefix`.
+    pub fn save(&self, w: &mut CheckpointWriter, prefix: &str) {
+        w.bytes(&format!("{prefix}.network"), self.policy.network().to_safetensors());
+        w.bytes(&format!("{prefix}.optimizer"), self.optimizer.to_safetensors());
+        let (states, labels) = self.demos.to_flat();
+        w.f32s(&format!("{prefix}.demos.states"), &states);
+        w.f32s(&format!("{prefix}.demos.labels"), &labels);
+    }
+
+    /// Restores what [`Self::save`] wrote.
+    pub fn load(&mut self, r: &CheckpointReader<'_>, prefix: &str) -> Result<(), CoreError> {
+        let net_err = |e: crate::nn::NnError| CoreError::Network { name: prefix.into(), message: e.to_string() };
+        self.policy.network_mut().load_weights(r.bytes(&format!("{prefix}.network"))?).map_err(net_err)?;
+        self.optimizer = Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
+        let states = r.f32s(&format!("{prefix}.demos.states"))?;
+        let labels = r.f32s(&format!("{prefix}.demos.labels"))?;
+        let (sw, lw) = self.demos.widths();
+        if states.len() % sw != 0 || labels.len() % lw != 0 || states.len() / sw != labels.len() / lw {
+            return Err(CoreError::Checkpoint(format!("{prefix}.demos: {} state and {} label values do not pair up", states.len(), labels.len())));
+        }
+        self.demos = DemoBuffer::new(sw, lw, self.cfg.buffer_capacity);
+        self.demos.extend_flat(&states, &labels);
+        Ok(())
+    }
+}
+
+/// A running sum of losses, for the mean reported in [`Updates`].
+#[derive(Default)]
+pub(crate) struct LossSum {
+    sum: f32,
+    n: usize,
+}
+
+impl LossSum {
+    pub(crate) fn add(&mut self, loss: f32) {
+        self.sum += loss;
+        self.n += 1;
+    }
+
+    pub(crate) fn mean(&self) -> Option<f32> {
+        (self.n > 0).then(|| self.sum / self.n as f32)
+    }
+}

@@ -1,0 +1,265 @@
+//! `ForwardDynamics`: the learned model f(s, a) → s' of TIPS (thesis 4.2), an MLP predicting
+//! the change s' − s from normalised inputs, trained on minibatches of the `ExperienceBuffer`.
+//!
+//! Normalisation: inputs (s, a) and the target s' − s are standardised with the mean and
+//! standard deviation of the pre-training data (a component whose deviation is below 1e-6
+//! keeps scale 1); the statistics are fixed after pre-training, so that later updates keep
+//! the meaning of the weights.
+
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+use crate::buffers::sample_indices;
+use crate::checkpoint::{CheckpointReader, CheckpointWriter};
+use crate::config::{AdamConfig, NetworkConfig};
+use crate::learner::LossSum;
+use crate::nn::{Activation, Adam, Network, fit_batch};
+use crate::{CoreError, ExperienceBuffer};
+
+/// The forward dynamics model, its buffer and its training schedule (Table 4.1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicsConfig {
+    /// The FDM network (thesis: 16-16 CartPole, 64-64 otherwise).
+    pub network: NetworkConfig,
+    pub optimizer: AdamConfig,
+    /// Experience buffer E capacity.
+    pub buffer_capacity: usize,
+    /// Minibatch size of FDM updates.
+    pub batch_size: usize,
+    /// n_dyn: random-policy transitions collected before training.
+    pub pretraining_steps: usize,
+    /// n_pre: minibatch updates of the pre-training fit.
+    pub pretraining_iterations: usize,
+    /// n_fdm: minibatch updates at each episode end.
+    pub episode_iterations: usize,
+}
+
+impl DynamicsConfig {
+    /// Checks sizes; errors name `field`.
+    pub fn validate(&self, field: &str) -> Result<(), CoreError> {
+        self.network.validate(&format!("{field}.network"))?;
+        self.optimizer.validate(&format!("{field}.optimizer"))?;
+        if self.batch_size == 0 {
+            return Err(CoreError::config(format!("{field}.batch_size"), "must be ≥ 1"));
+        }
+        if self.buffer_capacity < self.batch_size {
+            return Err(CoreError::config(
+                format!("{field}.buffer_capacity"),
+                format!("{} is smaller than the batch size {}", self.buffer_capacity, self.batch_size),
+            ));
+        }
+        if self.pretraining_steps == 0 {
+            return Err(CoreError::config(format!("{field}.pretraining_steps"), "TIPS needs ≥ 1 random-policy transition"));
+        }
+        Ok(())
+    }
+}
+
+/// Per-component affine standardisation of the inputs and the target.
+#[derive(Clone, Debug, PartialEq)]
+struct Normalisation {
+    in_mean: Vec<f32>,
+    in_std: Vec<f32>,
+    out_mean: Vec<f32>,
+    out_std: Vec<f32>,
+}
+
+/// f(s, a) → s'.
+#[derive(Clone, Debug)]
+pub struct ForwardDynamics {
+    net: Network,
+    optimizer: Adam,
+    state_dim: usize,
+    action_dim: usize,
+    norm: Normalisation,
+    inputs: Vec<f32>,
+    targets: Vec<f32>,
+    grad: Vec<f32>,
+    indices: Vec<usize>,
+}
+
+impl ForwardDynamics {
+    /// A fresh model for states of `state_dim` and action vectors of `action_dim` (one-hot
+    /// width for discrete actions), with identity normalisation.
+    pub fn new(state_dim: usize, action_dim: usize, cfg: &DynamicsConfig, rng: &mut Pcg64) -> Self {
+        let n = state_dim + action_dim;
+        let net = Network::mlp(&cfg.network.mlp(n, state_dim, Activation::Identity), rng);
+        let norm = Normalisation {
+            in_mean: vec![0.0; n],
+            in_std: vec![1.0; n],
+            out_mean: vec![0.0; state_dim],
+            out_std: vec![1.0; state_dim],
+        };
+        let (inputs, targets, grad, indices) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        ForwardDynamics { net, optimizer: cfg.optimizer.build(), state_dim, action_dim, norm, inputs, targets, grad, indices }
+    }
+
+    /// `(state_dim, action_dim)`.
+    pub fn dims(&self) -> (usize, usize) {
+        (self.state_dim, self.action_dim)
+    }
+
+    /// Sets the normalisation from the transitions in `e` (the pre-training data).
+    pub fn normalise_from(&mut self, e: &ExperienceBuffer) {
+        let (n, m) = (self.state_dim, self.action_dim);
+        let (mut inputs, mut deltas) = (Stats::new(n + m), Stats::new(n));
+        let mut row = vec![0.0; n + m];
+        let mut delta = vec![0.0; n];
+        for i in 0..e.len() {
+            let (s, a, s1) = e.get(i);
+            row[..n].copy_from_slice(s);
+            row[n..].copy_from_slice(a);
+            delta.iter_mut().zip(s1.iter().zip(s)).for_each(|(d, (x1, x))| *d = x1 - x);
+            inputs.add(&row);
+            deltas.add(&delta);
+        }
+        (self.norm.in_mean, self.norm.in_std) = inputs.finish();
+        (self.norm.out_mean, self.norm.out_std) = deltas.finish();
+    }
+
+    /// `iterations` minibatch updates of `batch` transitions from `e` (none if `e` is empty);
+    /// returns the number made and their mean loss.
+    pub fn train(&mut self, e: &ExperienceBuffer, iterations: usize, batch: usize, rng: &mut Pcg64) -> (usize, Option<f32>) {
+        if e.is_empty() {
+            return (0, None);
+        }
+        let (n, m) = (self.state_dim, self.action_dim);
+        self.inputs.resize(batch * (n + m), 0.0);
+        self.targets.resize(batch * n, 0.0);
+        let mut loss = LossSum::default();
+        for _ in 0..iterations {
+            sample_indices(rng, e.len(), batch, &mut self.indices);
+            for (k, &i) in self.indices.iter().enumerate() {
+                let (s, a, s1) = e.get(i);
+                let x = &mut self.inputs[k * (n + m)..(k + 1) * (n + m)];
+                x[..n].copy_from_slice(s);
+                x[n..].copy_from_slice(a);
+                normalise(x, &self.norm.in_mean, &self.norm.in_std);
+                let y = &mut self.targets[k * n..(k + 1) * n];
+                for j in 0..n {
+                    y[j] = (s1[j] - s[j] - self.norm.out_mean[j]) / self.norm.out_std[j];
+                }
+            }
+            loss.add(fit_batch(&mut self.net, &mut self.optimizer, &self.inputs, &self.targets, batch));
+        }
+        (iterations, loss.mean())
+    }
+
+    /// Predicts s' for `state` and each of the `count` action vectors in `actions`
+    /// (`count × action_dim`), into `out` (`count × state_dim`).
+    pub fn predict(&mut self, state: &[f32], actions: &[f32], count: usize, out: &mut [f32]) {
+        let (n, m) = (self.state_dim, self.action_dim);
+        self.fill_inputs(state, actions, count);
+        let y = self.net.forward(&self.inputs, count);
+        for k in 0..count {
+            for j in 0..n {
+                out[k * n + j] = state[j] + self.norm.out_mean[j] + self.norm.out_std[j] * y[k * n + j];
+            }
+        }
+        debug_assert_eq!(actions.len(), count * m);
+    }
+
+    /// Predicts s' = f(state, action) into `next`, and writes `rows · ∂s'/∂a` into `out`
+    /// (`k × action_dim`) for the `k` row vectors `rows` (`k × state_dim`) — with `rows` = J_φ
+    /// this is the Jacobian of φ(f(s, a)) with respect to a.
+    pub fn predict_with_action_jacobian(&mut self, state: &[f32], action: &[f32], rows: &[f32], next: &mut [f32], out: &mut [f32]) {
+        let (n, m) = (self.state_dim, self.action_dim);
+        let k = rows.len() / n;
+        let copies: Vec<f32> = (0..k).flat_map(|_| action.iter().copied()).collect();
+        self.fill_inputs(state, &copies, k);
+        let y = self.net.forward(&self.inputs, k);
+        for j in 0..n {
+            next[j] = state[j] + self.norm.out_mean[j] + self.norm.out_std[j] * y[j];
+        }
+        self.grad.resize(k * n, 0.0);
+        for (g, (r, j)) in self.grad.iter_mut().zip(rows.iter().zip((0..n).cycle())) {
+            *g = r * self.norm.out_std[j];
+        }
+        let dx = self.net.backward(&self.grad);
+        for i in 0..k {
+            for j in 0..m {
+                out[i * m + j] = dx[i * (n + m) + n + j] / self.norm.in_std[n + j];
+            }
+        }
+    }
+
+    fn fill_inputs(&mut self, state: &[f32], actions: &[f32], count: usize) {
+        let (n, m) = (self.state_dim, self.action_dim);
+        self.inputs.resize(count * (n + m), 0.0);
+        for (x, a) in self.inputs.chunks_exact_mut(n + m).zip(actions.chunks_exact(m)) {
+            x[..n].copy_from_slice(state);
+            x[n..].copy_from_slice(a);
+            normalise(x, &self.norm.in_mean, &self.norm.in_std);
+        }
+    }
+
+    /// Writes the network, Adam's moments and the normalisation under `prefix`.
+    pub fn save(&self, w: &mut CheckpointWriter, prefix: &str) {
+        w.bytes(&format!("{prefix}.network"), self.net.to_safetensors());
+        w.bytes(&format!("{prefix}.optimizer"), self.optimizer.to_safetensors());
+        let n = &self.norm;
+        let flat: Vec<f32> = [&n.in_mean, &n.in_std, &n.out_mean, &n.out_std].into_iter().flatten().copied().collect();
+        w.f32s(&format!("{prefix}.normalisation"), &flat);
+    }
+
+    /// Restores what [`Self::save`] wrote.
+    pub fn load(&mut self, r: &CheckpointReader<'_>, prefix: &str) -> Result<(), CoreError> {
+        let net_err = |e: crate::nn::NnError| CoreError::Network { name: prefix.into(), message: e.to_string() };
+        self.net.load_weights(r.bytes(&format!("{prefix}.network"))?).map_err(net_err)?;
+        self.optimizer = Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
+        let flat = r.f32s(&format!("{prefix}.normalisation"))?;
+        let (n, m) = (self.state_dim, self.action_dim);
+        if flat.len() != 2 * (n + m) + 2 * n {
+            return Err(CoreError::Checkpoint(format!("{prefix}.normalisation has {} values, expected {}", flat.len(), 2 * (n + m) + 2 * n)));
+        }
+        let (a, rest) = flat.split_at(n + m);
+        let (b, rest) = rest.split_at(n + m);
+        let (c, d) = rest.split_at(n);
+        self.norm = Normalisation { in_mean: a.to_vec(), in_std: b.to_vec(), out_mean: c.to_vec(), out_std: d.to_vec() };
+        Ok(())
+    }
+}
+
+fn normalise(x: &mut [f32], mean: &[f32], std: &[f32]) {
+    for ((v, m), s) in x.iter_mut().zip(mean).zip(std) {
+        *v = (*v - m) / s;
+    }
+}
+
+/// Running mean and deviation per component (in f64).
+struct Stats {
+    n: usize,
+    sum: Vec<f64>,
+    sum_sq: Vec<f64>,
+}
+
+impl Stats {
+    fn new(dim: usize) -> Self {
+        Stats { n: 0, sum: vec![0.0; dim], sum_sq: vec![0.0; dim] }
+    }
+
+    fn add(&mut self, x: &[f32]) {
+        self.n += 1;
+        for ((s, q), &v) in self.sum.iter_mut().zip(&mut self.sum_sq).zip(x) {
+            *s += v as f64;
+            *q += (v as f64) * (v as f64);
+        }
+    }
+
+    /// (mean, std) with std < 1e-6 replaced by 1.
+    fn finish(&self) -> (Vec<f32>, Vec<f32>) {
+        let n = self.n.max(1) as f64;
+        let mean: Vec<f64> = self.sum.iter().map(|s| s / n).collect();
+        let std = self
+            .sum_sq
+            .iter()
+            .zip(&mean)
+            .map(|(q, m)| {
+                let sd = (q / n - m * m).max(0.0).sqrt();
+                if sd < 1e-6 { 1.0 } else { sd as f32 }
+            })
+            .collect();
+        (mean.into_iter().map(|m| m as f32).collect(), std)
+    }
+}

@@ -1,0 +1,133 @@
+//! The exact action encoder (beyond the thesis): linearise φ(f(s, a)) around a0 with the input
+//! Jacobian, J = J_φ J_f, and solve the box-constrained least-squares problem
+//!
+//! ```text
+//! min_a ‖J (a − a0) + φ(f(s, a0)) − s_des‖² + λ ‖a − a0‖²,   low ≤ a ≤ high
+//! ```
+//!
+//! over the corrected features, with clarabel; optionally re-linearise at the solution.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+use super::{ActionEncoder, EncodeRequest, Encoded, ForwardDynamics, StateFeatures, internal_cost};
+use crate::{Action, ActionSpace, CoreError};
+
+/// The QP encoder's constants.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QpConfig {
+    /// λ: the pull towards the linearisation point (keeps the step where the model is linear).
+    pub regularisation: f32,
+    /// Extra linearise-and-solve rounds at the previous solution (0: one solve).
+    pub relinearisations: usize,
+    /// The box searched (the action space, or a smaller one as the sampling candidates).
+    pub low: Vec<f32>,
+    pub high: Vec<f32>,
+}
+
+impl QpConfig {
+    /// Checks λ ≥ 0 and the box against `space`; errors name `field`.
+    pub fn validate(&self, field: &str, space: &ActionSpace) -> Result<(), CoreError> {
+        if !(self.regularisation >= 0.0 && self.regularisation.is_finite()) {
+            return Err(CoreError::config(format!("{field}.regularisation"), format!("λ must be ≥ 0, got {}", self.regularisation)));
+        }
+        let (low, _) = space.bounds(field)?;
+        if self.low.len() != low.len() {
+            return Err(CoreError::config(format!("{field}.low"), format!("has {} components, the action space {}", self.low.len(), low.len())));
+        }
+        ActionSpace::Box { low: self.low.clone(), high: self.high.clone() }.validate(field)
+    }
+}
+
+/// Solves the linearised encoding problem with clarabel.
+#[derive(Clone, Debug)]
+pub struct QpEncoder {
+    cfg: QpConfig,
+    next: Vec<f32>,
+    phi: Vec<f32>,
+    jac_phi: Vec<f32>,
+    rows: Vec<f32>,
+    jac: Vec<f32>,
+    residual: Vec<f32>,
+}
+
+impl QpEncoder {
+    /// An encoder with the (validated) constants `cfg`.
+    pub fn new(cfg: QpConfig) -> Self {
+        let v = Vec::new;
+        QpEncoder { cfg, next: v(), phi: v(), jac_phi: v(), rows: v(), jac: v(), residual: v() }
+    }
+
+    /// One linearise-and-solve round at `a0`; returns the minimiser.
+    fn round(&mut self, request: &EncodeRequest<'_>, a0: &[f32], dynamics: &mut ForwardDynamics, features: &dyn StateFeatures) -> Result<Vec<f32>, CoreError> {
+        let (n, m) = dynamics.dims();
+        let k = features.dim();
+        self.next.resize(n, 0.0);
+        self.phi.resize(k, 0.0);
+        self.jac_phi.resize(k * n, 0.0);
+        dynamics.predict(request.state, a0, 1, &mut self.next);
+        features.eval(&self.next, &mut self.phi);
+        features.jacobian(&self.next, &mut self.jac_phi);
+        self.rows.clear();
+        self.residual.clear();
+        for (i, d) in request.desired.iter().enumerate() {
+            if let Some(d) = d {
+                self.rows.extend_from_slice(&self.jac_phi[i * n..(i + 1) * n]);
+                self.residual.push(self.phi[i] - d);
+            }
+        }
+        let c = self.residual.len();
+        self.jac.resize(c * m, 0.0);
+        dynamics.predict_with_action_jacobian(request.state, a0, &self.rows, &mut self.next, &mut self.jac);
+        let step = solve_box_least_squares(&self.jac, &self.residual, m, self.cfg.regularisation, &self.cfg.low, &self.cfg.high, a0)?;
+        Ok(a0.iter().zip(step).zip(self.cfg.low.iter().zip(&self.cfg.high)).map(|((a, d), (&l, &h))| (a + d).clamp(l, h)).collect())
+    }
+}
+
+impl ActionEncoder for QpEncoder {
+    fn encode(&mut self, request: EncodeRequest<'_>, dynamics: &mut ForwardDynamics, features: &dyn StateFeatures, _rng: &mut Pcg64) -> Result<Encoded, CoreError> {
+        let Action::Continuous(proposed) = request.proposed else {
+            return Err(CoreError::shape("QP encoder linearisation point", "a continuous action", format!("{:?}", request.proposed)));
+        };
+        let mut a: Vec<f32> = proposed.iter().zip(self.cfg.low.iter().zip(&self.cfg.high)).map(|(&a, (&l, &h))| a.clamp(l, h)).collect();
+        for _ in 0..=self.cfg.relinearisations {
+            a = self.round(&request, &a, dynamics, features)?;
+        }
+        let n = dynamics.dims().0;
+        self.next.resize(n, 0.0);
+        dynamics.predict(request.state, &a, 1, &mut self.next);
+        features.eval(&self.next, &mut self.phi);
+        Ok(Encoded { cost: internal_cost(&self.phi, request.desired), action: Action::Continuous(a) })
+    }
+}
+
+/// The step d minimising ‖J d + r‖² + λ‖d‖² with low ≤ a0 + d ≤ high (`jac` is `r.len() × m`,
+/// row-major), solved by clarabel in f64.
+pub fn solve_box_least_squares(jac: &[f32], r: &[f32], m: usize, lambda: f32, low: &[f32], high: &[f32], a0: &[f32]) -> Result<Vec<f32>, CoreError> {
+    let c = r.len();
+    // ½ dᵀ P d + qᵀ d with P = 2 (JᵀJ + λI) (upper triangle, dense pattern), q = 2 Jᵀ r.
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for j in 0..m {
+        for i in 0..=j {
+            let dot: f64 = (0..c).map(|k| jac[k * m + i] as f64 * jac[k * m + j] as f64).sum();
+            rowval.push(i);
+            nzval.push(2.0 * (dot + if i == j { lambda as f64 } else { 0.0 }));
+        }
+        colptr.push(rowval.len());
+    }
+    let p = CscMatrix::new(m, m, colptr, rowval, nzval);
+    let q: Vec<f64> = (0..m).map(|j| 2.0 * (0..c).map(|k| jac[k * m + j] as f64 * r[k] as f64).sum::<f64>()).collect();
+    // A d + s = b, s ≥ 0:  d ≤ high − a0  and  −d ≤ a0 − low.
+    let a = CscMatrix::new(2 * m, m, (0..=m).map(|j| 2 * j).collect(), (0..m).flat_map(|j| [j, m + j]).collect(), (0..m).flat_map(|_| [1.0, -1.0]).collect());
+    let b: Vec<f64> = (0..m).map(|j| (high[j] - a0[j]) as f64).chain((0..m).map(|j| (a0[j] - low[j]) as f64)).collect();
+    let settings = DefaultSettings { verbose: false, presolve_enable: false, ..DefaultSettings::default() };
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &[NonnegativeConeT(2 * m)], settings).map_err(|e| CoreError::Solver(e.to_string()))?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(solver.solution.x.iter().map(|&x| x as f32).collect()),
+        status => Err(CoreError::Solver(format!("clarabel stopped with {status:?}"))),
+    }
+}
