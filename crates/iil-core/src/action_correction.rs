@@ -71,14 +71,14 @@ mod tests {
     fn shift_adds_e_h_and_clips() {
         let c = ActionCorrection::Shift { h: vec![1.0, -0.25], zero_uncorrected: false };
         let a = Action::Continuous(vec![0.8, 0.1]);
-        assert_eq!(c.label(&a, 0.5, &unit_box()).unwrap(), Action::Continuous(vec![1.0, -0.025]));
+        assert_eq!(c.label(&a, 0.5, &unit_box()).unwrap(), Action::Continuous(vec![1.0, 0.1f32 + 0.5 * -0.25]));
     }
 
     #[test]
     fn reacher_mapping_zeroes_the_other_joint() {
         let c = ActionCorrection::Shift { h: vec![1.0, 0.0], zero_uncorrected: true };
         let a = Action::Continuous(vec![0.2, 0.7]);
-        assert_eq!(c.label(&a, 0.15, &unit_box()).unwrap(), Action::Continuous(vec![0.35, 0.0]));
+        assert_eq!(c.label(&a, 0.15, &unit_box()).unwrap(), Action::Continuous(vec![0.2f32 + 0.15, 0.0]));
     }
 
     #[test]

@@ -95,6 +95,16 @@ impl ForwardDynamics {
         ForwardDynamics { net, optimizer: cfg.optimizer.build(), state_dim, action_dim, norm, inputs, targets, grad, indices }
     }
 
+    /// The network (on normalised inputs, predicting the normalised s' − s).
+    pub fn network(&self) -> &Network {
+        &self.net
+    }
+
+    /// The network, e.g. to set known weights.
+    pub fn network_mut(&mut self) -> &mut Network {
+        &mut self.net
+    }
+
     /// `(state_dim, action_dim)`.
     pub fn dims(&self) -> (usize, usize) {
         (self.state_dim, self.action_dim)
