@@ -22,7 +22,7 @@ fn one_feedback_gives_the_table_label_and_update_counts() {
     let mut agent = DCoach::new(2, space, config(3, 2, 1, 4, 1000), 1).unwrap();
     let obs = [0.3, -0.2];
     for k in 0..6 {
-        let out = step(&mut agent, &obs, &obs, |_| Some(shift(1.0))).unwrap();
+        let out = step(&mut agent, &obs, |_| obs.to_vec(), |_| Some(shift(1.0))).unwrap();
         let report = out.report.unwrap();
         // Lines 8–9: a_target = a_t + e·h (clipped to the box); it is executed.
         let want = (values(&out.proposed)[0] + 0.5).min(1.0);
@@ -47,7 +47,7 @@ fn an_update_moves_the_policy_towards_the_label() {
     let mut agent = DCoach::new(2, space, config(1, 1, 1, 4, 10), 2).unwrap();
     let obs = [0.5, 0.5];
     let before = values(&agent.act(&obs, Mode::Eval).unwrap())[0];
-    let out = step(&mut agent, &obs, &obs, |_| Some(shift(-1.0))).unwrap();
+    let out = step(&mut agent, &obs, |_| obs.to_vec(), |_| Some(shift(-1.0))).unwrap();
     let after = values(&agent.act(&obs, Mode::Eval).unwrap())[0];
     let target = values(&out.report.unwrap().label.action)[0];
     assert!((after - target).abs() < (before - target).abs(), "{before} → {after}, target {target}");
@@ -61,7 +61,7 @@ fn batch_updates_run_every_b_steps_once_the_buffer_holds_n() {
     for t in 1..=23u64 {
         let obs = [t as f32 / 23.0];
         // Feedback on the first three steps fills B to N = 3.
-        let out = step(&mut agent, &obs, &obs, |_| (t <= 3).then(|| shift(1.0))).unwrap();
+        let out = step(&mut agent, &obs, |_| obs.to_vec(), |_| (t <= 3).then(|| shift(1.0))).unwrap();
         if out.interval.batch > 0 {
             assert_eq!(out.interval.batch, 2);
             seen.push(t);
@@ -76,7 +76,7 @@ fn no_interval_update_before_the_buffer_holds_n() {
     let space = ActionSpace::uniform_box(1, -1.0, 1.0);
     let mut agent = DCoach::new(1, space, config(1, 1, 1, 8, 2), 3).unwrap();
     for t in 1..=10 {
-        let out = step(&mut agent, &[0.0], &[0.0], |_| (t % 3 == 0).then(|| shift(1.0))).unwrap();
+        let out = step(&mut agent, &[0.0], |_| vec![0.0], |_| (t % 3 == 0).then(|| shift(1.0))).unwrap();
         assert_eq!(out.interval.batch, 0);
     }
 }
@@ -89,11 +89,11 @@ fn discrete_variant_learns_one_hot_labels() {
     let mut agent = DCoach::new(2, space, cfg, 4).unwrap();
     let obs = [1.0, -1.0];
     let label = Feedback::Action(ActionCorrection::Discrete { action: 2 });
-    let out = step(&mut agent, &obs, &obs, |_| Some(label.clone())).unwrap();
+    let out = step(&mut agent, &obs, |_| obs.to_vec(), |_| Some(label.clone())).unwrap();
     assert_eq!(out.executed, Action::Discrete(2));
     assert_eq!(agent.learner().demos().get(0).1, &[0.0, 0.0, 1.0]);
     for _ in 0..50 {
-        step(&mut agent, &obs, &obs, |_| Some(label.clone())).unwrap();
+        step(&mut agent, &obs, |_| obs.to_vec(), |_| Some(label.clone())).unwrap();
     }
     assert_eq!(agent.act(&obs, Mode::Eval).unwrap(), Action::Discrete(2));
 }
@@ -102,7 +102,7 @@ fn discrete_variant_learns_one_hot_labels() {
 fn wrong_feedback_kind_is_an_error() {
     let space = ActionSpace::uniform_box(1, -1.0, 1.0);
     let mut agent = DCoach::new(1, space, config(1, 1, 1, 4, 10), 5).unwrap();
-    let err = step(&mut agent, &[0.0], &[0.0], |_| Some(Feedback::State(vec![Some(1.0)]))).err().unwrap();
+    let err = step(&mut agent, &[0.0], |_| vec![0.0], |_| Some(Feedback::State(vec![Some(1.0)]))).err().unwrap();
     assert!(err.to_string().contains("state-space"), "{err}");
 }
 
@@ -119,7 +119,7 @@ fn synthetic_teacher_on_a_toy_task_is_imitated() {
     let mut x = 0.9f32;
     for t in 0..3000 {
         let next = ((t * 7919) % 2001) as f32 / 1000.0 - 1.0;
-        step(&mut agent, &[x], &[next], |a| {
+        step(&mut agent, &[x], |_| vec![next], |a| {
             let err = teacher(x) - values(a)[0];
             (err.abs() > 0.05).then(|| shift(err.signum()))
         })

@@ -12,11 +12,12 @@ pub struct StepOutcome {
     pub interval: Updates,
 }
 
-/// One control step: act, maybe feedback, then `step_done` with `next_obs`.
+/// One control step: act, maybe feedback, execute in `env` (executed action → next
+/// observation), then `step_done`.
 pub fn step(
     agent: &mut dyn Agent,
     obs: &[f32],
-    next_obs: &[f32],
+    env: impl FnOnce(&Action) -> Vec<f32>,
     feedback: impl FnOnce(&Action) -> Option<Feedback>,
 ) -> Result<StepOutcome, CoreError> {
     let proposed = agent.act(obs, Mode::Train)?;
@@ -25,7 +26,8 @@ pub fn step(
         None => None,
     };
     let executed = report.as_ref().map_or(proposed.clone(), |r| r.label.action.clone());
-    let interval = agent.step_done(Transition { obs, action: &executed, next_obs })?;
+    let next_obs = env(&executed);
+    let interval = agent.step_done(Transition { obs, action: &executed, next_obs: &next_obs })?;
     Ok(StepOutcome { proposed, executed, report, interval })
 }
 
