@@ -130,6 +130,7 @@ impl PolicyLearner {
         let net_err = |e: crate::nn::NnError| CoreError::Network { name: prefix.into(), message: e.to_string() };
         self.policy.network_mut().load_weights(r.bytes(&format!("{prefix}.network"))?).map_err(net_err)?;
         self.optimizer = Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
+        self.optimizer.check_matches(self.policy.network()).map_err(net_err)?;
         let states = r.f32s(&format!("{prefix}.demos.states"))?;
         let labels = r.f32s(&format!("{prefix}.demos.labels"))?;
         let (sw, lw) = self.demos.widths();

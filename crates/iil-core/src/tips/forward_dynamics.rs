@@ -218,6 +218,7 @@ impl ForwardDynamics {
         let net_err = |e: crate::nn::NnError| CoreError::Network { name: prefix.into(), message: e.to_string() };
         self.net.load_weights(r.bytes(&format!("{prefix}.network"))?).map_err(net_err)?;
         self.optimizer = Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
+        self.optimizer.check_matches(&self.net).map_err(net_err)?;
         let flat = r.f32s(&format!("{prefix}.normalisation"))?;
         let (n, m) = (self.state_dim, self.action_dim);
         if flat.len() != 2 * (n + m) + 2 * n {
