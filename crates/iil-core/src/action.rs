@@ -50,13 +50,24 @@ impl ActionSpace {
                 if low.is_empty() || low.len() != high.len() {
                     return Err(CoreError::config(
                         field,
-                        format!("low ({}) and high ({}) must be non-empty and of equal length", low.len(), high.len()),
+                        format!(
+                            "low ({}) and high ({}) must be non-empty and of equal length",
+                            low.len(),
+                            high.len()
+                        ),
                     ));
                 }
-                match low.iter().zip(high).position(|(l, h)| !(l.is_finite() && h.is_finite() && l < h)) {
+                match low
+                    .iter()
+                    .zip(high)
+                    .position(|(l, h)| !(l.is_finite() && h.is_finite() && l < h))
+                {
                     Some(i) => Err(CoreError::config(
                         field,
-                        format!("component {i}: need finite low < high, got [{}, {}]", low[i], high[i]),
+                        format!(
+                            "component {i}: need finite low < high, got [{}, {}]",
+                            low[i], high[i]
+                        ),
                     )),
                     None => Ok(()),
                 }
@@ -68,7 +79,11 @@ impl ActionSpace {
     pub fn bounds(&self, what: &str) -> Result<(&[f32], &[f32]), CoreError> {
         match self {
             ActionSpace::Box { low, high } => Ok((low, high)),
-            ActionSpace::Discrete { n } => Err(CoreError::shape(what, "a box action space", format!("Discrete({n})"))),
+            ActionSpace::Discrete { n } => Err(CoreError::shape(
+                what,
+                "a box action space",
+                format!("Discrete({n})"),
+            )),
         }
     }
 
@@ -81,7 +96,11 @@ impl ActionSpace {
             {
                 Ok(())
             }
-            _ => Err(CoreError::shape(what, format!("an action of {self:?}"), format!("{action:?}"))),
+            _ => Err(CoreError::shape(
+                what,
+                format!("an action of {self:?}"),
+                format!("{action:?}"),
+            )),
         }
     }
 
@@ -90,7 +109,10 @@ impl ActionSpace {
         match self {
             ActionSpace::Discrete { n } => Action::Discrete(rng.random_range(0..*n)),
             ActionSpace::Box { low, high } => Action::Continuous(
-                low.iter().zip(high).map(|(&l, &h)| rng.random_range(l..=h)).collect(),
+                low.iter()
+                    .zip(high)
+                    .map(|(&l, &h)| rng.random_range(l..=h))
+                    .collect(),
             ),
         }
     }

@@ -32,17 +32,36 @@ impl ActionCorrection {
                 if i < n {
                     Ok(Action::Discrete(*i))
                 } else {
-                    Err(refuse(format!("discrete label {i} is not in Discrete({n})")))
+                    Err(refuse(format!(
+                        "discrete label {i} is not in Discrete({n})"
+                    )))
                 }
             }
-            (ActionCorrection::Shift { h, zero_uncorrected }, ActionSpace::Box { low, high }, Action::Continuous(a)) => {
+            (
+                ActionCorrection::Shift {
+                    h,
+                    zero_uncorrected,
+                },
+                ActionSpace::Box { low, high },
+                Action::Continuous(a),
+            ) => {
                 if h.len() != a.len() {
-                    return Err(refuse(format!("h has {} components, the action {}", h.len(), a.len())));
+                    return Err(refuse(format!(
+                        "h has {} components, the action {}",
+                        h.len(),
+                        a.len()
+                    )));
                 }
                 let mut target: Vec<f32> = a
                     .iter()
                     .zip(h)
-                    .map(|(&a, &h)| if *zero_uncorrected && h == 0.0 { 0.0 } else { a + e * h })
+                    .map(|(&a, &h)| {
+                        if *zero_uncorrected && h == 0.0 {
+                            0.0
+                        } else {
+                            a + e * h
+                        }
+                    })
                     .collect();
                 clip(&mut target, low, high);
                 Ok(Action::Continuous(target))
@@ -69,33 +88,69 @@ mod tests {
 
     #[test]
     fn shift_adds_e_h_and_clips() {
-        let c = ActionCorrection::Shift { h: vec![1.0, -0.25], zero_uncorrected: false };
+        let c = ActionCorrection::Shift {
+            h: vec![1.0, -0.25],
+            zero_uncorrected: false,
+        };
         let a = Action::Continuous(vec![0.8, 0.1]);
-        assert_eq!(c.label(&a, 0.5, &unit_box()).unwrap(), Action::Continuous(vec![1.0, 0.1f32 + 0.5 * -0.25]));
+        assert_eq!(
+            c.label(&a, 0.5, &unit_box()).unwrap(),
+            Action::Continuous(vec![1.0, 0.1f32 + 0.5 * -0.25])
+        );
     }
 
     #[test]
     fn reacher_mapping_zeroes_the_other_joint() {
-        let c = ActionCorrection::Shift { h: vec![1.0, 0.0], zero_uncorrected: true };
+        let c = ActionCorrection::Shift {
+            h: vec![1.0, 0.0],
+            zero_uncorrected: true,
+        };
         let a = Action::Continuous(vec![0.2, 0.7]);
-        assert_eq!(c.label(&a, 0.15, &unit_box()).unwrap(), Action::Continuous(vec![0.2f32 + 0.15, 0.0]));
+        assert_eq!(
+            c.label(&a, 0.15, &unit_box()).unwrap(),
+            Action::Continuous(vec![0.2f32 + 0.15, 0.0])
+        );
     }
 
     #[test]
     fn stop_is_zero_clipped_into_the_box() {
-        let space = ActionSpace::Box { low: vec![-1.0, 0.5], high: vec![1.0, 2.0] };
+        let space = ActionSpace::Box {
+            low: vec![-1.0, 0.5],
+            high: vec![1.0, 2.0],
+        };
         let a = Action::Continuous(vec![0.3, 1.0]);
-        assert_eq!(ActionCorrection::Stop.label(&a, 1.0, &space).unwrap(), Action::Continuous(vec![0.0, 0.5]));
+        assert_eq!(
+            ActionCorrection::Stop.label(&a, 1.0, &space).unwrap(),
+            Action::Continuous(vec![0.0, 0.5])
+        );
     }
 
     #[test]
     fn discrete_label_and_mismatches_are_checked() {
         let space = ActionSpace::Discrete { n: 2 };
         let c = ActionCorrection::Discrete { action: 1 };
-        assert_eq!(c.label(&Action::Discrete(0), 1.0, &space).unwrap(), Action::Discrete(1));
-        assert!(ActionCorrection::Discrete { action: 2 }.label(&Action::Discrete(0), 1.0, &space).is_err());
-        assert!(ActionCorrection::Stop.label(&Action::Discrete(0), 1.0, &space).is_err());
-        let shift = ActionCorrection::Shift { h: vec![1.0], zero_uncorrected: false };
-        assert!(shift.label(&Action::Continuous(vec![0.0, 0.0]), 1.0, &unit_box()).is_err());
+        assert_eq!(
+            c.label(&Action::Discrete(0), 1.0, &space).unwrap(),
+            Action::Discrete(1)
+        );
+        assert!(
+            ActionCorrection::Discrete { action: 2 }
+                .label(&Action::Discrete(0), 1.0, &space)
+                .is_err()
+        );
+        assert!(
+            ActionCorrection::Stop
+                .label(&Action::Discrete(0), 1.0, &space)
+                .is_err()
+        );
+        let shift = ActionCorrection::Shift {
+            h: vec![1.0],
+            zero_uncorrected: false,
+        };
+        assert!(
+            shift
+                .label(&Action::Continuous(vec![0.0, 0.0]), 1.0, &unit_box())
+                .is_err()
+        );
     }
 }

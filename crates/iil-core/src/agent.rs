@@ -63,7 +63,11 @@ pub trait Agent {
     fn learn(&mut self, obs: &[f32], label: &Label) -> Result<Updates, CoreError>;
 
     /// The teacher's feedback for the current step: the label at `at`, learned at `at.obs`.
-    fn feedback(&mut self, at: Moment<'_>, feedback: &Feedback) -> Result<FeedbackReport, CoreError> {
+    fn feedback(
+        &mut self,
+        at: Moment<'_>,
+        feedback: &Feedback,
+    ) -> Result<FeedbackReport, CoreError> {
         let label = self.label(at, feedback)?;
         let updates = self.learn(at.obs, &label)?;
         Ok(FeedbackReport { label, updates })

@@ -30,7 +30,13 @@ pub struct BcConfig {
 impl BcConfig {
     /// Policy `hidden`, batch N, 20000 demonstrations, 10 epochs per fit, Adam 1e-3.
     pub fn new(hidden: &[usize], batch_size: usize) -> Self {
-        BcConfig { policy: NetworkConfig::new(hidden), optimizer: AdamConfig::default(), batch_size, buffer_capacity: 20_000, epochs: 10 }
+        BcConfig {
+            policy: NetworkConfig::new(hidden),
+            optimizer: AdamConfig::default(),
+            batch_size,
+            buffer_capacity: 20_000,
+            epochs: 10,
+        }
     }
 
     /// The learner that stores demonstrations and never updates on its own.
@@ -51,7 +57,9 @@ impl BcConfig {
     /// Checks every field; errors name the field.
     pub fn validate(&self, space: &ActionSpace) -> Result<(), CoreError> {
         self.learner().validate("", space).map_err(|e| match e {
-            CoreError::Config { field, reason } => CoreError::config(field.trim_start_matches('.'), reason),
+            CoreError::Config { field, reason } => {
+                CoreError::config(field.trim_start_matches('.'), reason)
+            }
             other => other,
         })
     }
@@ -74,12 +82,25 @@ pub struct Bc {
 
 impl Bc {
     /// A fresh agent for `obs_dim` observations in `space`; `seed` seeds its one PRNG.
-    pub fn new(obs_dim: usize, space: ActionSpace, config: BcConfig, seed: u64) -> Result<Self, CoreError> {
+    pub fn new(
+        obs_dim: usize,
+        space: ActionSpace,
+        config: BcConfig,
+        seed: u64,
+    ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space)?;
         let mut rng = Pcg64::seed_from_u64(seed);
         let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner(), &mut rng);
-        Ok(Bc { id: Identity { obs_dim, space, config }, learner, rng })
+        Ok(Bc {
+            id: Identity {
+                obs_dim,
+                space,
+                config,
+            },
+            learner,
+            rng,
+        })
     }
 
     /// Adds one demonstration (o, a).
@@ -90,7 +111,11 @@ impl Bc {
 
     /// Fits π for `epochs` epochs on the demonstrations.
     pub fn fit(&mut self) -> Updates {
-        let n = self.learner.demos().len().div_ceil(self.id.config.batch_size);
+        let n = self
+            .learner
+            .demos()
+            .len()
+            .div_ceil(self.id.config.batch_size);
         self.learner.fit(self.id.config.epochs * n, &mut self.rng)
     }
 

@@ -37,7 +37,8 @@ impl CheckpointWriter {
 
     /// Stores `value` as JSON metadata under `name`.
     pub fn json(&mut self, name: &str, value: &impl Serialize) -> Result<(), CoreError> {
-        let text = serde_json::to_string(value).map_err(|e| CoreError::Checkpoint(format!("{name}: {e}")))?;
+        let text = serde_json::to_string(value)
+            .map_err(|e| CoreError::Checkpoint(format!("{name}: {e}")))?;
         self.metadata.insert(name.into(), text);
         Ok(())
     }
@@ -53,7 +54,8 @@ impl CheckpointWriter {
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| CoreError::Checkpoint(e.to_string()))?;
-        safetensors::serialize(views, Some(self.metadata)).map_err(|e| CoreError::Checkpoint(e.to_string()))
+        safetensors::serialize(views, Some(self.metadata))
+            .map_err(|e| CoreError::Checkpoint(e.to_string()))
     }
 }
 
@@ -66,21 +68,38 @@ pub struct CheckpointReader<'a> {
 impl<'a> CheckpointReader<'a> {
     /// Opens `bytes`, checking that it is a checkpoint of `algorithm`.
     pub fn new(bytes: &'a [u8], algorithm: &str) -> Result<Self, CoreError> {
-        let bad = |e: safetensors::SafeTensorError| CoreError::Checkpoint(format!("not a checkpoint: {e}"));
+        let bad = |e: safetensors::SafeTensorError| {
+            CoreError::Checkpoint(format!("not a checkpoint: {e}"))
+        };
         let (_, meta) = SafeTensors::read_metadata(bytes).map_err(bad)?;
         let metadata = meta.metadata().clone().unwrap_or_default();
-        let reader = CheckpointReader { tensors: SafeTensors::deserialize(bytes).map_err(bad)?, metadata };
-        let found = reader.metadata.get("algorithm").map(String::as_str).unwrap_or("<none>");
+        let reader = CheckpointReader {
+            tensors: SafeTensors::deserialize(bytes).map_err(bad)?,
+            metadata,
+        };
+        let found = reader
+            .metadata
+            .get("algorithm")
+            .map(String::as_str)
+            .unwrap_or("<none>");
         if found != algorithm {
-            return Err(CoreError::Checkpoint(format!("a {found} checkpoint cannot be loaded into {algorithm}")));
+            return Err(CoreError::Checkpoint(format!(
+                "a {found} checkpoint cannot be loaded into {algorithm}"
+            )));
         }
         Ok(reader)
     }
 
     fn tensor(&self, name: &str, dtype: Dtype) -> Result<&'a [u8], CoreError> {
-        let t = self.tensors.tensor(name).map_err(|_| CoreError::Checkpoint(format!("missing entry `{name}`")))?;
+        let t = self
+            .tensors
+            .tensor(name)
+            .map_err(|_| CoreError::Checkpoint(format!("missing entry `{name}`")))?;
         if t.dtype() != dtype {
-            return Err(CoreError::Checkpoint(format!("entry `{name}` is {:?}, expected {dtype:?}", t.dtype())));
+            return Err(CoreError::Checkpoint(format!(
+                "entry `{name}` is {:?}, expected {dtype:?}",
+                t.dtype()
+            )));
         }
         Ok(t.data())
     }
@@ -93,13 +112,20 @@ impl<'a> CheckpointReader<'a> {
     /// The f32 values stored under `name`.
     pub fn f32s(&self, name: &str) -> Result<Vec<f32>, CoreError> {
         let data = self.tensor(name, Dtype::F32)?;
-        Ok(data.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
+        Ok(data
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect())
     }
 
     /// The JSON metadata stored under `name`.
     pub fn json<T: DeserializeOwned>(&self, name: &str) -> Result<T, CoreError> {
-        let text = self.metadata.get(name).ok_or_else(|| CoreError::Checkpoint(format!("missing entry `{name}`")))?;
-        serde_json::from_str(text).map_err(|e| CoreError::Checkpoint(format!("entry `{name}`: {e}")))
+        let text = self
+            .metadata
+            .get(name)
+            .ok_or_else(|| CoreError::Checkpoint(format!("missing entry `{name}`")))?;
+        serde_json::from_str(text)
+            .map_err(|e| CoreError::Checkpoint(format!("entry `{name}`: {e}")))
     }
 
     /// Checks that the stored config `name` equals `expected` (a checkpoint continues the
@@ -135,7 +161,10 @@ mod tests {
         assert_eq!(r.bytes("blob").unwrap(), &[1, 2, 3]);
         assert!(r.bytes("empty").unwrap().is_empty());
         let v = r.f32s("v").unwrap();
-        assert_eq!(v.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), [1.5f32, f32::MIN_POSITIVE, -0.0].map(f32::to_bits));
+        assert_eq!(
+            v.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            [1.5f32, f32::MIN_POSITIVE, -0.0].map(f32::to_bits)
+        );
         assert_eq!(r.json::<(u64, u128)>("t").unwrap(), (7, u128::MAX));
         assert!(r.f32s("blob").unwrap_err().to_string().contains("blob"));
         assert!(r.bytes("nope").unwrap_err().to_string().contains("nope"));

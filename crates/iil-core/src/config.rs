@@ -21,21 +21,34 @@ pub struct NetworkConfig {
 impl NetworkConfig {
     /// Hidden widths `hidden`, LeakyReLU 0.2, Glorot init.
     pub fn new(hidden: &[usize]) -> Self {
-        NetworkConfig { hidden: hidden.to_vec(), leaky_relu_slope: 0.2, init: Init::Glorot }
+        NetworkConfig {
+            hidden: hidden.to_vec(),
+            leaky_relu_slope: 0.2,
+            init: Init::Glorot,
+        }
     }
 
     /// Checks the widths and the slope; errors name `field`.
     pub fn validate(&self, field: &str) -> Result<(), CoreError> {
         if let Some(i) = self.hidden.iter().position(|&w| w == 0) {
-            return Err(CoreError::config(format!("{field}.hidden[{i}]"), "a layer must have ≥ 1 unit"));
+            return Err(CoreError::config(
+                format!("{field}.hidden[{i}]"),
+                "a layer must have ≥ 1 unit",
+            ));
         }
         if !self.leaky_relu_slope.is_finite() {
-            return Err(CoreError::config(format!("{field}.leaky_relu_slope"), "must be finite"));
+            return Err(CoreError::config(
+                format!("{field}.leaky_relu_slope"),
+                "must be finite",
+            ));
         }
         if let Init::NearZero { std } = self.init
             && !(std > 0.0 && std.is_finite())
         {
-            return Err(CoreError::config(format!("{field}.init.std"), format!("must be > 0, got {std}")));
+            return Err(CoreError::config(
+                format!("{field}.init.std"),
+                format!("must be > 0, got {std}"),
+            ));
         }
         Ok(())
     }
@@ -54,7 +67,12 @@ pub struct AdamConfig {
 impl Default for AdamConfig {
     /// lr 1e-3, β1 0.9, β2 0.999, ε 1e-8.
     fn default() -> Self {
-        AdamConfig { lr: 1e-3, beta1: 0.9, beta2: 0.999, eps: 1e-8 }
+        AdamConfig {
+            lr: 1e-3,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+        }
     }
 }
 
@@ -67,12 +85,34 @@ impl AdamConfig {
     /// Checks lr > 0, 0 ≤ β < 1, ε > 0; errors name `field`.
     pub fn validate(&self, field: &str) -> Result<(), CoreError> {
         let check = |name: &str, ok: bool, v: f32, want: &str| {
-            if ok { Ok(()) } else { Err(CoreError::config(format!("{field}.{name}"), format!("must be {want}, got {v}"))) }
+            if ok {
+                Ok(())
+            } else {
+                Err(CoreError::config(
+                    format!("{field}.{name}"),
+                    format!("must be {want}, got {v}"),
+                ))
+            }
         };
         check("lr", self.lr > 0.0 && self.lr.is_finite(), self.lr, "> 0")?;
-        check("beta1", (0.0..1.0).contains(&self.beta1), self.beta1, "in [0, 1)")?;
-        check("beta2", (0.0..1.0).contains(&self.beta2), self.beta2, "in [0, 1)")?;
-        check("eps", self.eps > 0.0 && self.eps.is_finite(), self.eps, "> 0")
+        check(
+            "beta1",
+            (0.0..1.0).contains(&self.beta1),
+            self.beta1,
+            "in [0, 1)",
+        )?;
+        check(
+            "beta2",
+            (0.0..1.0).contains(&self.beta2),
+            self.beta2,
+            "in [0, 1)",
+        )?;
+        check(
+            "eps",
+            self.eps > 0.0 && self.eps.is_finite(),
+            self.eps,
+            "> 0",
+        )
     }
 }
 
@@ -130,22 +170,36 @@ impl LearnerConfig {
         self.policy.validate(&format!("{field}.policy"))?;
         self.optimizer.validate(&format!("{field}.optimizer"))?;
         if self.batch_size == 0 {
-            return Err(CoreError::config(format!("{field}.batch_size"), "must be ≥ 1"));
+            return Err(CoreError::config(
+                format!("{field}.batch_size"),
+                "must be ≥ 1",
+            ));
         }
         if self.buffer_capacity < self.batch_size {
             return Err(CoreError::config(
                 format!("{field}.buffer_capacity"),
-                format!("K = {} is smaller than the batch size {}", self.buffer_capacity, self.batch_size),
+                format!(
+                    "K = {} is smaller than the batch size {}",
+                    self.buffer_capacity, self.batch_size
+                ),
             ));
         }
         if self.update_interval == 0 {
-            return Err(CoreError::config(format!("{field}.update_interval"), "b must be ≥ 1"));
+            return Err(CoreError::config(
+                format!("{field}.update_interval"),
+                "b must be ≥ 1",
+            ));
         }
-        self.exploration.validate(&format!("{field}.exploration"), space)
+        self.exploration
+            .validate(&format!("{field}.exploration"), space)
     }
 }
 
 /// Checks that the error constant `e` is finite and > 0; the error names `field`.
 pub fn validate_error_constant(field: &str, e: f32) -> Result<(), CoreError> {
-    if e > 0.0 && e.is_finite() { Ok(()) } else { Err(CoreError::config(field, format!("e must be > 0, got {e}"))) }
+    if e > 0.0 && e.is_finite() {
+        Ok(())
+    } else {
+        Err(CoreError::config(field, format!("e must be > 0, got {e}")))
+    }
 }

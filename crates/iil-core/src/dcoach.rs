@@ -59,12 +59,26 @@ pub struct DCoach {
 
 impl DCoach {
     /// A fresh agent for `obs_dim` observations in `space`; `seed` seeds its one PRNG.
-    pub fn new(obs_dim: usize, space: ActionSpace, config: DCoachConfig, seed: u64) -> Result<Self, CoreError> {
+    pub fn new(
+        obs_dim: usize,
+        space: ActionSpace,
+        config: DCoachConfig,
+        seed: u64,
+    ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space)?;
         let mut rng = Pcg64::seed_from_u64(seed);
         let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng);
-        Ok(DCoach { id: Identity { obs_dim, space, config }, learner, rng, t: 0 })
+        Ok(DCoach {
+            id: Identity {
+                obs_dim,
+                space,
+                config,
+            },
+            learner,
+            rng,
+            t: 0,
+        })
     }
 
     /// The policy learner (π, its optimiser, B).
@@ -90,7 +104,8 @@ impl Agent for DCoach {
     fn label(&mut self, at: Moment<'_>, feedback: &Feedback) -> Result<Label, CoreError> {
         match feedback {
             Feedback::Action(correction) => {
-                let target = correction.label(at.action, self.id.config.error_constant, &self.id.space)?;
+                let target =
+                    correction.label(at.action, self.id.config.error_constant, &self.id.space)?;
                 Ok(Label::action(target))
             }
             other => Err(CoreError::Feedback {

@@ -29,7 +29,10 @@ impl HgDaggerConfig {
         let mut learner = LearnerConfig::new(hidden, batch_size);
         learner.immediate_updates = 0;
         learner.batch_updates = 0;
-        HgDaggerConfig { learner, episode_updates: 100 }
+        HgDaggerConfig {
+            learner,
+            episode_updates: 100,
+        }
     }
 
     /// Checks every field for `space`; errors name the field.
@@ -56,12 +59,26 @@ pub struct HgDagger {
 
 impl HgDagger {
     /// A fresh agent for `obs_dim` observations in `space`; `seed` seeds its one PRNG.
-    pub fn new(obs_dim: usize, space: ActionSpace, config: HgDaggerConfig, seed: u64) -> Result<Self, CoreError> {
+    pub fn new(
+        obs_dim: usize,
+        space: ActionSpace,
+        config: HgDaggerConfig,
+        seed: u64,
+    ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space)?;
         let mut rng = Pcg64::seed_from_u64(seed);
         let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng);
-        Ok(HgDagger { id: Identity { obs_dim, space, config }, learner, rng, t: 0 })
+        Ok(HgDagger {
+            id: Identity {
+                obs_dim,
+                space,
+                config,
+            },
+            learner,
+            rng,
+            t: 0,
+        })
     }
 
     /// The policy learner (π, its optimiser, D).
@@ -71,13 +88,21 @@ impl HgDagger {
 }
 
 /// The intervention in `feedback` as a label, checked against `space` (HG-DAgger and BC).
-pub(crate) fn intervention_label(algorithm: &'static str, feedback: &Feedback, space: &ActionSpace) -> Result<Label, CoreError> {
+pub(crate) fn intervention_label(
+    algorithm: &'static str,
+    feedback: &Feedback,
+    space: &ActionSpace,
+) -> Result<Label, CoreError> {
     match feedback {
         Feedback::Intervention(action) => {
             space.check("intervention", action)?;
             Ok(Label::action(action.clone()))
         }
-        other => Err(CoreError::Feedback { algorithm, feedback: other.kind(), reason: "it learns from the teacher's interventions".into() }),
+        other => Err(CoreError::Feedback {
+            algorithm,
+            feedback: other.kind(),
+            reason: "it learns from the teacher's interventions".into(),
+        }),
     }
 }
 
@@ -104,7 +129,9 @@ impl Agent for HgDagger {
     }
 
     fn end_episode(&mut self) -> Result<Updates, CoreError> {
-        Ok(self.learner.fit(self.id.config.episode_updates, &mut self.rng))
+        Ok(self
+            .learner
+            .fit(self.id.config.episode_updates, &mut self.rng))
     }
 
     fn save(&self) -> Result<Vec<u8>, CoreError> {

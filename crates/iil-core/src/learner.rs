@@ -62,25 +62,49 @@ impl PolicyLearner {
 
     /// Learns the pair (o, label): `immediate_updates` updates on it, `batch_updates` minibatch
     /// updates from D (when D holds ≥ N pairs), then appends it to D (Table 3.1 lines 10–12).
-    pub fn learn(&mut self, obs: &[f32], label: &Action, rng: &mut Pcg64) -> Result<Updates, CoreError> {
+    pub fn learn(
+        &mut self,
+        obs: &[f32],
+        label: &Action,
+        rng: &mut Pcg64,
+    ) -> Result<Updates, CoreError> {
         if obs.len() != self.policy.obs_dim() {
-            return Err(CoreError::shape("observation", self.policy.obs_dim(), obs.len()));
+            return Err(CoreError::shape(
+                "observation",
+                self.policy.obs_dim(),
+                obs.len(),
+            ));
         }
         self.policy.target(label, &mut self.label)?;
         let mut loss = LossSum::default();
         for _ in 0..self.cfg.immediate_updates {
-            loss.add(fit_batch(self.policy.network_mut(), &mut self.optimizer, obs, &self.label, 1));
+            loss.add(fit_batch(
+                self.policy.network_mut(),
+                &mut self.optimizer,
+                obs,
+                &self.label,
+                1,
+            ));
         }
         let immediate = self.cfg.immediate_updates;
         let batch = self.batch_updates(self.cfg.batch_updates, rng, &mut loss);
         self.demos.push(obs, &self.label);
-        Ok(Updates { immediate, batch, policy_loss: loss.mean(), ..Updates::default() })
+        Ok(Updates {
+            immediate,
+            batch,
+            policy_loss: loss.mean(),
+            ..Updates::default()
+        })
     }
 
     /// Appends (o, label) to D without updating (HG-DAgger's aggregation).
     pub fn store(&mut self, obs: &[f32], label: &Action) -> Result<(), CoreError> {
         if obs.len() != self.policy.obs_dim() {
-            return Err(CoreError::shape("observation", self.policy.obs_dim(), obs.len()));
+            return Err(CoreError::shape(
+                "observation",
+                self.policy.obs_dim(),
+                obs.len(),
+            ));
         }
         self.policy.target(label, &mut self.label)?;
         self.demos.push(obs, &self.label);
@@ -100,7 +124,11 @@ impl PolicyLearner {
     pub fn fit(&mut self, n: usize, rng: &mut Pcg64) -> Updates {
         let mut loss = LossSum::default();
         let batch = self.batch_updates(n, rng, &mut loss);
-        Updates { batch, policy_loss: loss.mean(), ..Updates::default() }
+        Updates {
+            batch,
+            policy_loss: loss.mean(),
+            ..Updates::default()
+        }
     }
 
     fn batch_updates(&mut self, n: usize, rng: &mut Pcg64, loss: &mut LossSum) -> usize {
@@ -109,8 +137,15 @@ impl PolicyLearner {
             return 0;
         }
         for _ in 0..n {
-            self.demos.sample_into(rng, size, &mut self.batch_states, &mut self.batch_labels);
-            let l = fit_batch(self.policy.network_mut(), &mut self.optimizer, &self.batch_states, &self.batch_labels, size);
+            self.demos
+                .sample_into(rng, size, &mut self.batch_states, &mut self.batch_labels);
+            let l = fit_batch(
+                self.policy.network_mut(),
+                &mut self.optimizer,
+                &self.batch_states,
+                &self.batch_labels,
+                size,
+            );
             loss.add(l);
         }
         n
@@ -118,8 +153,14 @@ impl PolicyLearner {
 
     /// Writes π, Adam's moments and D under `prefix`.
     pub fn save(&self, w: &mut CheckpointWriter, prefix: &str) {
-        w.bytes(&format!("{prefix}.network"), self.policy.network().to_safetensors());
-        w.bytes(&format!("{prefix}.optimizer"), self.optimizer.to_safetensors());
+        w.bytes(
+            &format!("{prefix}.network"),
+            self.policy.network().to_safetensors(),
+        );
+        w.bytes(
+            &format!("{prefix}.optimizer"),
+            self.optimizer.to_safetensors(),
+        );
         let (states, labels) = self.demos.to_flat();
         w.f32s(&format!("{prefix}.demos.states"), &states);
         w.f32s(&format!("{prefix}.demos.labels"), &labels);
@@ -127,15 +168,31 @@ impl PolicyLearner {
 
     /// Restores what [`Self::save`] wrote.
     pub fn load(&mut self, r: &CheckpointReader<'_>, prefix: &str) -> Result<(), CoreError> {
-        let net_err = |e: crate::nn::NnError| CoreError::Network { name: prefix.into(), message: e.to_string() };
-        self.policy.network_mut().load_weights(r.bytes(&format!("{prefix}.network"))?).map_err(net_err)?;
-        self.optimizer = Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
-        self.optimizer.check_matches(self.policy.network()).map_err(net_err)?;
+        let net_err = |e: crate::nn::NnError| CoreError::Network {
+            name: prefix.into(),
+            message: e.to_string(),
+        };
+        self.policy
+            .network_mut()
+            .load_weights(r.bytes(&format!("{prefix}.network"))?)
+            .map_err(net_err)?;
+        self.optimizer =
+            Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
+        self.optimizer
+            .check_matches(self.policy.network())
+            .map_err(net_err)?;
         let states = r.f32s(&format!("{prefix}.demos.states"))?;
         let labels = r.f32s(&format!("{prefix}.demos.labels"))?;
         let (sw, lw) = self.demos.widths();
-        if states.len() % sw != 0 || labels.len() % lw != 0 || states.len() / sw != labels.len() / lw {
-            return Err(CoreError::Checkpoint(format!("{prefix}.demos: {} state and {} label values do not pair up", states.len(), labels.len())));
+        if states.len() % sw != 0
+            || labels.len() % lw != 0
+            || states.len() / sw != labels.len() / lw
+        {
+            return Err(CoreError::Checkpoint(format!(
+                "{prefix}.demos: {} state and {} label values do not pair up",
+                states.len(),
+                labels.len()
+            )));
         }
         self.demos = DemoBuffer::new(sw, lw, self.cfg.buffer_capacity);
         self.demos.extend_flat(&states, &labels);

@@ -44,7 +44,7 @@ pub use buffers::{DemoBuffer, ExperienceBuffer};
 pub use dcoach::{DCoach, DCoachConfig};
 pub use error::CoreError;
 pub use exploration::Exploration;
-pub use feedback::{Feedback, FeatureCorrection, FeedbackReport, Label, Updates};
+pub use feedback::{FeatureCorrection, Feedback, FeedbackReport, Label, Updates};
 pub use hg_dagger::{HgDagger, HgDaggerConfig};
 pub use learner::PolicyLearner;
 pub use policy::{Policy, argmax};

@@ -23,8 +23,15 @@ impl Policy {
             ActionSpace::Box { .. } => Activation::Tanh,
             ActionSpace::Discrete { .. } => Activation::Identity,
         };
-        let net = Network::mlp(&cfg.mlp(obs_dim, space.policy_outputs(), output_activation), rng);
-        Policy { net, space, obs_dim }
+        let net = Network::mlp(
+            &cfg.mlp(obs_dim, space.policy_outputs(), output_activation),
+            rng,
+        );
+        Policy {
+            net,
+            space,
+            obs_dim,
+        }
     }
 
     /// The action space.
@@ -46,7 +53,10 @@ impl Policy {
         Ok(match &self.space {
             ActionSpace::Discrete { .. } => Action::Discrete(argmax(out)),
             ActionSpace::Box { low, high } => Action::Continuous(
-                out.iter().zip(low.iter().zip(high)).map(|(&y, (&l, &h))| l + (y + 1.0) * 0.5 * (h - l)).collect(),
+                out.iter()
+                    .zip(low.iter().zip(high))
+                    .map(|(&y, (&l, &h))| l + (y + 1.0) * 0.5 * (h - l))
+                    .collect(),
             ),
         })
     }
@@ -91,5 +101,8 @@ impl NetworkConfig {
 
 /// Index of the largest value (the first one on ties).
 pub fn argmax(values: &[f32]) -> usize {
-    values.iter().enumerate().fold(0, |best, (i, &v)| if v > values[best] { i } else { best })
+    values
+        .iter()
+        .enumerate()
+        .fold(0, |best, (i, &v)| if v > values[best] { i } else { best })
 }

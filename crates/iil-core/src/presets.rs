@@ -6,27 +6,45 @@ use crate::tips::{Candidates, DynamicsConfig, EncoderConfig, TipsConfig};
 use crate::{CoreError, DCoachConfig};
 
 /// The env ids with presets.
-pub const PRESET_ENVS: [&str; 5] = ["CartPole-v0", "LunarLander-v3", "LunarLanderContinuous-v3", "Reacher-v5", "KukaReach-v0"];
+pub const PRESET_ENVS: [&str; 5] = [
+    "CartPole-v0",
+    "LunarLander-v3",
+    "LunarLanderContinuous-v3",
+    "Reacher-v5",
+    "KukaReach-v0",
+];
 
 impl DCoachConfig {
     /// CartPole: policy 16-16, N 8 (discrete labels: e is not used).
     pub fn cartpole() -> Self {
-        DCoachConfig { error_constant: 1.0, learner: LearnerConfig::new(&[16, 16], 8) }
+        DCoachConfig {
+            error_constant: 1.0,
+            learner: LearnerConfig::new(&[16, 16], 8),
+        }
     }
 
     /// LunarLander (discrete): e 0.8, policy 32-32, N 32.
     pub fn lunar_lander() -> Self {
-        DCoachConfig { error_constant: 0.8, learner: LearnerConfig::new(&[32, 32], 32) }
+        DCoachConfig {
+            error_constant: 0.8,
+            learner: LearnerConfig::new(&[32, 32], 32),
+        }
     }
 
     /// LunarLanderContinuous: e 1.0, policy 32-32, N 32, 5 updates per event (thesis 3.3.4).
     pub fn lunar_lander_continuous() -> Self {
-        DCoachConfig { error_constant: 1.0, learner: LearnerConfig::new(&[32, 32], 32).with_updates(5) }
+        DCoachConfig {
+            error_constant: 1.0,
+            learner: LearnerConfig::new(&[32, 32], 32).with_updates(5),
+        }
     }
 
     /// Reacher: e 0.15, policy 32-32, N 32.
     pub fn reacher() -> Self {
-        DCoachConfig { error_constant: 0.15, learner: LearnerConfig::new(&[32, 32], 32) }
+        DCoachConfig {
+            error_constant: 0.15,
+            learner: LearnerConfig::new(&[32, 32], 32),
+        }
     }
 
     /// The preset for `env_id` (the `-v*` suffix and `FixedGoal` variants map to their env).
@@ -45,26 +63,48 @@ impl TipsConfig {
     /// CartPole: e 0.1 on the tip velocity, policy and FDM 16-16, N 16, both actions, 500
     /// random-policy transitions.
     pub fn cartpole() -> Self {
-        tips(vec![0.1], &[16, 16], &[16, 16], 16, Candidates::AllActions, 500)
+        tips(
+            vec![0.1],
+            &[16, 16],
+            &[16, 16],
+            16,
+            Candidates::AllActions,
+            500,
+        )
     }
 
     /// LunarLander (discrete): e 0.25 on (v_y, ω), policy and FDM 32-32, N 32, 24 sampled
     /// actions, 15000 transitions.
     pub fn lunar_lander() -> Self {
-        tips(vec![0.25; 2], &[32, 32], &[32, 32], 32, Candidates::SampledActions { n: 24 }, 15_000)
+        tips(
+            vec![0.25; 2],
+            &[32, 32],
+            &[32, 32],
+            32,
+            Candidates::SampledActions { n: 24 },
+            15_000,
+        )
     }
 
     /// LunarLanderContinuous: e 0.15 on (v_y, ω), policy 32-32, FDM 64-64, N 32, 500 actions
     /// in [−1, 1]², 20000 transitions.
     pub fn lunar_lander_continuous() -> Self {
-        let c = Candidates::UniformBox { n: 500, low: vec![-1.0; 2], high: vec![1.0; 2] };
+        let c = Candidates::UniformBox {
+            n: 500,
+            low: vec![-1.0; 2],
+            high: vec![1.0; 2],
+        };
         tips(vec![0.15; 2], &[32, 32], &[64, 64], 32, c, 20_000)
     }
 
     /// Reacher: e 0.008 on the fingertip (x, y), policy 32-32, FDM 64-64, N 32, 500 actions in
     /// [−0.4, 0.4]², 10000 transitions.
     pub fn reacher() -> Self {
-        let c = Candidates::UniformBox { n: 500, low: vec![-0.4; 2], high: vec![0.4; 2] };
+        let c = Candidates::UniformBox {
+            n: 500,
+            low: vec![-0.4; 2],
+            high: vec![0.4; 2],
+        };
         tips(vec![0.008; 2], &[32, 32], &[64, 64], 32, c, 10_000)
     }
 
@@ -82,7 +122,14 @@ impl TipsConfig {
 
 /// The table's TIPS row: D 4000, E 20000, b 10, Adam 1e-3; FDM minibatches of the policy's N,
 /// 2000 pre-training updates and 100 per episode end (not in the table: our choice).
-fn tips(e: Vec<f32>, policy: &[usize], fdm: &[usize], batch: usize, candidates: Candidates, dyn_samples: usize) -> TipsConfig {
+fn tips(
+    e: Vec<f32>,
+    policy: &[usize],
+    fdm: &[usize],
+    batch: usize,
+    candidates: Candidates,
+    dyn_samples: usize,
+) -> TipsConfig {
     TipsConfig {
         error_constant: e,
         learner: LearnerConfig::new(policy, batch),
@@ -105,7 +152,10 @@ fn family(env_id: &str) -> &str {
 }
 
 fn no_preset(algorithm: &str, env_id: &str) -> CoreError {
-    CoreError::config("env", format!("no {algorithm} preset for {env_id:?}; presets exist for {PRESET_ENVS:?}"))
+    CoreError::config(
+        "env",
+        format!("no {algorithm} preset for {env_id:?}; presets exist for {PRESET_ENVS:?}"),
+    )
 }
 
 #[cfg(test)]
@@ -117,15 +167,40 @@ mod tests {
     fn presets_match_the_table_and_validate() {
         let unit = ActionSpace::uniform_box(2, -1.0, 1.0);
         let c = DCoachConfig::for_env("LunarLanderContinuous-v3").unwrap();
-        assert_eq!((c.error_constant, c.learner.batch_size, c.learner.immediate_updates), (1.0, 32, 5));
+        assert_eq!(
+            (
+                c.error_constant,
+                c.learner.batch_size,
+                c.learner.immediate_updates
+            ),
+            (1.0, 32, 5)
+        );
         c.validate(&unit).unwrap();
-        DCoachConfig::cartpole().validate(&ActionSpace::Discrete { n: 2 }).unwrap();
+        DCoachConfig::cartpole()
+            .validate(&ActionSpace::Discrete { n: 2 })
+            .unwrap();
         DCoachConfig::reacher().validate(&unit).unwrap();
         let t = TipsConfig::for_env("ReacherFixedGoal-v5").unwrap();
-        assert_eq!((t.error_constant[0], t.dynamics.network.hidden.clone(), t.dynamics.pretraining_steps), (0.008, vec![64, 64], 10_000));
+        assert_eq!(
+            (
+                t.error_constant[0],
+                t.dynamics.network.hidden.clone(),
+                t.dynamics.pretraining_steps
+            ),
+            (0.008, vec![64, 64], 10_000)
+        );
         t.validate(&unit, 2).unwrap();
-        TipsConfig::cartpole().validate(&ActionSpace::Discrete { n: 2 }, 1).unwrap();
-        TipsConfig::lunar_lander().validate(&ActionSpace::Discrete { n: 4 }, 2).unwrap();
-        assert!(TipsConfig::for_env("Pong-v5").unwrap_err().to_string().contains("Pong-v5"));
+        TipsConfig::cartpole()
+            .validate(&ActionSpace::Discrete { n: 2 }, 1)
+            .unwrap();
+        TipsConfig::lunar_lander()
+            .validate(&ActionSpace::Discrete { n: 4 }, 2)
+            .unwrap();
+        assert!(
+            TipsConfig::for_env("Pong-v5")
+                .unwrap_err()
+                .to_string()
+                .contains("Pong-v5")
+        );
     }
 }

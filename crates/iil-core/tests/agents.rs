@@ -8,8 +8,8 @@ use common::{StepOutcome, step, values};
 use iil_core::config::{AdamConfig, LearnerConfig, NetworkConfig};
 use iil_core::tips::{Candidates, DynamicsConfig, EncoderConfig, ObsComponents, QpConfig};
 use iil_core::{
-    Action, ActionCorrection, ActionSpace, Agent, Bc, BcConfig, DCoach, DCoachConfig, Exploration, Feedback, HgDagger, HgDaggerConfig,
-    Mode, Tips, TipsConfig, Transition, Updates,
+    Action, ActionCorrection, ActionSpace, Agent, Bc, BcConfig, DCoach, DCoachConfig, Exploration,
+    Feedback, HgDagger, HgDaggerConfig, Mode, Tips, TipsConfig, Transition, Updates,
 };
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,7 +21,13 @@ enum Kind {
     Bc,
 }
 
-const KINDS: [Kind; 5] = [Kind::DCoach, Kind::TipsSampling, Kind::TipsQp, Kind::HgDagger, Kind::Bc];
+const KINDS: [Kind; 5] = [
+    Kind::DCoach,
+    Kind::TipsSampling,
+    Kind::TipsQp,
+    Kind::HgDagger,
+    Kind::Bc,
+];
 
 fn space() -> ActionSpace {
     ActionSpace::uniform_box(2, -1.0, 1.0)
@@ -50,16 +56,58 @@ fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
         encoder,
     };
     match kind {
-        Kind::DCoach => Box::new(DCoach::new(3, space(), DCoachConfig { error_constant: 0.3, learner: learner() }, seed).unwrap()),
+        Kind::DCoach => Box::new(
+            DCoach::new(
+                3,
+                space(),
+                DCoachConfig {
+                    error_constant: 0.3,
+                    learner: learner(),
+                },
+                seed,
+            )
+            .unwrap(),
+        ),
         Kind::TipsSampling => {
-            let encoder = EncoderConfig::Sampling { candidates: Candidates::UniformBox { n: 30, low: vec![-1.0; 2], high: vec![1.0; 2] } };
-            Box::new(Tips::new(3, space(), Box::new(ObsComponents(vec![0, 2])), tips(encoder), seed).unwrap())
+            let encoder = EncoderConfig::Sampling {
+                candidates: Candidates::UniformBox {
+                    n: 30,
+                    low: vec![-1.0; 2],
+                    high: vec![1.0; 2],
+                },
+            };
+            Box::new(
+                Tips::new(
+                    3,
+                    space(),
+                    Box::new(ObsComponents(vec![0, 2])),
+                    tips(encoder),
+                    seed,
+                )
+                .unwrap(),
+            )
         }
         Kind::TipsQp => {
-            let encoder = EncoderConfig::Qp(QpConfig { regularisation: 0.01, relinearisations: 1, low: vec![-1.0; 2], high: vec![1.0; 2] });
-            Box::new(Tips::new(3, space(), Box::new(ObsComponents(vec![0, 2])), tips(encoder), seed).unwrap())
+            let encoder = EncoderConfig::Qp(QpConfig {
+                regularisation: 0.01,
+                relinearisations: 1,
+                low: vec![-1.0; 2],
+                high: vec![1.0; 2],
+            });
+            Box::new(
+                Tips::new(
+                    3,
+                    space(),
+                    Box::new(ObsComponents(vec![0, 2])),
+                    tips(encoder),
+                    seed,
+                )
+                .unwrap(),
+            )
         }
-        Kind::HgDagger => Box::new(HgDagger::new(3, space(), HgDaggerConfig::new(&[16, 16], 8), seed).unwrap()),
+        Kind::HgDagger => {
+            Box::new(HgDagger::new(3, space(), HgDaggerConfig::new(&[16, 16], 8), seed).unwrap())
+        }
         Kind::Bc => Box::new(Bc::new(3, space(), BcConfig::new(&[16, 16], 8), seed).unwrap()),
     }
 }
@@ -67,7 +115,11 @@ fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
 /// A small deterministic world: s' = clip(s + 0.1·(a0, a1, a0 − a1)).
 fn world(s: &[f32], a: &Action) -> Vec<f32> {
     let a = values(a);
-    [a[0], a[1], a[0] - a[1]].iter().zip(s).map(|(d, x)| (x + 0.1 * d).clamp(-1.0, 1.0)).collect()
+    [a[0], a[1], a[0] - a[1]]
+        .iter()
+        .zip(s)
+        .map(|(d, x)| (x + 0.1 * d).clamp(-1.0, 1.0))
+        .collect()
 }
 
 /// The teacher wants a*(s) = (−s0, s1 − s2); it corrects on two steps of three.
@@ -78,8 +130,13 @@ fn teacher(kind: Kind, t: usize, s: &[f32], a: &Action) -> Option<Feedback> {
     let want = [-s[0], (s[1] - s[2]).clamp(-1.0, 1.0)];
     let a = values(a);
     Some(match kind {
-        Kind::DCoach => Feedback::Action(ActionCorrection::Shift { h: vec![(want[0] - a[0]).signum(), (want[1] - a[1]).signum()], zero_uncorrected: false }),
-        Kind::TipsSampling | Kind::TipsQp => Feedback::State(vec![Some(-s[0].signum()), (t % 2 == 0).then_some(1.0)]),
+        Kind::DCoach => Feedback::Action(ActionCorrection::Shift {
+            h: vec![(want[0] - a[0]).signum(), (want[1] - a[1]).signum()],
+            zero_uncorrected: false,
+        }),
+        Kind::TipsSampling | Kind::TipsQp => {
+            Feedback::State(vec![Some(-s[0].signum()), (t % 2 == 0).then_some(1.0)])
+        }
         Kind::HgDagger | Kind::Bc => Feedback::Intervention(Action::Continuous(want.to_vec())),
     })
 }
@@ -96,7 +153,14 @@ fn run(agent: &mut dyn Agent, kind: Kind, start: usize, steps: usize) -> Trace {
         for _ in 0..agent.pretraining_steps() {
             let a = agent.act(&s, Mode::Random).unwrap();
             let next = world(&s, &a);
-            if let Some(u) = agent.pretrain(Transition { obs: &s, action: &a, next_obs: &next }).unwrap() {
+            if let Some(u) = agent
+                .pretrain(Transition {
+                    obs: &s,
+                    action: &a,
+                    next_obs: &next,
+                })
+                .unwrap()
+            {
                 trace.push((a.clone(), a.clone(), None, u));
             }
             s = next;
@@ -104,7 +168,12 @@ fn run(agent: &mut dyn Agent, kind: Kind, start: usize, steps: usize) -> Trace {
     }
     let mut s = start_state(start);
     for t in start..start + steps {
-        let StepOutcome { proposed, executed, report, interval } = step(agent, &s, |a| world(&s, a), |a| teacher(kind, t, &s, a)).unwrap();
+        let StepOutcome {
+            proposed,
+            executed,
+            report,
+            interval,
+        } = step(agent, &s, |a| world(&s, a), |a| teacher(kind, t, &s, a)).unwrap();
         s = world(&s, &executed);
         trace.push((proposed, executed, report, interval));
         if t % 10 == 9 {
@@ -135,10 +204,14 @@ fn save_then_load_continues_bit_for_bit() {
         b.load(&checkpoint).unwrap();
         let (ta, tb) = (run(a.as_mut(), kind, 35, 40), run(b.as_mut(), kind, 35, 40));
         assert_eq!(ta, tb, "{kind:?}: continued runs differ");
-        let learned = |(_, _, r, u): &(Action, Action, Option<iil_core::FeedbackReport>, Updates)| {
-            u.policy_updates() > 0 || r.as_ref().is_some_and(|r| r.updates.policy_updates() > 0)
-        };
-        assert!(ta.0.iter().any(learned), "{kind:?}: the continued run never learned");
+        let learned =
+            |(_, _, r, u): &(Action, Action, Option<iil_core::FeedbackReport>, Updates)| {
+                u.policy_updates() > 0 || r.as_ref().is_some_and(|r| r.updates.policy_updates() > 0)
+            };
+        assert!(
+            ta.0.iter().any(learned),
+            "{kind:?}: the continued run never learned"
+        );
     }
 }
 
@@ -146,7 +219,11 @@ fn save_then_load_continues_bit_for_bit() {
 fn same_seed_same_run_and_different_seed_different_run() {
     for kind in KINDS {
         let (mut a, mut b, mut c) = (make(kind, 5), make(kind, 5), make(kind, 6));
-        let (ta, tb, tc) = (run(a.as_mut(), kind, 0, 30), run(b.as_mut(), kind, 0, 30), run(c.as_mut(), kind, 0, 30));
+        let (ta, tb, tc) = (
+            run(a.as_mut(), kind, 0, 30),
+            run(b.as_mut(), kind, 0, 30),
+            run(c.as_mut(), kind, 0, 30),
+        );
         assert_eq!(ta, tb, "{kind:?}: same seed, different runs");
         assert_ne!(ta, tc, "{kind:?}: different seeds, same run");
     }
@@ -157,7 +234,16 @@ fn a_checkpoint_refuses_another_algorithm_or_config() {
     let dcoach = make(Kind::DCoach, 1).save().unwrap();
     let err = make(Kind::TipsSampling, 1).load(&dcoach).unwrap_err();
     assert!(err.to_string().contains("d-coach"), "{err}");
-    let mut other = DCoach::new(3, space(), DCoachConfig { error_constant: 0.4, learner: learner() }, 1).unwrap();
+    let mut other = DCoach::new(
+        3,
+        space(),
+        DCoachConfig {
+            error_constant: 0.4,
+            learner: learner(),
+        },
+        1,
+    )
+    .unwrap();
     let err = other.load(&dcoach).unwrap_err();
     assert!(err.to_string().contains("identity"), "{err}");
     assert!(make(Kind::Bc, 1).load(b"not a checkpoint").is_err());
@@ -168,26 +254,53 @@ fn hg_dagger_stores_interventions_only_and_fits_on_schedule() {
     let mut agent = HgDagger::new(3, space(), HgDaggerConfig::new(&[16, 16], 4), 3).unwrap();
     let mut s = vec![0.1, 0.2, 0.3];
     for t in 0..24usize {
-        let out = step(&mut agent, &s, |a| world(&s, a), |a| teacher(Kind::HgDagger, t, &s, a)).unwrap();
+        let out = step(
+            &mut agent,
+            &s,
+            |a| world(&s, a),
+            |a| teacher(Kind::HgDagger, t, &s, a),
+        )
+        .unwrap();
         if let Some(r) = &out.report {
-            assert_eq!(r.updates.policy_updates(), 0, "plain HG-DAgger does not update on an intervention");
+            assert_eq!(
+                r.updates.policy_updates(),
+                0,
+                "plain HG-DAgger does not update on an intervention"
+            );
             assert_eq!(out.executed, r.label.action, "the intervention is executed");
         }
         // b = 10: one minibatch update at t = 10, 20 (1-based), once D holds N = 4 pairs.
-        assert_eq!(out.interval.batch, usize::from((t + 1) % 10 == 0), "step {t}");
+        assert_eq!(
+            out.interval.batch,
+            usize::from((t + 1) % 10 == 0),
+            "step {t}"
+        );
         s = world(&s, &out.executed);
     }
-    assert_eq!(agent.learner().demos().len(), 16, "two of three steps were interventions");
+    assert_eq!(
+        agent.learner().demos().len(),
+        16,
+        "two of three steps were interventions"
+    );
     assert_eq!(agent.end_episode().unwrap().batch, 100);
 }
 
 #[test]
 fn bc_fits_fixed_demonstrations() {
     let mut agent = Bc::new(3, space(), BcConfig::new(&[32, 32], 32), 4).unwrap();
-    let expert = |s: &[f32]| vec![(-s[0]).clamp(-1.0, 1.0), (0.5 * (s[1] - s[2])).clamp(-1.0, 1.0)];
+    let expert = |s: &[f32]| {
+        vec![
+            (-s[0]).clamp(-1.0, 1.0),
+            (0.5 * (s[1] - s[2])).clamp(-1.0, 1.0),
+        ]
+    };
     for i in 0..1000 {
-        let s: Vec<f32> = (0..3).map(|k| ((i * (k + 3) * 7919) % 2001) as f32 / 1000.0 - 1.0).collect();
-        agent.add_demonstration(&s, &Action::Continuous(expert(&s))).unwrap();
+        let s: Vec<f32> = (0..3)
+            .map(|k| ((i * (k + 3) * 7919) % 2001) as f32 / 1000.0 - 1.0)
+            .collect();
+        agent
+            .add_demonstration(&s, &Action::Continuous(expert(&s)))
+            .unwrap();
     }
     for _ in 0..8 {
         let updates = agent.fit();
@@ -195,7 +308,11 @@ fn bc_fits_fixed_demonstrations() {
     }
     for probe in [[0.3f32, -0.2, 0.5], [-0.6, 0.4, 0.1], [0.0, 0.0, 0.0]] {
         let a = agent.act(&probe, Mode::Eval).unwrap();
-        let err = values(&a).iter().zip(expert(&probe)).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+        let err = values(&a)
+            .iter()
+            .zip(expert(&probe))
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
         assert!(err < 0.1, "BC at {probe:?}: {a:?} vs {:?}", expert(&probe));
     }
 }

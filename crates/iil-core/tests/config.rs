@@ -1,7 +1,10 @@
 //! Config validation names the bad field; configs read from JSON refuse unknown fields.
 
 use iil_core::tips::{Candidates, EncoderConfig, QpConfig};
-use iil_core::{ActionSpace, BcConfig, DCoach, DCoachConfig, Exploration, HgDaggerConfig, Tips, TipsConfig, tips::ObsComponents};
+use iil_core::{
+    ActionSpace, BcConfig, DCoach, DCoachConfig, Exploration, HgDaggerConfig, Tips, TipsConfig,
+    tips::ObsComponents,
+};
 
 fn unit_box() -> ActionSpace {
     ActionSpace::uniform_box(2, -1.0, 1.0)
@@ -26,11 +29,26 @@ fn dcoach_errors_name_the_field() {
     assert!(dcoach_error(|c| c.learner.batch_size = 0).contains("learner.batch_size"));
     assert!(dcoach_error(|c| c.learner.buffer_capacity = 16).contains("learner.buffer_capacity"));
     assert!(dcoach_error(|c| c.learner.update_interval = 0).contains("learner.update_interval"));
-    assert!(dcoach_error(|c| c.learner.exploration = Exploration::Gaussian { sigma: -0.2 }).contains("learner.exploration.sigma"));
+    assert!(
+        dcoach_error(|c| c.learner.exploration = Exploration::Gaussian { sigma: -0.2 })
+            .contains("learner.exploration.sigma")
+    );
     assert!(dcoach_error(|c| c.learner.optimizer.lr = 0.0).contains("learner.optimizer.lr"));
     assert!(dcoach_error(|c| c.learner.optimizer.beta2 = 1.0).contains("learner.optimizer.beta2"));
-    assert!(dcoach_error(|c| c.learner.policy.hidden = vec![32, 0]).contains("learner.policy.hidden[1]"));
-    let err = DCoach::new(8, ActionSpace::Box { low: vec![1.0], high: vec![-1.0] }, DCoachConfig::reacher(), 0).unwrap_err();
+    assert!(
+        dcoach_error(|c| c.learner.policy.hidden = vec![32, 0])
+            .contains("learner.policy.hidden[1]")
+    );
+    let err = DCoach::new(
+        8,
+        ActionSpace::Box {
+            low: vec![1.0],
+            high: vec![-1.0],
+        },
+        DCoachConfig::reacher(),
+        0,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("space"), "{err}");
 }
 
@@ -40,30 +58,77 @@ fn tips_errors_name_the_field() {
     assert!(tips_error(|c| c.error_constant[1] = 0.0).contains("error_constant[1]"));
     assert!(tips_error(|c| c.dynamics.batch_size = 0).contains("dynamics.batch_size"));
     assert!(tips_error(|c| c.dynamics.buffer_capacity = 1).contains("dynamics.buffer_capacity"));
-    assert!(tips_error(|c| c.dynamics.pretraining_steps = 0).contains("dynamics.pretraining_steps"));
+    assert!(
+        tips_error(|c| c.dynamics.pretraining_steps = 0).contains("dynamics.pretraining_steps")
+    );
     assert!(tips_error(|c| c.dynamics.optimizer.eps = 0.0).contains("dynamics.optimizer.eps"));
-    let n0 = Candidates::UniformBox { n: 0, low: vec![-1.0; 2], high: vec![1.0; 2] };
-    assert!(tips_error(|c| c.encoder = EncoderConfig::Sampling { candidates: n0 }).contains("encoder.candidates.n"));
-    let short = Candidates::UniformBox { n: 5, low: vec![-1.0], high: vec![1.0] };
-    assert!(tips_error(|c| c.encoder = EncoderConfig::Sampling { candidates: short }).contains("encoder.candidates.low"));
-    assert!(tips_error(|c| c.encoder = EncoderConfig::Sampling { candidates: Candidates::AllActions }).contains("encoder.candidates"));
-    let qp = |regularisation, high: f32| EncoderConfig::Qp(QpConfig { regularisation, relinearisations: 0, low: vec![-1.0; 2], high: vec![high; 2] });
+    let n0 = Candidates::UniformBox {
+        n: 0,
+        low: vec![-1.0; 2],
+        high: vec![1.0; 2],
+    };
+    assert!(
+        tips_error(|c| c.encoder = EncoderConfig::Sampling { candidates: n0 })
+            .contains("encoder.candidates.n")
+    );
+    let short = Candidates::UniformBox {
+        n: 5,
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    assert!(
+        tips_error(|c| c.encoder = EncoderConfig::Sampling { candidates: short })
+            .contains("encoder.candidates.low")
+    );
+    assert!(
+        tips_error(|c| c.encoder = EncoderConfig::Sampling {
+            candidates: Candidates::AllActions
+        })
+        .contains("encoder.candidates")
+    );
+    let qp = |regularisation, high: f32| {
+        EncoderConfig::Qp(QpConfig {
+            regularisation,
+            relinearisations: 0,
+            low: vec![-1.0; 2],
+            high: vec![high; 2],
+        })
+    };
     assert!(tips_error(|c| c.encoder = qp(-1.0, 1.0)).contains("encoder.regularisation"));
     assert!(tips_error(|c| c.encoder = qp(0.0, -2.0)).contains("encoder"));
     // The QP needs a continuous space.
     let mut c = TipsConfig::cartpole();
     c.encoder = qp(0.0, 1.0);
-    assert!(Tips::new(4, ActionSpace::Discrete { n: 2 }, Box::new(ObsComponents(vec![3])), c, 0).is_err());
+    assert!(
+        Tips::new(
+            4,
+            ActionSpace::Discrete { n: 2 },
+            Box::new(ObsComponents(vec![3])),
+            c,
+            0
+        )
+        .is_err()
+    );
 }
 
 #[test]
 fn gaussian_sampling_needs_a_box() {
     let mut c = HgDaggerConfig::new(&[16, 16], 8);
     c.learner.exploration = Exploration::Gaussian { sigma: 0.2 };
-    assert!(c.validate(&ActionSpace::Discrete { n: 2 }).unwrap_err().to_string().contains("learner.exploration"));
+    assert!(
+        c.validate(&ActionSpace::Discrete { n: 2 })
+            .unwrap_err()
+            .to_string()
+            .contains("learner.exploration")
+    );
     let mut bc = BcConfig::new(&[16], 8);
     bc.buffer_capacity = 4;
-    assert!(bc.validate(&unit_box()).unwrap_err().to_string().contains("`buffer_capacity`"));
+    assert!(
+        bc.validate(&unit_box())
+            .unwrap_err()
+            .to_string()
+            .contains("`buffer_capacity`")
+    );
 }
 
 #[test]
@@ -73,8 +138,13 @@ fn configs_round_trip_through_json_and_refuse_unknown_fields() {
     assert_eq!(serde_json::from_str::<TipsConfig>(&text).unwrap(), c);
     let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
     value["learner"]["batch_sise"] = 3.into();
-    let err = serde_json::from_value::<TipsConfig>(value).unwrap_err().to_string();
+    let err = serde_json::from_value::<TipsConfig>(value)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("batch_sise"), "{err}");
     let d = DCoachConfig::lunar_lander_continuous();
-    assert_eq!(serde_json::from_str::<DCoachConfig>(&serde_json::to_string(&d).unwrap()).unwrap(), d);
+    assert_eq!(
+        serde_json::from_str::<DCoachConfig>(&serde_json::to_string(&d).unwrap()).unwrap(),
+        d
+    );
 }

@@ -4,16 +4,29 @@ mod common;
 
 use common::{step, values};
 use iil_core::config::LearnerConfig;
-use iil_core::{Action, ActionCorrection, ActionSpace, Agent, DCoach, DCoachConfig, Feedback, Mode};
+use iil_core::{
+    Action, ActionCorrection, ActionSpace, Agent, DCoach, DCoachConfig, Feedback, Mode,
+};
 
 fn shift(h: f32) -> Feedback {
-    Feedback::Action(ActionCorrection::Shift { h: vec![h], zero_uncorrected: false })
+    Feedback::Action(ActionCorrection::Shift {
+        h: vec![h],
+        zero_uncorrected: false,
+    })
 }
 
 fn config(n_imm: usize, n_batch: usize, n_interval: usize, batch: usize, b: usize) -> DCoachConfig {
     let mut learner = LearnerConfig::new(&[16, 16], batch);
-    (learner.immediate_updates, learner.batch_updates, learner.interval_updates, learner.update_interval) = (n_imm, n_batch, n_interval, b);
-    DCoachConfig { error_constant: 0.5, learner }
+    (
+        learner.immediate_updates,
+        learner.batch_updates,
+        learner.interval_updates,
+        learner.update_interval,
+    ) = (n_imm, n_batch, n_interval, b);
+    DCoachConfig {
+        error_constant: 0.5,
+        learner,
+    }
 }
 
 #[test]
@@ -31,7 +44,11 @@ fn one_feedback_gives_the_table_label_and_update_counts() {
         // Line 10: n_immediate updates; line 11: n_batch minibatch updates once B holds N = 4
         // pairs (B is appended after the updates, line 12).
         assert_eq!(report.updates.immediate, 3);
-        assert_eq!(report.updates.batch, if k >= 4 { 2 } else { 0 }, "feedback {k}");
+        assert_eq!(
+            report.updates.batch,
+            if k >= 4 { 2 } else { 0 },
+            "feedback {k}"
+        );
         assert!(report.updates.policy_loss.is_some());
         assert_eq!(agent.learner().demos().len(), k + 1);
     }
@@ -50,7 +67,10 @@ fn an_update_moves_the_policy_towards_the_label() {
     let out = step(&mut agent, &obs, |_| obs.to_vec(), |_| Some(shift(-1.0))).unwrap();
     let after = values(&agent.act(&obs, Mode::Eval).unwrap())[0];
     let target = values(&out.report.unwrap().label.action)[0];
-    assert!((after - target).abs() < (before - target).abs(), "{before} → {after}, target {target}");
+    assert!(
+        (after - target).abs() < (before - target).abs(),
+        "{before} → {after}, target {target}"
+    );
 }
 
 #[test]
@@ -61,7 +81,13 @@ fn batch_updates_run_every_b_steps_once_the_buffer_holds_n() {
     for t in 1..=23u64 {
         let obs = [t as f32 / 23.0];
         // Feedback on the first three steps fills B to N = 3.
-        let out = step(&mut agent, &obs, |_| obs.to_vec(), |_| (t <= 3).then(|| shift(1.0))).unwrap();
+        let out = step(
+            &mut agent,
+            &obs,
+            |_| obs.to_vec(),
+            |_| (t <= 3).then(|| shift(1.0)),
+        )
+        .unwrap();
         if out.interval.batch > 0 {
             assert_eq!(out.interval.batch, 2);
             seen.push(t);
@@ -76,7 +102,13 @@ fn no_interval_update_before_the_buffer_holds_n() {
     let space = ActionSpace::uniform_box(1, -1.0, 1.0);
     let mut agent = DCoach::new(1, space, config(1, 1, 1, 8, 2), 3).unwrap();
     for t in 1..=10 {
-        let out = step(&mut agent, &[0.0], |_| vec![0.0], |_| (t % 3 == 0).then(|| shift(1.0))).unwrap();
+        let out = step(
+            &mut agent,
+            &[0.0],
+            |_| vec![0.0],
+            |_| (t % 3 == 0).then(|| shift(1.0)),
+        )
+        .unwrap();
         assert_eq!(out.interval.batch, 0);
     }
 }
@@ -102,7 +134,14 @@ fn discrete_variant_learns_one_hot_labels() {
 fn wrong_feedback_kind_is_an_error() {
     let space = ActionSpace::uniform_box(1, -1.0, 1.0);
     let mut agent = DCoach::new(1, space, config(1, 1, 1, 4, 10), 5).unwrap();
-    let err = step(&mut agent, &[0.0], |_| vec![0.0], |_| Some(Feedback::State(vec![Some(1.0)]))).err().unwrap();
+    let err = step(
+        &mut agent,
+        &[0.0],
+        |_| vec![0.0],
+        |_| Some(Feedback::State(vec![Some(1.0)])),
+    )
+    .err()
+    .unwrap();
     assert!(err.to_string().contains("state-space"), "{err}");
 }
 
@@ -119,10 +158,15 @@ fn synthetic_teacher_on_a_toy_task_is_imitated() {
     let mut x = 0.9f32;
     for t in 0..3000 {
         let next = ((t * 7919) % 2001) as f32 / 1000.0 - 1.0;
-        step(&mut agent, &[x], |_| vec![next], |a| {
-            let err = teacher(x) - values(a)[0];
-            (err.abs() > 0.05).then(|| shift(err.signum()))
-        })
+        step(
+            &mut agent,
+            &[x],
+            |_| vec![next],
+            |a| {
+                let err = teacher(x) - values(a)[0];
+                (err.abs() > 0.05).then(|| shift(err.signum()))
+            },
+        )
         .unwrap();
         x = next;
     }
@@ -139,8 +183,12 @@ fn gaussian_exploration_samples_in_training_and_not_in_evaluation() {
     let mut cfg = config(1, 1, 1, 4, 10);
     cfg.learner.exploration = iil_core::Exploration::Gaussian { sigma: 0.2 };
     let mut agent = DCoach::new(1, space, cfg, 7).unwrap();
-    let eval: Vec<_> = (0..5).map(|_| agent.act(&[0.1], Mode::Eval).unwrap()).collect();
+    let eval: Vec<_> = (0..5)
+        .map(|_| agent.act(&[0.1], Mode::Eval).unwrap())
+        .collect();
     assert!(eval.windows(2).all(|w| w[0] == w[1]));
-    let train: Vec<_> = (0..5).map(|_| agent.act(&[0.1], Mode::Train).unwrap()).collect();
+    let train: Vec<_> = (0..5)
+        .map(|_| agent.act(&[0.1], Mode::Train).unwrap())
+        .collect();
     assert!(train.windows(2).all(|w| w[0] != w[1]));
 }

@@ -16,7 +16,11 @@ pub struct DemoBuffer {
 impl DemoBuffer {
     /// An empty buffer of `capacity` pairs of `state_dim` and `label_dim` values.
     pub fn new(state_dim: usize, label_dim: usize, capacity: usize) -> Self {
-        DemoBuffer { states: Ring::new(state_dim, capacity), labels: Ring::new(label_dim, capacity), indices: Vec::new() }
+        DemoBuffer {
+            states: Ring::new(state_dim, capacity),
+            labels: Ring::new(label_dim, capacity),
+            indices: Vec::new(),
+        }
     }
 
     /// Number of pairs held.
@@ -42,7 +46,13 @@ impl DemoBuffer {
 
     /// Draws `n` pairs uniformly (see [`sample_indices`]) into `states` (`n × state_dim`) and
     /// `labels` (`n × label_dim`). The buffer must not be empty.
-    pub fn sample_into(&mut self, rng: &mut Pcg64, n: usize, states: &mut [f32], labels: &mut [f32]) {
+    pub fn sample_into(
+        &mut self,
+        rng: &mut Pcg64,
+        n: usize,
+        states: &mut [f32],
+        labels: &mut [f32],
+    ) {
         sample_indices(rng, self.len(), n, &mut self.indices);
         let (sw, lw) = (self.states.width(), self.labels.width());
         for (k, &i) in self.indices.iter().enumerate() {

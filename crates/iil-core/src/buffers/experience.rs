@@ -39,7 +39,11 @@ impl ExperienceBuffer {
 
     /// The `i`-th transition (s, a, s'), oldest first.
     pub fn get(&self, i: usize) -> (&[f32], &[f32], &[f32]) {
-        (self.states.row(i), self.actions.row(i), self.next_states.row(i))
+        (
+            self.states.row(i),
+            self.actions.row(i),
+            self.next_states.row(i),
+        )
     }
 
     /// `(state_dim, action_dim)`.
@@ -49,13 +53,21 @@ impl ExperienceBuffer {
 
     /// All s, a and s', oldest first, flat (for checkpoints).
     pub fn to_flat(&self) -> [Vec<f32>; 3] {
-        [self.states.to_flat(), self.actions.to_flat(), self.next_states.to_flat()]
+        [
+            self.states.to_flat(),
+            self.actions.to_flat(),
+            self.next_states.to_flat(),
+        ]
     }
 
     /// Appends flat rows (inverse of [`Self::to_flat`]).
     pub fn extend_flat(&mut self, states: &[f32], actions: &[f32], next_states: &[f32]) {
         let (sw, aw) = self.widths();
-        for ((s, a), n) in states.chunks_exact(sw).zip(actions.chunks_exact(aw)).zip(next_states.chunks_exact(sw)) {
+        for ((s, a), n) in states
+            .chunks_exact(sw)
+            .zip(actions.chunks_exact(aw))
+            .zip(next_states.chunks_exact(sw))
+        {
             self.push(s, a, n);
         }
     }

@@ -13,7 +13,13 @@ pub(crate) struct Ring {
 
 impl Ring {
     pub(crate) fn new(width: usize, capacity: usize) -> Self {
-        Ring { width, capacity, data: Vec::new(), start: 0, len: 0 }
+        Ring {
+            width,
+            capacity,
+            data: Vec::new(),
+            start: 0,
+            len: 0,
+        }
     }
 
     pub(crate) fn len(&self) -> usize {
@@ -45,6 +51,8 @@ impl Ring {
 
     /// All rows, oldest first, as one flat vector.
     pub(crate) fn to_flat(&self) -> Vec<f32> {
-        (0..self.len).flat_map(|i| self.row(i).iter().copied()).collect()
+        (0..self.len)
+            .flat_map(|i| self.row(i).iter().copied())
+            .collect()
     }
 }

@@ -39,7 +39,10 @@ mod tests {
             idx.iter().for_each(|&i| counts[i] += 1);
         }
         // Each index is drawn with probability 3/10: 6000 expected, σ ≈ 65.
-        assert!(counts.iter().all(|&c| (5700..6300).contains(&c)), "{counts:?}");
+        assert!(
+            counts.iter().all(|&c| (5700..6300).contains(&c)),
+            "{counts:?}"
+        );
     }
 
     #[test]

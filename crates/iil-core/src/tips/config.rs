@@ -20,7 +20,9 @@ impl EncoderConfig {
     /// Checks the encoder against `space`; errors name `field`.
     pub fn validate(&self, field: &str, space: &ActionSpace) -> Result<(), CoreError> {
         match self {
-            EncoderConfig::Sampling { candidates } => candidates.validate(&format!("{field}.candidates"), space),
+            EncoderConfig::Sampling { candidates } => {
+                candidates.validate(&format!("{field}.candidates"), space)
+            }
             EncoderConfig::Qp(qp) => qp.validate(field, space),
         }
     }
@@ -28,7 +30,9 @@ impl EncoderConfig {
     /// The encoder this config describes.
     pub fn build(&self) -> Box<dyn ActionEncoder> {
         match self {
-            EncoderConfig::Sampling { candidates } => Box::new(SamplingEncoder::new(candidates.clone())),
+            EncoderConfig::Sampling { candidates } => {
+                Box::new(SamplingEncoder::new(candidates.clone()))
+            }
             EncoderConfig::Qp(qp) => Box::new(QpEncoder::new(qp.clone())),
         }
     }
@@ -54,7 +58,10 @@ impl TipsConfig {
         if self.error_constant.len() != features {
             return Err(CoreError::config(
                 "error_constant",
-                format!("has {} values, φ has {features} features", self.error_constant.len()),
+                format!(
+                    "has {} values, φ has {features} features",
+                    self.error_constant.len()
+                ),
             ));
         }
         for (i, &e) in self.error_constant.iter().enumerate() {

@@ -50,7 +50,11 @@ pub enum Candidates {
     SampledActions { n: usize },
     /// `n` actions drawn uniformly in the box `[low, high]` (may be smaller than the action
     /// space: Reacher searches [−0.4, 0.4]²).
-    UniformBox { n: usize, low: Vec<f32>, high: Vec<f32> },
+    UniformBox {
+        n: usize,
+        low: Vec<f32>,
+        high: Vec<f32>,
+    },
 }
 
 impl Candidates {
@@ -58,17 +62,27 @@ impl Candidates {
     pub fn validate(&self, field: &str, space: &ActionSpace) -> Result<(), CoreError> {
         match (self, space) {
             (Candidates::AllActions, ActionSpace::Discrete { .. }) => Ok(()),
-            (Candidates::SampledActions { n: 0 } | Candidates::UniformBox { n: 0, .. }, _) => {
-                Err(CoreError::config(format!("{field}.n"), "need ≥ 1 candidate"))
-            }
+            (Candidates::SampledActions { n: 0 } | Candidates::UniformBox { n: 0, .. }, _) => Err(
+                CoreError::config(format!("{field}.n"), "need ≥ 1 candidate"),
+            ),
             (Candidates::SampledActions { .. }, ActionSpace::Discrete { .. }) => Ok(()),
             (Candidates::UniformBox { low, high, .. }, ActionSpace::Box { low: l, .. }) => {
                 if low.len() != l.len() {
-                    return Err(CoreError::config(format!("{field}.low"), format!("has {} components, the action space {}", low.len(), l.len())));
+                    return Err(CoreError::config(
+                        format!("{field}.low"),
+                        format!("has {} components, the action space {}", low.len(), l.len()),
+                    ));
                 }
-                ActionSpace::Box { low: low.clone(), high: high.clone() }.validate(field)
+                ActionSpace::Box {
+                    low: low.clone(),
+                    high: high.clone(),
+                }
+                .validate(field)
             }
-            (c, s) => Err(CoreError::config(field, format!("{c:?} does not fit the action space {s:?}"))),
+            (c, s) => Err(CoreError::config(
+                field,
+                format!("{c:?} does not fit the action space {s:?}"),
+            )),
         }
     }
 }
@@ -86,7 +100,13 @@ pub struct SamplingEncoder {
 impl SamplingEncoder {
     /// An encoder over `candidates` (validated).
     pub fn new(candidates: Candidates) -> Self {
-        SamplingEncoder { candidates, actions: Vec::new(), indices: Vec::new(), next: Vec::new(), phi: Vec::new() }
+        SamplingEncoder {
+            candidates,
+            actions: Vec::new(),
+            indices: Vec::new(),
+            next: Vec::new(),
+            phi: Vec::new(),
+        }
     }
 
     /// Fills `actions` with the candidate vectors (and `indices` for discrete ones).
@@ -95,19 +115,21 @@ impl SamplingEncoder {
         self.indices.clear();
         match (&self.candidates, space) {
             (Candidates::AllActions, ActionSpace::Discrete { n }) => self.indices.extend(0..*n),
-            (Candidates::SampledActions { n: count }, ActionSpace::Discrete { n }) => {
-                self.indices.extend((0..*count).map(|_| rng.random_range(0..*n)))
-            }
+            (Candidates::SampledActions { n: count }, ActionSpace::Discrete { n }) => self
+                .indices
+                .extend((0..*count).map(|_| rng.random_range(0..*n))),
             (Candidates::UniformBox { n, low, high }, _) => {
                 for _ in 0..*n {
-                    self.actions.extend(low.iter().zip(high).map(|(&l, &h)| rng.random_range(l..=h)));
+                    self.actions
+                        .extend(low.iter().zip(high).map(|(&l, &h)| rng.random_range(l..=h)));
                 }
             }
             _ => {}
         }
         if let ActionSpace::Discrete { n } = space {
             for &i in &self.indices {
-                self.actions.extend((0..*n).map(|j| if j == i { 1.0 } else { 0.0 }));
+                self.actions
+                    .extend((0..*n).map(|j| if j == i { 1.0 } else { 0.0 }));
             }
         }
     }
@@ -125,7 +147,13 @@ impl ActionEncoder for SamplingEncoder {
         self.draw(request.space, rng);
         let count = self.actions.len() / m;
         if count == 0 {
-            return Err(CoreError::config("encoder.candidates", format!("{:?} gives no candidate in {:?}", self.candidates, request.space)));
+            return Err(CoreError::config(
+                "encoder.candidates",
+                format!(
+                    "{:?} gives no candidate in {:?}",
+                    self.candidates, request.space
+                ),
+            ));
         }
         self.next.resize(count * n, 0.0);
         self.phi.resize(features.dim(), 0.0);
@@ -140,8 +168,13 @@ impl ActionEncoder for SamplingEncoder {
         }
         let action = match request.space {
             ActionSpace::Discrete { .. } => Action::Discrete(self.indices[best.0]),
-            ActionSpace::Box { .. } => Action::Continuous(self.actions[best.0 * m..(best.0 + 1) * m].to_vec()),
+            ActionSpace::Box { .. } => {
+                Action::Continuous(self.actions[best.0 * m..(best.0 + 1) * m].to_vec())
+            }
         };
-        Ok(Encoded { action, cost: best.1 })
+        Ok(Encoded {
+            action,
+            cost: best.1,
+        })
     }
 }

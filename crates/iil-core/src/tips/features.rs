@@ -73,7 +73,10 @@ mod tests {
         let mut j = [0.0; 4];
         Product.jacobian(&[2.0, -3.0], &mut j);
         let want = [-3.0, 2.0, 0.0, -6.0];
-        assert!(j.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-2), "{j:?}");
+        assert!(
+            j.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-2),
+            "{j:?}"
+        );
     }
 
     #[test]

@@ -41,16 +41,25 @@ impl DynamicsConfig {
         self.network.validate(&format!("{field}.network"))?;
         self.optimizer.validate(&format!("{field}.optimizer"))?;
         if self.batch_size == 0 {
-            return Err(CoreError::config(format!("{field}.batch_size"), "must be ≥ 1"));
+            return Err(CoreError::config(
+                format!("{field}.batch_size"),
+                "must be ≥ 1",
+            ));
         }
         if self.buffer_capacity < self.batch_size {
             return Err(CoreError::config(
                 format!("{field}.buffer_capacity"),
-                format!("{} is smaller than the batch size {}", self.buffer_capacity, self.batch_size),
+                format!(
+                    "{} is smaller than the batch size {}",
+                    self.buffer_capacity, self.batch_size
+                ),
             ));
         }
         if self.pretraining_steps == 0 {
-            return Err(CoreError::config(format!("{field}.pretraining_steps"), "TIPS needs ≥ 1 random-policy transition"));
+            return Err(CoreError::config(
+                format!("{field}.pretraining_steps"),
+                "TIPS needs ≥ 1 random-policy transition",
+            ));
         }
         Ok(())
     }
@@ -92,7 +101,17 @@ impl ForwardDynamics {
             out_std: vec![1.0; state_dim],
         };
         let (inputs, targets, grad, indices) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        ForwardDynamics { net, optimizer: cfg.optimizer.build(), state_dim, action_dim, norm, inputs, targets, grad, indices }
+        ForwardDynamics {
+            net,
+            optimizer: cfg.optimizer.build(),
+            state_dim,
+            action_dim,
+            norm,
+            inputs,
+            targets,
+            grad,
+            indices,
+        }
     }
 
     /// The network (on normalised inputs, predicting the normalised s' − s).
@@ -120,7 +139,10 @@ impl ForwardDynamics {
             let (s, a, s1) = e.get(i);
             row[..n].copy_from_slice(s);
             row[n..].copy_from_slice(a);
-            delta.iter_mut().zip(s1.iter().zip(s)).for_each(|(d, (x1, x))| *d = x1 - x);
+            delta
+                .iter_mut()
+                .zip(s1.iter().zip(s))
+                .for_each(|(d, (x1, x))| *d = x1 - x);
             inputs.add(&row);
             deltas.add(&delta);
         }
@@ -130,7 +152,13 @@ impl ForwardDynamics {
 
     /// `iterations` minibatch updates of `batch` transitions from `e` (none if `e` is empty);
     /// returns the number made and their mean loss.
-    pub fn train(&mut self, e: &ExperienceBuffer, iterations: usize, batch: usize, rng: &mut Pcg64) -> (usize, Option<f32>) {
+    pub fn train(
+        &mut self,
+        e: &ExperienceBuffer,
+        iterations: usize,
+        batch: usize,
+        rng: &mut Pcg64,
+    ) -> (usize, Option<f32>) {
         if e.is_empty() {
             return (0, None);
         }
@@ -151,7 +179,13 @@ impl ForwardDynamics {
                     y[j] = (s1[j] - s[j] - self.norm.out_mean[j]) / self.norm.out_std[j];
                 }
             }
-            loss.add(fit_batch(&mut self.net, &mut self.optimizer, &self.inputs, &self.targets, batch));
+            loss.add(fit_batch(
+                &mut self.net,
+                &mut self.optimizer,
+                &self.inputs,
+                &self.targets,
+                batch,
+            ));
         }
         (iterations, loss.mean())
     }
@@ -164,7 +198,8 @@ impl ForwardDynamics {
         let y = self.net.forward(&self.inputs, count);
         for k in 0..count {
             for j in 0..n {
-                out[k * n + j] = state[j] + self.norm.out_mean[j] + self.norm.out_std[j] * y[k * n + j];
+                out[k * n + j] =
+                    state[j] + self.norm.out_mean[j] + self.norm.out_std[j] * y[k * n + j];
             }
         }
         debug_assert_eq!(actions.len(), count * m);
@@ -173,7 +208,14 @@ impl ForwardDynamics {
     /// Predicts s' = f(state, action) into `next`, and writes `rows · ∂s'/∂a` into `out`
     /// (`k × action_dim`) for the `k` row vectors `rows` (`k × state_dim`) — with `rows` = J_φ
     /// this is the Jacobian of φ(f(s, a)) with respect to a.
-    pub fn predict_with_action_jacobian(&mut self, state: &[f32], action: &[f32], rows: &[f32], next: &mut [f32], out: &mut [f32]) {
+    pub fn predict_with_action_jacobian(
+        &mut self,
+        state: &[f32],
+        action: &[f32],
+        rows: &[f32],
+        next: &mut [f32],
+        out: &mut [f32],
+    ) {
         let (n, m) = (self.state_dim, self.action_dim);
         let k = rows.len() / n;
         let copies: Vec<f32> = (0..k).flat_map(|_| action.iter().copied()).collect();
@@ -197,7 +239,11 @@ impl ForwardDynamics {
     fn fill_inputs(&mut self, state: &[f32], actions: &[f32], count: usize) {
         let (n, m) = (self.state_dim, self.action_dim);
         self.inputs.resize(count * (n + m), 0.0);
-        for (x, a) in self.inputs.chunks_exact_mut(n + m).zip(actions.chunks_exact(m)) {
+        for (x, a) in self
+            .inputs
+            .chunks_exact_mut(n + m)
+            .zip(actions.chunks_exact(m))
+        {
             x[..n].copy_from_slice(state);
             x[n..].copy_from_slice(a);
             normalise(x, &self.norm.in_mean, &self.norm.in_std);
@@ -207,27 +253,49 @@ impl ForwardDynamics {
     /// Writes the network, Adam's moments and the normalisation under `prefix`.
     pub fn save(&self, w: &mut CheckpointWriter, prefix: &str) {
         w.bytes(&format!("{prefix}.network"), self.net.to_safetensors());
-        w.bytes(&format!("{prefix}.optimizer"), self.optimizer.to_safetensors());
+        w.bytes(
+            &format!("{prefix}.optimizer"),
+            self.optimizer.to_safetensors(),
+        );
         let n = &self.norm;
-        let flat: Vec<f32> = [&n.in_mean, &n.in_std, &n.out_mean, &n.out_std].into_iter().flatten().copied().collect();
+        let flat: Vec<f32> = [&n.in_mean, &n.in_std, &n.out_mean, &n.out_std]
+            .into_iter()
+            .flatten()
+            .copied()
+            .collect();
         w.f32s(&format!("{prefix}.normalisation"), &flat);
     }
 
     /// Restores what [`Self::save`] wrote.
     pub fn load(&mut self, r: &CheckpointReader<'_>, prefix: &str) -> Result<(), CoreError> {
-        let net_err = |e: crate::nn::NnError| CoreError::Network { name: prefix.into(), message: e.to_string() };
-        self.net.load_weights(r.bytes(&format!("{prefix}.network"))?).map_err(net_err)?;
-        self.optimizer = Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
+        let net_err = |e: crate::nn::NnError| CoreError::Network {
+            name: prefix.into(),
+            message: e.to_string(),
+        };
+        self.net
+            .load_weights(r.bytes(&format!("{prefix}.network"))?)
+            .map_err(net_err)?;
+        self.optimizer =
+            Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
         self.optimizer.check_matches(&self.net).map_err(net_err)?;
         let flat = r.f32s(&format!("{prefix}.normalisation"))?;
         let (n, m) = (self.state_dim, self.action_dim);
         if flat.len() != 2 * (n + m) + 2 * n {
-            return Err(CoreError::Checkpoint(format!("{prefix}.normalisation has {} values, expected {}", flat.len(), 2 * (n + m) + 2 * n)));
+            return Err(CoreError::Checkpoint(format!(
+                "{prefix}.normalisation has {} values, expected {}",
+                flat.len(),
+                2 * (n + m) + 2 * n
+            )));
         }
         let (a, rest) = flat.split_at(n + m);
         let (b, rest) = rest.split_at(n + m);
         let (c, d) = rest.split_at(n);
-        self.norm = Normalisation { in_mean: a.to_vec(), in_std: b.to_vec(), out_mean: c.to_vec(), out_std: d.to_vec() };
+        self.norm = Normalisation {
+            in_mean: a.to_vec(),
+            in_std: b.to_vec(),
+            out_mean: c.to_vec(),
+            out_std: d.to_vec(),
+        };
         Ok(())
     }
 }
@@ -247,7 +315,11 @@ struct Stats {
 
 impl Stats {
     fn new(dim: usize) -> Self {
-        Stats { n: 0, sum: vec![0.0; dim], sum_sq: vec![0.0; dim] }
+        Stats {
+            n: 0,
+            sum: vec![0.0; dim],
+            sum_sq: vec![0.0; dim],
+        }
     }
 
     fn add(&mut self, x: &[f32]) {

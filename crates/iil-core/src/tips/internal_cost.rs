@@ -3,7 +3,10 @@
 
 /// The thesis' L1 internal cost of predicted features `phi` against `desired`.
 pub fn internal_cost(phi: &[f32], desired: &[Option<f32>]) -> f32 {
-    phi.iter().zip(desired).filter_map(|(&p, d)| d.map(|d| (p - d).abs())).sum()
+    phi.iter()
+        .zip(desired)
+        .filter_map(|(&p, d)| d.map(|d| (p - d).abs()))
+        .sum()
 }
 
 #[cfg(test)]
@@ -12,6 +15,9 @@ mod tests {
 
     #[test]
     fn uncorrected_features_do_not_count() {
-        assert_eq!(internal_cost(&[1.0, 5.0, -1.0], &[Some(0.5), None, Some(1.0)]), 2.5);
+        assert_eq!(
+            internal_cost(&[1.0, 5.0, -1.0], &[Some(0.5), None, Some(1.0)]),
+            2.5
+        );
     }
 }

@@ -27,7 +27,7 @@ pub use encoder::{ActionEncoder, Candidates, EncodeRequest, Encoded, SamplingEnc
 pub use features::{ObsComponents, StateFeatures};
 pub use forward_dynamics::{DynamicsConfig, ForwardDynamics};
 pub use internal_cost::internal_cost;
-pub use qp_encoder::{QpConfig, QpEncoder, solve_box_least_squares};
+pub use qp_encoder::{BoxLeastSquares, QpConfig, QpEncoder};
 pub use state_correction::StateCorrection;
 
 use rand::SeedableRng;
@@ -36,7 +36,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::{Agent, Mode, Moment, Transition};
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
-use crate::{Action, ActionSpace, CoreError, ExperienceBuffer, Feedback, Label, PolicyLearner, Updates};
+use crate::{
+    Action, ActionSpace, CoreError, ExperienceBuffer, Feedback, Label, PolicyLearner, Updates,
+};
 
 /// What a TIPS checkpoint must match.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -68,7 +70,13 @@ pub struct Tips {
 impl Tips {
     /// A fresh agent for `obs_dim` observations in `space`, with the env's φ; `seed` seeds its
     /// one PRNG.
-    pub fn new(obs_dim: usize, space: ActionSpace, features: Box<dyn StateFeatures>, config: TipsConfig, seed: u64) -> Result<Self, CoreError> {
+    pub fn new(
+        obs_dim: usize,
+        space: ActionSpace,
+        features: Box<dyn StateFeatures>,
+        config: TipsConfig,
+        seed: u64,
+    ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space, features.dim())?;
         let mut rng = Pcg64::seed_from_u64(seed);
@@ -81,7 +89,12 @@ impl Tips {
             encoder: config.encoder.build(),
             phi: vec![0.0; features.dim()],
             action_vector: vec![0.0; width],
-            id: Identity { obs_dim, space, features: features.dim(), config },
+            id: Identity {
+                obs_dim,
+                space,
+                features: features.dim(),
+                config,
+            },
             learner,
             dynamics,
             features,
@@ -110,17 +123,28 @@ impl Tips {
         self.id.space.check("executed action", transition.action)?;
         let n = self.id.obs_dim;
         if transition.obs.len() != n || transition.next_obs.len() != n {
-            return Err(CoreError::shape("transition observations", n, transition.obs.len().max(transition.next_obs.len())));
+            return Err(CoreError::shape(
+                "transition observations",
+                n,
+                transition.obs.len().max(transition.next_obs.len()),
+            ));
         }
         transition.action.write_vector(&mut self.action_vector);
-        self.experience.push(transition.obs, &self.action_vector, transition.next_obs);
+        self.experience
+            .push(transition.obs, &self.action_vector, transition.next_obs);
         Ok(())
     }
 
     fn fit_dynamics(&mut self, iterations: usize) -> Updates {
         let batch = self.id.config.dynamics.batch_size;
-        let (dynamics, dynamics_loss) = self.dynamics.train(&self.experience, iterations, batch, &mut self.rng);
-        Updates { dynamics, dynamics_loss, ..Updates::default() }
+        let (dynamics, dynamics_loss) =
+            self.dynamics
+                .train(&self.experience, iterations, batch, &mut self.rng);
+        Updates {
+            dynamics,
+            dynamics_loss,
+            ..Updates::default()
+        }
     }
 }
 
@@ -135,16 +159,38 @@ impl Agent for Tips {
 
     fn label(&mut self, at: Moment<'_>, feedback: &Feedback) -> Result<Label, CoreError> {
         let Feedback::State(h) = feedback else {
-            return Err(CoreError::Feedback { algorithm: "TIPS", feedback: feedback.kind(), reason: "TIPS learns from state-space corrections".into() });
+            return Err(CoreError::Feedback {
+                algorithm: "TIPS",
+                feedback: feedback.kind(),
+                reason: "TIPS learns from state-space corrections".into(),
+            });
         };
         if at.obs.len() != self.id.obs_dim {
-            return Err(CoreError::shape("observation", self.id.obs_dim, at.obs.len()));
+            return Err(CoreError::shape(
+                "observation",
+                self.id.obs_dim,
+                at.obs.len(),
+            ));
         }
         self.features.eval(at.obs, &mut self.phi);
         let desired = self.correction.desired(&self.phi, h)?;
-        let request = EncodeRequest { state: at.obs, desired: &desired, proposed: at.action, space: &self.id.space };
-        let encoded = self.encoder.encode(request, &mut self.dynamics, self.features.as_ref(), &mut self.rng)?;
-        Ok(Label { action: encoded.action, desired_state: Some(desired), cost: Some(encoded.cost) })
+        let request = EncodeRequest {
+            state: at.obs,
+            desired: &desired,
+            proposed: at.action,
+            space: &self.id.space,
+        };
+        let encoded = self.encoder.encode(
+            request,
+            &mut self.dynamics,
+            self.features.as_ref(),
+            &mut self.rng,
+        )?;
+        Ok(Label {
+            action: encoded.action,
+            desired_state: Some(desired),
+            cost: Some(encoded.cost),
+        })
     }
 
     fn learn(&mut self, obs: &[f32], label: &Label) -> Result<Updates, CoreError> {
@@ -168,7 +214,11 @@ impl Agent for Tips {
     fn pretrain(&mut self, transition: Transition<'_>) -> Result<Option<Updates>, CoreError> {
         let wanted = self.pretraining_steps();
         if self.pretrained >= wanted {
-            return Err(CoreError::Feedback { algorithm: "TIPS", feedback: "pre-training", reason: format!("all {wanted} pre-training transitions were already given") });
+            return Err(CoreError::Feedback {
+                algorithm: "TIPS",
+                feedback: "pre-training",
+                reason: format!("all {wanted} pre-training transitions were already given"),
+            });
         }
         self.record(transition)?;
         self.pretrained += 1;
@@ -176,7 +226,9 @@ impl Agent for Tips {
             return Ok(None);
         }
         self.dynamics.normalise_from(&self.experience);
-        Ok(Some(self.fit_dynamics(self.id.config.dynamics.pretraining_iterations)))
+        Ok(Some(self.fit_dynamics(
+            self.id.config.dynamics.pretraining_iterations,
+        )))
     }
 
     fn save(&self) -> Result<Vec<u8>, CoreError> {
@@ -200,10 +252,17 @@ impl Agent for Tips {
         let (mut learner, mut dynamics) = (self.learner.clone(), self.dynamics.clone());
         learner.load(&r, "policy")?;
         dynamics.load(&r, "dynamics")?;
-        let (s, a, s1) = (r.f32s("experience.states")?, r.f32s("experience.actions")?, r.f32s("experience.next_states")?);
+        let (s, a, s1) = (
+            r.f32s("experience.states")?,
+            r.f32s("experience.actions")?,
+            r.f32s("experience.next_states")?,
+        );
         let (n, m) = self.experience.widths();
-        if s.len() != s1.len() || s.len() % n != 0 || a.len() % m != 0 || s.len() / n != a.len() / m {
-            return Err(CoreError::Checkpoint("experience: s, a and s' do not pair up".into()));
+        if s.len() != s1.len() || s.len() % n != 0 || a.len() % m != 0 || s.len() / n != a.len() / m
+        {
+            return Err(CoreError::Checkpoint(
+                "experience: s, a and s' do not pair up".into(),
+            ));
         }
         let mut experience = ExperienceBuffer::new(n, m, self.id.config.dynamics.buffer_capacity);
         experience.extend_flat(&s, &a, &s1);

@@ -16,9 +16,17 @@ impl StateCorrection {
 
     /// s_des for features `phi` under correction `h`: `Some(φ_k + e_k·h_k)` for corrected
     /// features, `None` for the others. An empty correction is an error.
-    pub fn desired(&self, phi: &[f32], h: &FeatureCorrection) -> Result<Vec<Option<f32>>, CoreError> {
+    pub fn desired(
+        &self,
+        phi: &[f32],
+        h: &FeatureCorrection,
+    ) -> Result<Vec<Option<f32>>, CoreError> {
         if h.len() != phi.len() || phi.len() != self.error_constant.len() {
-            return Err(CoreError::shape("state correction h", self.error_constant.len(), h.len()));
+            return Err(CoreError::shape(
+                "state correction h",
+                self.error_constant.len(),
+                h.len(),
+            ));
         }
         if h.iter().all(Option::is_none) {
             return Err(CoreError::Feedback {
@@ -42,9 +50,14 @@ mod tests {
     #[test]
     fn only_corrected_features_get_a_target() {
         let c = StateCorrection::new(vec![0.1, 0.5, 2.0]);
-        let des = c.desired(&[1.0, 1.0, 1.0], &vec![Some(-1.0), None, Some(0.0)]).unwrap();
+        let des = c
+            .desired(&[1.0, 1.0, 1.0], &vec![Some(-1.0), None, Some(0.0)])
+            .unwrap();
         assert_eq!(des, vec![Some(0.9), None, Some(1.0)]);
-        assert!(c.desired(&[1.0, 1.0, 1.0], &vec![None, None, None]).is_err());
+        assert!(
+            c.desired(&[1.0, 1.0, 1.0], &vec![None, None, None])
+                .is_err()
+        );
         assert!(c.desired(&[1.0, 1.0], &vec![None, Some(1.0)]).is_err());
     }
 }

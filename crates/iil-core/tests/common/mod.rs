@@ -2,7 +2,9 @@
 
 #![allow(dead_code)]
 
-use iil_core::{Action, Agent, CoreError, Feedback, FeedbackReport, Mode, Moment, Transition, Updates};
+use iil_core::{
+    Action, Agent, CoreError, Feedback, FeedbackReport, Mode, Moment, Transition, Updates,
+};
 
 /// What one step did.
 pub struct StepOutcome {
@@ -22,13 +24,30 @@ pub fn step(
 ) -> Result<StepOutcome, CoreError> {
     let proposed = agent.act(obs, Mode::Train)?;
     let report = match feedback(&proposed) {
-        Some(f) => Some(agent.feedback(Moment { obs, action: &proposed }, &f)?),
+        Some(f) => Some(agent.feedback(
+            Moment {
+                obs,
+                action: &proposed,
+            },
+            &f,
+        )?),
         None => None,
     };
-    let executed = report.as_ref().map_or(proposed.clone(), |r| r.label.action.clone());
+    let executed = report
+        .as_ref()
+        .map_or(proposed.clone(), |r| r.label.action.clone());
     let next_obs = env(&executed);
-    let interval = agent.step_done(Transition { obs, action: &executed, next_obs: &next_obs })?;
-    Ok(StepOutcome { proposed, executed, report, interval })
+    let interval = agent.step_done(Transition {
+        obs,
+        action: &executed,
+        next_obs: &next_obs,
+    })?;
+    Ok(StepOutcome {
+        proposed,
+        executed,
+        report,
+        interval,
+    })
 }
 
 /// The continuous action's values.
