@@ -114,7 +114,7 @@ impl PolicyLearner {
     /// The every-b-steps update (Table 3.1 lines 13–14): `interval_updates` minibatch updates
     /// when `t mod b == 0` and D holds ≥ N pairs.
     pub fn interval_update(&mut self, t: u64, rng: &mut Pcg64) -> Updates {
-        if t % self.cfg.update_interval as u64 != 0 {
+        if !t.is_multiple_of(self.cfg.update_interval as u64) {
             return Updates::default();
         }
         self.fit(self.cfg.interval_updates, rng)

@@ -124,7 +124,7 @@ fn world(s: &[f32], a: &Action) -> Vec<f32> {
 
 /// The teacher wants a*(s) = (−s0, s1 − s2); it corrects on two steps of three.
 fn teacher(kind: Kind, t: usize, s: &[f32], a: &Action) -> Option<Feedback> {
-    if t % 3 == 0 {
+    if t.is_multiple_of(3) {
         return None;
     }
     let want = [-s[0], (s[1] - s[2]).clamp(-1.0, 1.0)];
@@ -134,9 +134,10 @@ fn teacher(kind: Kind, t: usize, s: &[f32], a: &Action) -> Option<Feedback> {
             h: vec![(want[0] - a[0]).signum(), (want[1] - a[1]).signum()],
             zero_uncorrected: false,
         }),
-        Kind::TipsSampling | Kind::TipsQp => {
-            Feedback::State(vec![Some(-s[0].signum()), (t % 2 == 0).then_some(1.0)])
-        }
+        Kind::TipsSampling | Kind::TipsQp => Feedback::State(vec![
+            Some(-s[0].signum()),
+            t.is_multiple_of(2).then_some(1.0),
+        ]),
         Kind::HgDagger | Kind::Bc => Feedback::Intervention(Action::Continuous(want.to_vec())),
     })
 }

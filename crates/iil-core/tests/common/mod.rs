@@ -2,6 +2,8 @@
 
 #![allow(dead_code)]
 
+pub mod linear;
+
 use iil_core::{
     Action, Agent, CoreError, Feedback, FeedbackReport, Mode, Moment, Transition, Updates,
 };
