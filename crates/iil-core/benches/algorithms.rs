@@ -170,7 +170,7 @@ fn encoder_comparison(_: &mut Criterion) {
         e.push(&s, &a, &system.next(&s, &a));
     }
     let config = TipsConfig::lunar_lander_continuous().dynamics;
-    let mut fdm = ForwardDynamics::new(8, 2, &config, &mut rng);
+    let mut fdm = ForwardDynamics::new(8, 2, &config, &mut rng).unwrap();
     fdm.normalise_from(&e);
     fdm.train(&e, 5000, 32, &mut rng);
     let space = ActionSpace::uniform_box(2, -1.0, 1.0);

@@ -3,13 +3,19 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::nn::{Adam, Init};
+use rand_pcg::Pcg64;
+
+use crate::nn::{Activation, Adam, CnnConfig, ConvSpec, Init, MlpConfig, Network};
 use crate::{ActionSpace, CoreError, Exploration};
 
-/// An MLP's hidden layers, LeakyReLU slope and initialisation.
+/// A network: an optional convolutional encoder for image inputs, then an MLP with these
+/// hidden layers, LeakyReLU slope and initialisation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NetworkConfig {
+    /// For image observations (HWC, flattened): the convolutions before the MLP.
+    #[serde(default)]
+    pub image: Option<ImageEncoder>,
     /// Hidden layer widths (thesis: 16-16 for CartPole, 32-32 elsewhere; FDM 64-64).
     pub hidden: Vec<usize>,
     /// Negative slope of the LeakyReLU between layers (0.2, as the TIPS code).
@@ -22,10 +28,66 @@ impl NetworkConfig {
     /// Hidden widths `hidden`, LeakyReLU 0.2, Glorot init.
     pub fn new(hidden: &[usize]) -> Self {
         NetworkConfig {
+            image: None,
             hidden: hidden.to_vec(),
             leaky_relu_slope: 0.2,
             init: Init::Glorot,
         }
+    }
+
+    /// The network `input → output` this config describes, `output_activation` last; an
+    /// image encoder must take exactly `input` values. Errors name `name`.
+    pub fn build(
+        &self,
+        name: &str,
+        input: usize,
+        output: usize,
+        output_activation: Activation,
+        rng: &mut Pcg64,
+    ) -> Result<Network, CoreError> {
+        let activation = Activation::LeakyRelu(self.leaky_relu_slope);
+        let (hidden, init) = (self.hidden.clone(), self.init);
+        let built = match &self.image {
+            None => Network::try_mlp(
+                &MlpConfig {
+                    input,
+                    hidden,
+                    output,
+                    activation,
+                    output_activation,
+                    init,
+                },
+                rng,
+            ),
+            Some(image) => {
+                let len = image.height * image.width * image.channels;
+                if len != input {
+                    return Err(CoreError::config(
+                        format!("{name}.image"),
+                        format!(
+                            "a {}×{}×{} image has {len} values, the input {input}",
+                            image.height, image.width, image.channels
+                        ),
+                    ));
+                }
+                let cnn = CnnConfig {
+                    height: image.height,
+                    width: image.width,
+                    channels: image.channels,
+                    convs: image.convs.clone(),
+                    hidden,
+                    output,
+                    activation,
+                    output_activation,
+                    init,
+                };
+                Network::try_cnn(&cnn, rng)
+            }
+        };
+        built.map_err(|e| CoreError::Network {
+            name: name.into(),
+            message: e.to_string(),
+        })
     }
 
     /// Checks the widths and the slope; errors name `field`.
@@ -52,6 +114,17 @@ impl NetworkConfig {
         }
         Ok(())
     }
+}
+
+/// The convolutional encoder of an image network (thesis 3.1.2: CNN layers as encoders).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageEncoder {
+    pub height: usize,
+    pub width: usize,
+    pub channels: usize,
+    /// The convolutions, in order, each followed by the LeakyReLU.
+    pub convs: Vec<ConvSpec>,
 }
 
 /// Adam's constants (Kingma & Ba defaults, as the thesis code).

@@ -68,7 +68,7 @@ impl HgDagger {
         space.validate("space")?;
         config.validate(&space)?;
         let mut rng = Pcg64::seed_from_u64(seed);
-        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng);
+        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng)?;
         Ok(HgDagger {
             id: Identity {
                 obs_dim,

@@ -24,17 +24,22 @@ pub struct PolicyLearner {
 impl PolicyLearner {
     /// A fresh policy for `obs_dim` observations in `space`, initialised from `rng`.
     /// `cfg` must have been validated.
-    pub fn new(obs_dim: usize, space: ActionSpace, cfg: &LearnerConfig, rng: &mut Pcg64) -> Self {
+    pub fn new(
+        obs_dim: usize,
+        space: ActionSpace,
+        cfg: &LearnerConfig,
+        rng: &mut Pcg64,
+    ) -> Result<Self, CoreError> {
         let outputs = space.policy_outputs();
-        PolicyLearner {
-            policy: Policy::new(obs_dim, space, &cfg.policy, rng),
+        Ok(PolicyLearner {
+            policy: Policy::new(obs_dim, space, &cfg.policy, rng)?,
             optimizer: cfg.optimizer.build(),
             demos: DemoBuffer::new(obs_dim, outputs, cfg.buffer_capacity),
             batch_states: vec![0.0; cfg.batch_size * obs_dim],
             batch_labels: vec![0.0; cfg.batch_size * outputs],
             label: vec![0.0; outputs],
             cfg: cfg.clone(),
-        }
+        })
     }
 
     /// The policy.

@@ -4,7 +4,7 @@
 use rand_pcg::Pcg64;
 
 use crate::config::NetworkConfig;
-use crate::nn::{Activation, MlpConfig, Network};
+use crate::nn::{Activation, Network};
 use crate::{Action, ActionSpace, CoreError};
 
 /// π(o) and the map between actions and network vectors.
@@ -16,22 +16,30 @@ pub struct Policy {
 }
 
 impl Policy {
-    /// A fresh MLP `obs_dim → hidden → space.policy_outputs()`; a tanh output for a box,
-    /// a linear one for a discrete space.
-    pub fn new(obs_dim: usize, space: ActionSpace, cfg: &NetworkConfig, rng: &mut Pcg64) -> Self {
+    /// A fresh network `obs_dim → (convolutions) → hidden → space.policy_outputs()`; a tanh
+    /// output for a box, a linear one for a discrete space.
+    pub fn new(
+        obs_dim: usize,
+        space: ActionSpace,
+        cfg: &NetworkConfig,
+        rng: &mut Pcg64,
+    ) -> Result<Self, CoreError> {
         let output_activation = match space {
             ActionSpace::Box { .. } => Activation::Tanh,
             ActionSpace::Discrete { .. } => Activation::Identity,
         };
-        let net = Network::mlp(
-            &cfg.mlp(obs_dim, space.policy_outputs(), output_activation),
+        let net = cfg.build(
+            "policy",
+            obs_dim,
+            space.policy_outputs(),
+            output_activation,
             rng,
-        );
-        Policy {
+        )?;
+        Ok(Policy {
             net,
             space,
             obs_dim,
-        }
+        })
     }
 
     /// The action space.
@@ -82,20 +90,6 @@ impl Policy {
     /// The network, for training and loading.
     pub fn network_mut(&mut self) -> &mut Network {
         &mut self.net
-    }
-}
-
-impl NetworkConfig {
-    /// The MLP `input → hidden → output` this config describes.
-    pub fn mlp(&self, input: usize, output: usize, output_activation: Activation) -> MlpConfig {
-        MlpConfig {
-            input,
-            hidden: self.hidden.clone(),
-            output,
-            activation: Activation::LeakyRelu(self.leaky_relu_slope),
-            output_activation,
-            init: self.init,
-        }
     }
 }
 

@@ -1,7 +1,8 @@
 //! The defaults table of `algorithms.md` (from the public D-COACH and TIPS code), one named
 //! constructor per env, and lookup by env id. Every value stays overridable in the config.
 
-use crate::config::{AdamConfig, LearnerConfig, NetworkConfig};
+use crate::config::{AdamConfig, ImageEncoder, LearnerConfig, NetworkConfig};
+use crate::nn::ConvSpec;
 use crate::tips::{Candidates, DynamicsConfig, EncoderConfig, TipsConfig};
 use crate::{CoreError, DCoachConfig};
 
@@ -47,6 +48,29 @@ impl DCoachConfig {
         }
     }
 
+    /// KukaReach (64×64 RGB images, six one-hot actions): a CNN policy with convolutions of
+    /// 16, 32 and 32 filters (3×3, stride 2, padding 1: our choice, the table gives only the
+    /// widths) and a 64-unit head, N 32.
+    pub fn kuka_reach() -> Self {
+        let conv = |out_channels| ConvSpec {
+            out_channels,
+            kernel: 3,
+            stride: 2,
+            padding: 1,
+        };
+        let mut learner = LearnerConfig::new(&[64], 32);
+        learner.policy.image = Some(ImageEncoder {
+            height: 64,
+            width: 64,
+            channels: 3,
+            convs: vec![conv(16), conv(32), conv(32)],
+        });
+        DCoachConfig {
+            error_constant: 1.0,
+            learner,
+        }
+    }
+
     /// The preset for `env_id` (the `-v*` suffix and `FixedGoal` variants map to their env).
     pub fn for_env(env_id: &str) -> Result<Self, CoreError> {
         match family(env_id) {
@@ -54,6 +78,7 @@ impl DCoachConfig {
             "LunarLander" => Ok(Self::lunar_lander()),
             "LunarLanderContinuous" => Ok(Self::lunar_lander_continuous()),
             "Reacher" | "ReacherFixedGoal" => Ok(Self::reacher()),
+            "KukaReach" => Ok(Self::kuka_reach()),
             _ => Err(no_preset("D-COACH", env_id)),
         }
     }

@@ -192,3 +192,60 @@ fn gaussian_exploration_samples_in_training_and_not_in_evaluation() {
         .collect();
     assert!(train.windows(2).all(|w| w[0] != w[1]));
 }
+
+/// Image observations (HWC, flattened) through a CNN policy: the KukaReach preset builds, and a
+/// small CNN learns one-hot labels that depend on where a bright square is.
+#[test]
+fn cnn_policy_learns_from_image_feedback() {
+    let preset = DCoachConfig::kuka_reach();
+    let kuka = DCoach::new(
+        64 * 64 * 3,
+        ActionSpace::Discrete { n: 6 },
+        preset.clone(),
+        0,
+    )
+    .unwrap();
+    assert_eq!(kuka.learner().policy().network().output_len(), 6);
+    let err = DCoach::new(10, ActionSpace::Discrete { n: 6 }, preset, 0).unwrap_err();
+    assert!(err.to_string().contains("policy.image"), "{err}");
+
+    let mut cfg = config(1, 1, 1, 8, 10);
+    cfg.learner.optimizer.lr = 3e-3;
+    cfg.learner.policy.hidden = vec![16];
+    cfg.learner.policy.image = Some(iil_core::config::ImageEncoder {
+        height: 8,
+        width: 8,
+        channels: 3,
+        convs: vec![iil_core::nn::ConvSpec {
+            out_channels: 4,
+            kernel: 3,
+            stride: 2,
+            padding: 1,
+        }],
+    });
+    let mut agent = DCoach::new(8 * 8 * 3, ActionSpace::Discrete { n: 2 }, cfg, 8).unwrap();
+    // A bright 3×3 square on the left (label 0) or on the right (label 1).
+    let image = |right: bool| {
+        let mut px = vec![0.0f32; 8 * 8 * 3];
+        for y in 2..5 {
+            for x in 0..3 {
+                let x = if right { 7 - x } else { x };
+                px[(y * 8 + x) * 3..(y * 8 + x) * 3 + 3].fill(1.0);
+            }
+        }
+        px
+    };
+    for t in 0..120 {
+        let obs = image(t % 2 == 1);
+        let label = Feedback::Action(ActionCorrection::Discrete { action: t % 2 });
+        step(&mut agent, &obs, |_| obs.clone(), |_| Some(label)).unwrap();
+    }
+    assert_eq!(
+        agent.act(&image(false), Mode::Eval).unwrap(),
+        Action::Discrete(0)
+    );
+    assert_eq!(
+        agent.act(&image(true), Mode::Eval).unwrap(),
+        Action::Discrete(1)
+    );
+}

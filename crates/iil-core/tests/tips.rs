@@ -41,7 +41,7 @@ fn forward_dynamics_learns_a_known_linear_system() {
         );
         e.push(&s, &a, &known_system(&s, &a));
     }
-    let mut fdm = ForwardDynamics::new(4, 2, &dynamics_config(&[32, 32]), &mut rng);
+    let mut fdm = ForwardDynamics::new(4, 2, &dynamics_config(&[32, 32]), &mut rng).unwrap();
     fdm.normalise_from(&e);
     let (updates, _) = fdm.train(&e, 3000, 32, &mut rng);
     assert_eq!(updates, 3000);

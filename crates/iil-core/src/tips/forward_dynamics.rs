@@ -91,9 +91,16 @@ pub struct ForwardDynamics {
 impl ForwardDynamics {
     /// A fresh model for states of `state_dim` and action vectors of `action_dim` (one-hot
     /// width for discrete actions), with identity normalisation.
-    pub fn new(state_dim: usize, action_dim: usize, cfg: &DynamicsConfig, rng: &mut Pcg64) -> Self {
+    pub fn new(
+        state_dim: usize,
+        action_dim: usize,
+        cfg: &DynamicsConfig,
+        rng: &mut Pcg64,
+    ) -> Result<Self, CoreError> {
         let n = state_dim + action_dim;
-        let net = Network::mlp(&cfg.network.mlp(n, state_dim, Activation::Identity), rng);
+        let net = cfg
+            .network
+            .build("dynamics", n, state_dim, Activation::Identity, rng)?;
         let norm = Normalisation {
             in_mean: vec![0.0; n],
             in_std: vec![1.0; n],
@@ -101,7 +108,7 @@ impl ForwardDynamics {
             out_std: vec![1.0; state_dim],
         };
         let (inputs, targets, grad, indices) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        ForwardDynamics {
+        Ok(ForwardDynamics {
             net,
             optimizer: cfg.optimizer.build(),
             state_dim,
@@ -111,7 +118,7 @@ impl ForwardDynamics {
             targets,
             grad,
             indices,
-        }
+        })
     }
 
     /// The network (on normalised inputs, predicting the normalised s' − s).

@@ -81,8 +81,8 @@ impl Tips {
         config.validate(&space, features.dim())?;
         let mut rng = Pcg64::seed_from_u64(seed);
         let width = space.policy_outputs();
-        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng);
-        let dynamics = ForwardDynamics::new(obs_dim, width, &config.dynamics, &mut rng);
+        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng)?;
+        let dynamics = ForwardDynamics::new(obs_dim, width, &config.dynamics, &mut rng)?;
         Ok(Tips {
             experience: ExperienceBuffer::new(obs_dim, width, config.dynamics.buffer_capacity),
             correction: StateCorrection::new(config.error_constant.clone()),

@@ -19,7 +19,7 @@ pub fn dynamics_config(hidden: &[usize]) -> DynamicsConfig {
 
 /// A random linear system s' = s + W [s; a] + c as an exact (hidden-layer-free) FDM.
 pub fn linear_model(n: usize, m: usize, rng: &mut Pcg64) -> (ForwardDynamics, Vec<f32>) {
-    let mut fdm = ForwardDynamics::new(n, m, &dynamics_config(&[]), rng);
+    let mut fdm = ForwardDynamics::new(n, m, &dynamics_config(&[]), rng).unwrap();
     let w: Vec<f32> = (0..n * (n + m) + n)
         .map(|_| rng.random_range(-1.0..1.0))
         .collect();
