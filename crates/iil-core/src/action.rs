@@ -11,16 +11,26 @@ use crate::CoreError;
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ActionSpace {
     /// `{0, 1, ..., n - 1}`.
-    Discrete { n: usize },
+    Discrete {
+        /// Number of actions.
+        n: usize,
+    },
     /// A vector with per-component finite bounds.
-    Box { low: Vec<f32>, high: Vec<f32> },
+    Box {
+        /// Lower bounds.
+        low: Vec<f32>,
+        /// Upper bounds.
+        high: Vec<f32>,
+    },
 }
 
 /// An action: an index into a discrete space or a vector in a box.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Action {
+    /// An index into a discrete space.
     Discrete(usize),
+    /// A vector in a box.
     Continuous(Vec<f32>),
 }
 

@@ -11,9 +11,17 @@ use crate::{Action, ActionSpace, CoreError, action::clip};
 pub enum ActionCorrection {
     /// `a_target = clip(a + e·h)` (h per action dimension). With `zero_uncorrected`, the
     /// dimensions whose h is 0 are set to 0 (Reacher's joint keys, thesis 3.3.3).
-    Shift { h: Vec<f32>, zero_uncorrected: bool },
+    Shift {
+        /// The correction per action dimension (±1 coarse, ±fine for fine keys).
+        h: Vec<f32>,
+        /// Set the dimensions whose h is 0 to 0.
+        zero_uncorrected: bool,
+    },
     /// The label is this discrete action (one-hot, thesis 3.3.2).
-    Discrete { action: usize },
+    Discrete {
+        /// The corrected action.
+        action: usize,
+    },
     /// The label is the zero action, clipped into the box (the hold / stop key).
     Stop,
 }

@@ -34,16 +34,20 @@ pub enum Mode {
 /// The step a feedback is about: what the agent observed and the action it proposed there.
 #[derive(Clone, Copy, Debug)]
 pub struct Moment<'a> {
+    /// The observation o_t.
     pub obs: &'a [f32],
+    /// The action the agent proposed at o_t (the executed one when sampled).
     pub action: &'a Action,
 }
 
 /// One executed env step (s, a, s').
 #[derive(Clone, Copy, Debug)]
 pub struct Transition<'a> {
+    /// s_t.
     pub obs: &'a [f32],
     /// The action executed (the label when there was feedback).
     pub action: &'a Action,
+    /// s_t+1.
     pub next_obs: &'a [f32],
 }
 

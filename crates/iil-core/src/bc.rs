@@ -17,7 +17,9 @@ use crate::{Action, ActionSpace, CoreError, Exploration, Feedback, Label, Policy
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BcConfig {
+    /// The policy network.
     pub policy: NetworkConfig,
+    /// The policy's optimiser.
     pub optimizer: AdamConfig,
     /// Minibatch size N.
     pub batch_size: usize,

@@ -120,8 +120,11 @@ impl NetworkConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ImageEncoder {
+    /// Image rows.
     pub height: usize,
+    /// Image columns.
     pub width: usize,
+    /// Channels (3 for RGB).
     pub channels: usize,
     /// The convolutions, in order, each followed by the LeakyReLU.
     pub convs: Vec<ConvSpec>,
@@ -131,9 +134,13 @@ pub struct ImageEncoder {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AdamConfig {
+    /// Learning rate.
     pub lr: f32,
+    /// Decay of the first moment.
     pub beta1: f32,
+    /// Decay of the second moment.
     pub beta2: f32,
+    /// Added to the denominator.
     pub eps: f32,
 }
 

@@ -5,19 +5,30 @@
 pub enum CoreError {
     /// A configuration value is out of range.
     #[error("config field `{field}`: {reason}")]
-    Config { field: String, reason: String },
+    Config {
+        /// The field's path in the config (`learner.batch_size`).
+        field: String,
+        /// What is wrong with its value.
+        reason: String,
+    },
     /// A slice or action has the wrong length or kind for this agent.
     #[error("{what}: expected {expected}, got {got}")]
     Shape {
+        /// What has the wrong shape.
         what: String,
+        /// The shape wanted.
         expected: String,
+        /// The shape given.
         got: String,
     },
     /// A feedback the algorithm cannot use (e.g. a state correction given to D-COACH).
     #[error("{algorithm} cannot use {feedback} feedback: {reason}")]
     Feedback {
+        /// The algorithm refusing.
         algorithm: &'static str,
+        /// The kind of feedback.
         feedback: &'static str,
+        /// Why it cannot be used.
         reason: String,
     },
     /// A checkpoint that cannot be read back into this agent.
@@ -28,7 +39,12 @@ pub enum CoreError {
     Solver(String),
     /// A network refused its data (shape mismatch, unreadable weights).
     #[error("network {name}: {message}")]
-    Network { name: String, message: String },
+    Network {
+        /// Which network (`policy`, `dynamics`).
+        name: String,
+        /// The network's error.
+        message: String,
+    },
 }
 
 impl CoreError {

@@ -14,7 +14,10 @@ pub enum Exploration {
     /// Execute π(s) (the standard deterministic policy).
     Mean,
     /// Execute clip(π(s) + σ·z), z ~ N(0, I) (continuous spaces only; thesis σ = 0.2).
-    Gaussian { sigma: f32 },
+    Gaussian {
+        /// σ, in action units.
+        sigma: f32,
+    },
 }
 
 impl Exploration {

@@ -79,6 +79,8 @@ impl Updates {
 /// What an agent did with one feedback.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FeedbackReport {
+    /// The label built (executed and learned).
     pub label: Label,
+    /// The updates made on it.
     pub updates: Updates,
 }

@@ -17,6 +17,7 @@ use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Upda
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HgDaggerConfig {
+    /// Policy, D, N, K, b and updates per event.
     pub learner: LearnerConfig,
     /// Minibatch updates on D at each episode end.
     pub episode_updates: usize,

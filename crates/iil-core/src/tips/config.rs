@@ -11,7 +11,10 @@ use crate::{ActionSpace, CoreError};
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum EncoderConfig {
     /// The thesis' encoder: the cheapest of these candidates.
-    Sampling { candidates: Candidates },
+    Sampling {
+        /// The candidate actions.
+        candidates: Candidates,
+    },
     /// The QP on the linearised model (continuous spaces).
     Qp(QpConfig),
 }

@@ -13,18 +13,22 @@ use crate::{Action, ActionSpace, CoreError};
 /// What an encoder is asked: the state, the desired features, the policy's action there.
 #[derive(Clone, Copy, Debug)]
 pub struct EncodeRequest<'a> {
+    /// s_t.
     pub state: &'a [f32],
     /// s_des per feature of φ (`None`: not corrected).
     pub desired: &'a [Option<f32>],
     /// The action the policy proposed (the QP's linearisation point).
     pub proposed: &'a Action,
+    /// The action space.
     pub space: &'a ActionSpace,
 }
 
 /// The encoded action a_des and its internal cost under the model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Encoded {
+    /// a_des.
     pub action: Action,
+    /// Its internal cost under the model.
     pub cost: f32,
 }
 
@@ -47,12 +51,18 @@ pub enum Candidates {
     /// Every action of a discrete space (CartPole: both actions).
     AllActions,
     /// `n` discrete actions drawn uniformly with replacement (the thesis' `np.random.choice`).
-    SampledActions { n: usize },
+    SampledActions {
+        /// Number of candidates.
+        n: usize,
+    },
     /// `n` actions drawn uniformly in the box `[low, high]` (may be smaller than the action
     /// space: Reacher searches [−0.4, 0.4]²).
     UniformBox {
+        /// Number of candidates.
         n: usize,
+        /// Lower bounds of the searched box.
         low: Vec<f32>,
+        /// Upper bounds of the searched box.
         high: Vec<f32>,
     },
 }

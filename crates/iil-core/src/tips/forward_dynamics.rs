@@ -22,6 +22,7 @@ use crate::{CoreError, ExperienceBuffer};
 pub struct DynamicsConfig {
     /// The FDM network (thesis: 16-16 CartPole, 64-64 otherwise).
     pub network: NetworkConfig,
+    /// The FDM's optimiser.
     pub optimizer: AdamConfig,
     /// Experience buffer E capacity.
     pub buffer_capacity: usize,

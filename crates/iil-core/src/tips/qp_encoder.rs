@@ -23,8 +23,10 @@ pub struct QpConfig {
     pub regularisation: f32,
     /// Extra linearise-and-solve rounds at the previous solution (0: one solve).
     pub relinearisations: usize,
-    /// The box searched (the action space, or a smaller one as the sampling candidates).
+    /// Lower bounds of the box searched (the action space, or a smaller one as the sampling
+    /// candidates).
     pub low: Vec<f32>,
+    /// Upper bounds of the searched box.
     pub high: Vec<f32>,
 }
 
