@@ -52,7 +52,7 @@ pub struct Transition<'a> {
 }
 
 /// An interactive imitation learning algorithm, as the teaching loop drives it.
-pub trait Agent {
+pub trait Agent: Send {
     /// The algorithm's name (`"d-coach"`, `"tips"`, `"hg-dagger"`, `"bc"`).
     fn algorithm(&self) -> &'static str;
 

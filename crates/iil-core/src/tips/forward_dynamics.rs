@@ -213,25 +213,28 @@ impl ForwardDynamics {
         debug_assert_eq!(actions.len(), count * m);
     }
 
-    /// Predicts s' = f(state, action) into `next`, and writes `rows · ∂s'/∂a` into `out`
-    /// (`k × action_dim`) for the `k` row vectors `rows` (`k × state_dim`) — with `rows` = J_φ
-    /// this is the Jacobian of φ(f(s, a)) with respect to a.
-    pub fn predict_with_action_jacobian(
-        &mut self,
-        state: &[f32],
-        action: &[f32],
-        rows: &[f32],
-        next: &mut [f32],
-        out: &mut [f32],
-    ) {
+    /// Predicts s' = f(state, action) into `next` from a batch of `copies` identical inputs,
+    /// keeping the pass for [`Self::action_jacobian`] with `copies` row vectors.
+    pub fn linearise(&mut self, state: &[f32], action: &[f32], copies: usize, next: &mut [f32]) {
         let (n, m) = (self.state_dim, self.action_dim);
-        let k = rows.len() / n;
-        let copies: Vec<f32> = (0..k).flat_map(|_| action.iter().copied()).collect();
-        self.fill_inputs(state, &copies, k);
-        let y = self.net.forward(&self.inputs, k);
+        self.inputs.resize(copies * (n + m), 0.0);
+        for x in self.inputs.chunks_exact_mut(n + m) {
+            x[..n].copy_from_slice(state);
+            x[n..].copy_from_slice(action);
+            normalise(x, &self.norm.in_mean, &self.norm.in_std);
+        }
+        let y = self.net.forward(&self.inputs, copies.max(1));
         for j in 0..n {
             next[j] = state[j] + self.norm.out_mean[j] + self.norm.out_std[j] * y[j];
         }
+    }
+
+    /// After [`Self::linearise`] with `copies` = k: writes `rows · ∂s'/∂a` into `out`
+    /// (`k × action_dim`) for the k row vectors `rows` (`k × state_dim`). With `rows` = J_φ
+    /// this is the Jacobian of φ(f(s, a)) with respect to a.
+    pub fn action_jacobian(&mut self, rows: &[f32], out: &mut [f32]) {
+        let (n, m) = (self.state_dim, self.action_dim);
+        let k = rows.len() / n;
         self.grad.resize(k * n, 0.0);
         for (g, (r, j)) in self.grad.iter_mut().zip(rows.iter().zip((0..n).cycle())) {
             *g = r * self.norm.out_std[j];

@@ -99,7 +99,8 @@ impl QpEncoder {
         self.next.resize(n, 0.0);
         self.phi.resize(k, 0.0);
         self.jac_phi.resize(k * n, 0.0);
-        dynamics.predict(request.state, a0, 1, &mut self.next);
+        let corrected = request.desired.iter().filter(|d| d.is_some()).count();
+        dynamics.linearise(request.state, a0, corrected, &mut self.next);
         features.eval(&self.next, &mut self.phi);
         features.jacobian(&self.next, &mut self.jac_phi);
         self.rows.clear();
@@ -111,15 +112,8 @@ impl QpEncoder {
                 self.residual.push(self.phi[i] - d);
             }
         }
-        let c = self.residual.len();
-        self.jac.resize(c * m, 0.0);
-        dynamics.predict_with_action_jacobian(
-            request.state,
-            a0,
-            &self.rows,
-            &mut self.next,
-            &mut self.jac,
-        );
+        self.jac.resize(corrected * m, 0.0);
+        dynamics.action_jacobian(&self.rows, &mut self.jac);
         let step = self.qp.solve(
             &self.jac,
             &self.residual,
