@@ -80,9 +80,14 @@ fn toy_tips_config(encoder: EncoderConfig) -> TipsConfig {
     }
 }
 
-/// The toy system: position x, s' = x + 0.1·a (a ∈ [−1, 1]).
+/// The toy system: position x, s' = x + 0.1·a (a ∈ [−1, 1]; discrete actions 0, 1, 2 are
+/// a = −1, 0, +1).
 fn toy_next(x: f32, a: &Action) -> f32 {
-    (x + 0.1 * values(a)[0]).clamp(-1.0, 1.0)
+    let a = match a {
+        Action::Discrete(i) => *i as f32 - 1.0,
+        Action::Continuous(_) => values(a)[0],
+    };
+    (x + 0.1 * a).clamp(-1.0, 1.0)
 }
 
 fn pretrain(agent: &mut Tips, rng: &mut Pcg64) {
@@ -177,5 +182,42 @@ fn tips_agent_follows_table_4_1_and_learns_from_state_corrections() {
                 "{encoder:?}: from {start} the policy ends at {x}"
             );
         }
+    }
+}
+
+#[test]
+fn discrete_tips_enumerates_every_action_and_learns_the_toy_task() {
+    let space = ActionSpace::Discrete { n: 3 };
+    let config = toy_tips_config(EncoderConfig::Sampling {
+        candidates: Candidates::AllActions,
+    });
+    let mut agent = Tips::new(1, space, Box::new(ObsComponents(vec![0])), config, 9).unwrap();
+    let mut rng = Pcg64::seed_from_u64(10);
+    pretrain(&mut agent, &mut rng);
+    for episode in 0..10 {
+        let mut x = if episode % 2 == 0 { 0.7 } else { -0.7 };
+        for _ in 0..25 {
+            let out = step(
+                &mut agent,
+                &[x],
+                |a| vec![toy_next(x, a)],
+                |_| (x.abs() > 0.05).then(|| Feedback::State(vec![Some(-x.signum())])),
+            )
+            .unwrap();
+            if let Some(report) = &out.report {
+                // Moving towards the origin is the best of the three actions.
+                let best = if x > 0.0 { 0 } else { 2 };
+                assert_eq!(report.label.action, Action::Discrete(best), "at x = {x}");
+            }
+            x = toy_next(x, &out.executed);
+        }
+        agent.end_episode().unwrap();
+    }
+    for start in [0.7f32, -0.7] {
+        let mut x = start;
+        for _ in 0..25 {
+            x = toy_next(x, &agent.act(&[x], Mode::Eval).unwrap());
+        }
+        assert!(x.abs() < 0.15, "from {start} the policy ends at {x}");
     }
 }
