@@ -18,7 +18,9 @@ use serde::{Deserialize, Serialize};
 use crate::agent::{Agent, Mode, Moment, Transition};
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::{LearnerConfig, validate_error_constant};
-use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates};
+use crate::{
+    Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates, learner::Append,
+};
 
 /// D-COACH's hyperparameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -117,7 +119,8 @@ impl Agent for DCoach {
     }
 
     fn learn(&mut self, obs: &[f32], label: &Label) -> Result<Updates, CoreError> {
-        self.learner.learn(obs, &label.action, &mut self.rng)
+        self.learner
+            .learn(obs, &label.action, Append::AfterUpdates, &mut self.rng)
     }
 
     fn step_done(&mut self, _transition: Transition<'_>) -> Result<Updates, CoreError> {

@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 use crate::agent::{Agent, Mode, Moment, Transition};
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::LearnerConfig;
-use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates};
+use crate::{
+    Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates, learner::Append,
+};
 
 /// HG-DAgger's hyperparameters. The learner's `interval_updates` are the minibatch updates
 /// every b steps; its `immediate_updates` and `batch_updates` (0 in the plain algorithm) are
@@ -121,7 +123,8 @@ impl Agent for HgDagger {
     }
 
     fn learn(&mut self, obs: &[f32], label: &Label) -> Result<Updates, CoreError> {
-        self.learner.learn(obs, &label.action, &mut self.rng)
+        self.learner
+            .learn(obs, &label.action, Append::AfterUpdates, &mut self.rng)
     }
 
     fn step_done(&mut self, _transition: Transition<'_>) -> Result<Updates, CoreError> {

@@ -65,12 +65,14 @@ impl PolicyLearner {
         }
     }
 
-    /// Learns the pair (o, label): `immediate_updates` updates on it, `batch_updates` minibatch
-    /// updates from D (when D holds ≥ N pairs), then appends it to D (Table 3.1 lines 10–12).
+    /// Learns the pair (o, label): `immediate_updates` updates on it and `batch_updates`
+    /// minibatch updates from D (when D holds ≥ N pairs), appending it to D where `append`
+    /// says (the two tables differ).
     pub fn learn(
         &mut self,
         obs: &[f32],
         label: &Action,
+        append: Append,
         rng: &mut Pcg64,
     ) -> Result<Updates, CoreError> {
         if obs.len() != self.policy.obs_dim() {
@@ -81,6 +83,9 @@ impl PolicyLearner {
             ));
         }
         self.policy.target(label, &mut self.label)?;
+        if append == Append::BeforeUpdates {
+            self.demos.push(obs, &self.label);
+        }
         let mut loss = LossSum::default();
         for _ in 0..self.cfg.immediate_updates {
             loss.add(fit_batch(
@@ -93,7 +98,9 @@ impl PolicyLearner {
         }
         let immediate = self.cfg.immediate_updates;
         let batch = self.batch_updates(self.cfg.batch_updates, rng, &mut loss);
-        self.demos.push(obs, &self.label);
+        if append == Append::AfterUpdates {
+            self.demos.push(obs, &self.label);
+        }
         Ok(Updates {
             immediate,
             batch,
@@ -203,6 +210,15 @@ impl PolicyLearner {
         self.demos.extend_flat(&states, &labels);
         Ok(())
     }
+}
+
+/// When a new pair joins the demo buffer relative to the updates made on it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Append {
+    /// After the immediate and batch updates (D-COACH, Table 3.1 lines 10–12).
+    AfterUpdates,
+    /// Before them, so a minibatch may contain it (TIPS, Table 4.1 lines 9–11).
+    BeforeUpdates,
 }
 
 /// A running sum of losses, for the mean reported in [`Updates`].

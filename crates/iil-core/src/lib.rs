@@ -46,7 +46,7 @@ pub use error::CoreError;
 pub use exploration::Exploration;
 pub use feedback::{FeatureCorrection, Feedback, FeedbackReport, Label, Updates};
 pub use hg_dagger::{HgDagger, HgDaggerConfig};
-pub use learner::PolicyLearner;
+pub use learner::{Append, PolicyLearner};
 pub use policy::{Policy, argmax};
 pub use presets::PRESET_ENVS;
 pub use tips::{Tips, TipsConfig};

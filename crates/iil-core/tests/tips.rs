@@ -159,6 +159,9 @@ fn tips_agent_follows_table_4_1_and_learns_from_state_corrections() {
                 )
                 .unwrap();
                 if let Some(report) = &out.report {
+                    // Table 4.1: the pair joins D (line 9) before the batch update (line 11),
+                    // which runs once D holds N = 8 pairs.
+                    assert_eq!(report.updates.batch, usize::from(feedbacks + 1 >= 8));
                     feedbacks += 1;
                     let desired = report.label.desired_state.as_ref().unwrap()[0].unwrap();
                     assert!((desired - (x - 0.1 * x.signum())).abs() < 1e-6);

@@ -36,6 +36,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::{Agent, Mode, Moment, Transition};
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
+use crate::learner::Append;
 use crate::{
     Action, ActionSpace, CoreError, ExperienceBuffer, Feedback, Label, PolicyLearner, Updates,
 };
@@ -194,7 +195,8 @@ impl Agent for Tips {
     }
 
     fn learn(&mut self, obs: &[f32], label: &Label) -> Result<Updates, CoreError> {
-        self.learner.learn(obs, &label.action, &mut self.rng)
+        self.learner
+            .learn(obs, &label.action, Append::BeforeUpdates, &mut self.rng)
     }
 
     fn step_done(&mut self, transition: Transition<'_>) -> Result<Updates, CoreError> {
