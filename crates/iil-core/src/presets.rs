@@ -4,7 +4,7 @@
 use crate::config::{AdamConfig, ImageEncoder, LearnerConfig, NetworkConfig};
 use crate::nn::ConvSpec;
 use crate::tips::{Candidates, DynamicsConfig, EncoderConfig, TipsConfig};
-use crate::{CoreError, DCoachConfig};
+use crate::{BcConfig, CoreError, DCoachConfig, HgDaggerConfig};
 
 /// The env ids with presets.
 pub const PRESET_ENVS: [&str; 5] = [
@@ -142,6 +142,27 @@ impl TipsConfig {
             "Reacher" | "ReacherFixedGoal" => Ok(Self::reacher()),
             _ => Err(no_preset("TIPS", env_id)),
         }
+    }
+}
+
+impl HgDaggerConfig {
+    /// The D-COACH preset's policy network and batch size for `env_id` (the table has no
+    /// HG-DAgger row; the baselines learn the same policy).
+    pub fn for_env(env_id: &str) -> Result<Self, CoreError> {
+        let dcoach = DCoachConfig::for_env(env_id)?;
+        let mut c = HgDaggerConfig::new(&dcoach.learner.policy.hidden, dcoach.learner.batch_size);
+        c.learner.policy = dcoach.learner.policy;
+        Ok(c)
+    }
+}
+
+impl BcConfig {
+    /// The D-COACH preset's policy network and batch size for `env_id`.
+    pub fn for_env(env_id: &str) -> Result<Self, CoreError> {
+        let dcoach = DCoachConfig::for_env(env_id)?;
+        let mut c = BcConfig::new(&dcoach.learner.policy.hidden, dcoach.learner.batch_size);
+        c.policy = dcoach.learner.policy;
+        Ok(c)
     }
 }
 
