@@ -12,8 +12,8 @@ use std::time::Instant;
 use criterion::{Criterion, criterion_group, criterion_main};
 use iil_core::config::LearnerConfig;
 use iil_core::tips::{
-    ActionEncoder, Candidates, EncodeRequest, EncoderConfig, ForwardDynamics, ObsComponents,
-    QpConfig, QpEncoder, SamplingEncoder,
+    ActionEncoder, Candidates, Deviation, EncodeRequest, EncoderConfig, ForwardDynamics,
+    ObsComponents, QpConfig, QpEncoder, SamplingEncoder,
 };
 use iil_core::{
     Action, ActionCorrection, ActionSpace, Agent, DCoach, DCoachConfig, ExperienceBuffer, Feedback,
@@ -82,8 +82,9 @@ fn llc_tips(encoder: EncoderConfig) -> Tips {
     .unwrap()
 }
 
-fn qp_config(relinearisations: usize) -> QpConfig {
+fn qp_config(deviation: Deviation, relinearisations: usize) -> QpConfig {
     QpConfig {
+        deviation,
         regularisation: 1e-3,
         relinearisations,
         low: vec![-1.0; 2],
@@ -104,7 +105,14 @@ fn tips_encoding(c: &mut Criterion) {
     };
     for (name, encoder) in [
         ("tips_encoding_llc_sampling_500", sampling),
-        ("tips_encoding_llc_qp", EncoderConfig::Qp(qp_config(0))),
+        (
+            "tips_encoding_llc_qp",
+            EncoderConfig::Qp(qp_config(Deviation::Squared, 0)),
+        ),
+        (
+            "tips_encoding_llc_qp_absolute",
+            EncoderConfig::Qp(qp_config(Deviation::Absolute, 0)),
+        ),
     ] {
         let mut agent = llc_tips(encoder);
         c.bench_function(name, |b| {
@@ -184,10 +192,21 @@ fn encoder_comparison(_: &mut Criterion) {
                 high: vec![1.0; 2],
             })),
         ),
-        ("QP", Box::new(QpEncoder::new(qp_config(0)))),
         (
-            "QP + 2 re-linearisations",
-            Box::new(QpEncoder::new(qp_config(2))),
+            "QP squared",
+            Box::new(QpEncoder::new(qp_config(Deviation::Squared, 0))),
+        ),
+        (
+            "QP squared, 2 re-lin.",
+            Box::new(QpEncoder::new(qp_config(Deviation::Squared, 2))),
+        ),
+        (
+            "QP absolute",
+            Box::new(QpEncoder::new(qp_config(Deviation::Absolute, 0))),
+        ),
+        (
+            "QP absolute, 2 re-lin.",
+            Box::new(QpEncoder::new(qp_config(Deviation::Absolute, 2))),
         ),
     ];
     let problems: Vec<(Vec<f32>, [Option<f32>; 2])> = (0..300)

@@ -89,6 +89,7 @@ fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
         }
         Kind::TipsQp => {
             let encoder = EncoderConfig::Qp(QpConfig {
+                deviation: iil_core::tips::Deviation::Absolute,
                 regularisation: 0.01,
                 relinearisations: 1,
                 low: vec![-1.0; 2],

@@ -88,6 +88,7 @@ fn tips_errors_name_the_field() {
     );
     let qp = |regularisation, high: f32| {
         EncoderConfig::Qp(QpConfig {
+            deviation: iil_core::tips::Deviation::Squared,
             regularisation,
             relinearisations: 0,
             low: vec![-1.0; 2],

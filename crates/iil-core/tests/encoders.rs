@@ -6,8 +6,8 @@ mod common;
 use common::linear::{costs, grid_points, linear_model, linear_next, random_vec};
 use common::values;
 use iil_core::tips::{
-    ActionEncoder, Candidates, EncodeRequest, ObsComponents, QpConfig, QpEncoder, SamplingEncoder,
-    StateFeatures,
+    ActionEncoder, Candidates, Deviation, EncodeRequest, ObsComponents, QpConfig, QpEncoder,
+    SamplingEncoder, StateFeatures,
 };
 use iil_core::{Action, ActionSpace};
 use rand::{RngExt, SeedableRng};
@@ -111,7 +111,7 @@ fn qp_encoder_matches_the_grid_optimum_on_linear_models_and_stays_in_the_box() {
     for (trial, &(m, per_dim)) in [(2usize, 201usize), (3, 41)]
         .iter()
         .cycle()
-        .take(60)
+        .take(80)
         .enumerate()
     {
         let n = 4;
@@ -119,8 +119,15 @@ fn qp_encoder_matches_the_grid_optimum_on_linear_models_and_stays_in_the_box() {
         let space = ActionSpace::uniform_box(m, -1.0, 1.0);
         let idx = [0, 1, 3];
         let phi = ObsComponents(idx.to_vec());
-        let lambda = if trial % 2 == 0 { 0.0 } else { 0.1 };
+        // Every combination of dimension, λ and deviation.
+        let lambda = if (trial / 2) % 2 == 0 { 0.0 } else { 0.1 };
+        let deviation = if (trial / 4) % 2 == 0 {
+            Deviation::Squared
+        } else {
+            Deviation::Absolute
+        };
         let mut qp = QpEncoder::new(QpConfig {
+            deviation,
             regularisation: lambda,
             relinearisations: 0,
             low: vec![-1.0; m],
@@ -134,12 +141,16 @@ fn qp_encoder_matches_the_grid_optimum_on_linear_models_and_stays_in_the_box() {
             .collect();
         let a0 = random_vec(&mut rng, m, -1.0, 1.0);
         let objective = |a: &[f32]| {
-            costs(&w, &s, a, &idx, &desired).1
-                + lambda as f64
-                    * a.iter()
-                        .zip(&a0)
-                        .map(|(x, y)| ((x - y) as f64).powi(2))
-                        .sum::<f64>()
+            let (l1, l2) = costs(&w, &s, a, &idx, &desired);
+            (if deviation == Deviation::Squared {
+                l2
+            } else {
+                l1
+            }) + lambda as f64
+                * a.iter()
+                    .zip(&a0)
+                    .map(|(x, y)| ((x - y) as f64).powi(2))
+                    .sum::<f64>()
         };
         let request = EncodeRequest {
             state: &s,
@@ -202,6 +213,7 @@ fn relinearising_brings_the_qp_closer_to_the_optimum_of_a_nonlinear_feature_map(
         };
         let mut gap = |relinearisations| {
             let mut qp = QpEncoder::new(QpConfig {
+                deviation: Deviation::Squared,
                 regularisation: 0.0,
                 relinearisations,
                 low: vec![-1.0; 2],

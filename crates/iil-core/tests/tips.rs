@@ -128,6 +128,7 @@ fn tips_agent_follows_table_4_1_and_learns_from_state_corrections() {
             },
         },
         EncoderConfig::Qp(QpConfig {
+            deviation: iil_core::tips::Deviation::Squared,
             regularisation: 0.0,
             relinearisations: 0,
             low: vec![-1.0],

@@ -16,6 +16,7 @@
 
 mod config;
 mod encoder;
+mod encoding_qp;
 mod features;
 mod forward_dynamics;
 mod internal_cost;
@@ -24,10 +25,11 @@ mod state_correction;
 
 pub use config::{EncoderConfig, TipsConfig};
 pub use encoder::{ActionEncoder, Candidates, EncodeRequest, Encoded, SamplingEncoder};
+pub use encoding_qp::{Deviation, EncodingQp, Linearised};
 pub use features::{ObsComponents, StateFeatures};
 pub use forward_dynamics::{DynamicsConfig, ForwardDynamics};
 pub use internal_cost::internal_cost;
-pub use qp_encoder::{BoxLeastSquares, QpConfig, QpEncoder};
+pub use qp_encoder::{QpConfig, QpEncoder};
 pub use state_correction::StateCorrection;
 
 use rand::SeedableRng;

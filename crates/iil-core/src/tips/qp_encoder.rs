@@ -1,17 +1,17 @@
 //! The exact action encoder (beyond the thesis): linearise φ(f(s, a)) around a0 with the input
-//! Jacobian, J = J_φ J_f, and solve the box-constrained least-squares problem
+//! Jacobian, J = J_φ J_f, and solve the box-constrained problem
 //!
 //! ```text
-//! min_a ‖J (a − a0) + φ(f(s, a0)) − s_des‖² + λ ‖a − a0‖²,   low ≤ a ≤ high
+//! min_a dev(J (a − a0) + φ(f(s, a0)) − s_des) + λ ‖a − a0‖²,   low ≤ a ≤ high
 //! ```
 //!
-//! over the corrected features, with clarabel; optionally re-linearise at the solution.
+//! over the corrected features (dev: squared or absolute, see [`Deviation`]) with clarabel;
+//! optionally re-linearise at the solution.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
+use super::encoding_qp::{Deviation, EncodingQp, Linearised};
 use super::{ActionEncoder, EncodeRequest, Encoded, ForwardDynamics, StateFeatures, internal_cost};
 use crate::{Action, ActionSpace, CoreError};
 
@@ -19,6 +19,9 @@ use crate::{Action, ActionSpace, CoreError};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct QpConfig {
+    /// The deviation minimised: squared (least squares, the default) or absolute (the
+    /// thesis' internal cost).
+    pub deviation: Deviation,
     /// λ: the pull towards the linearisation point (keeps the step where the model is linear).
     pub regularisation: f32,
     /// Extra linearise-and-solve rounds at the previous solution (0: one solve).
@@ -67,7 +70,7 @@ pub struct QpEncoder {
     rows: Vec<f32>,
     jac: Vec<f32>,
     residual: Vec<f32>,
-    qp: BoxLeastSquares,
+    qp: EncodingQp,
 }
 
 impl QpEncoder {
@@ -82,7 +85,7 @@ impl QpEncoder {
             rows: v(),
             jac: v(),
             residual: v(),
-            qp: BoxLeastSquares::default(),
+            qp: EncodingQp::default(),
         }
     }
 
@@ -114,15 +117,15 @@ impl QpEncoder {
         }
         self.jac.resize(corrected * m, 0.0);
         dynamics.action_jacobian(&self.rows, &mut self.jac);
-        let step = self.qp.solve(
-            &self.jac,
-            &self.residual,
-            m,
-            self.cfg.regularisation,
-            &self.cfg.low,
-            &self.cfg.high,
+        let problem = Linearised {
+            jac: &self.jac,
+            r: &self.residual,
             a0,
-        )?;
+            low: &self.cfg.low,
+            high: &self.cfg.high,
+            lambda: self.cfg.regularisation,
+        };
+        let step = self.qp.solve(self.cfg.deviation, problem)?;
         Ok(a0
             .iter()
             .zip(step)
@@ -163,163 +166,5 @@ impl ActionEncoder for QpEncoder {
             cost: internal_cost(&self.phi, request.desired),
             action: Action::Continuous(a),
         })
-    }
-}
-
-/// The box-constrained least-squares problem of the QP encoder, solved by clarabel in f64.
-/// The solver is set up once per action dimension and then only updated (same sparsity).
-#[derive(Default)]
-pub struct BoxLeastSquares {
-    solver: Option<(usize, DefaultSolver)>,
-    p: Vec<f64>,
-    q: Vec<f64>,
-    b: Vec<f64>,
-}
-
-impl BoxLeastSquares {
-    /// The step d minimising ‖J d + r‖² + λ‖d‖² with low ≤ a0 + d ≤ high (`jac` is
-    /// `r.len() × m`, row-major).
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve(
-        &mut self,
-        jac: &[f32],
-        r: &[f32],
-        m: usize,
-        lambda: f32,
-        low: &[f32],
-        high: &[f32],
-        a0: &[f32],
-    ) -> Result<Vec<f32>, CoreError> {
-        let c = r.len();
-        // ½ dᵀ P d + qᵀ d with P = 2 (JᵀJ + λI) (upper triangle, dense pattern), q = 2 Jᵀ r.
-        self.p.clear();
-        for j in 0..m {
-            for i in 0..=j {
-                let dot: f64 = (0..c)
-                    .map(|k| jac[k * m + i] as f64 * jac[k * m + j] as f64)
-                    .sum();
-                self.p
-                    .push(2.0 * (dot + if i == j { lambda as f64 } else { 0.0 }));
-            }
-        }
-        self.q.clear();
-        self.q.extend((0..m).map(|j| {
-            2.0 * (0..c)
-                .map(|k| jac[k * m + j] as f64 * r[k] as f64)
-                .sum::<f64>()
-        }));
-        // A d + s = b, s ≥ 0:  d ≤ high − a0  and  −d ≤ a0 − low.
-        self.b.clear();
-        self.b.extend(
-            (0..m)
-                .map(|j| (high[j] - a0[j]) as f64)
-                .chain((0..m).map(|j| (a0[j] - low[j]) as f64)),
-        );
-        let solver = match &mut self.solver {
-            Some((dim, solver)) if *dim == m => {
-                let bad = |e: clarabel::solver::DataUpdateError| CoreError::Solver(e.to_string());
-                solver.update_P(&self.p).map_err(bad)?;
-                solver.update_q(&self.q).map_err(bad)?;
-                solver.update_b(&self.b).map_err(bad)?;
-                solver
-            }
-            slot => {
-                let colptr = (0..=m).map(|j| j * (j + 1) / 2).collect();
-                let rowval = (0..m).flat_map(|j| 0..=j).collect();
-                let p = CscMatrix::new(m, m, colptr, rowval, self.p.clone());
-                let a = CscMatrix::new(
-                    2 * m,
-                    m,
-                    (0..=m).map(|j| 2 * j).collect(),
-                    (0..m).flat_map(|j| [j, m + j]).collect(),
-                    (0..m).flat_map(|_| [1.0, -1.0]).collect(),
-                );
-                let settings = DefaultSettings {
-                    verbose: false,
-                    presolve_enable: false,
-                    input_sparse_dropzeros: false,
-                    equilibrate_enable: false,
-                    tol_gap_abs: 1e-7,
-                    tol_gap_rel: 1e-7,
-                    tol_feas: 1e-7,
-                    ..DefaultSettings::default()
-                };
-                let solver = DefaultSolver::new(
-                    &p,
-                    &self.q,
-                    &a,
-                    &self.b,
-                    &[NonnegativeConeT(2 * m)],
-                    settings,
-                )
-                .map_err(|e| CoreError::Solver(e.to_string()))?;
-                &mut slot.insert((m, solver)).1
-            }
-        };
-        solver.solve();
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                Ok(solver.solution.x.iter().map(|&x| x as f32).collect())
-            }
-            status => Err(CoreError::Solver(format!(
-                "clarabel stopped with {status:?}"
-            ))),
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn interior_and_clipped_solutions_across_dimensions() {
-        let mut qp = BoxLeastSquares::default();
-        // J = I: the interior minimiser is d = −r / (1 + λ).
-        let d = qp
-            .solve(
-                &[1.0, 0.0, 0.0, 1.0],
-                &[0.2, -0.4],
-                2,
-                1.0,
-                &[-1.0; 2],
-                &[1.0; 2],
-                &[0.0; 2],
-            )
-            .unwrap();
-        assert!(
-            (d[0] + 0.1).abs() < 1e-5 && (d[1] - 0.2).abs() < 1e-5,
-            "{d:?}"
-        );
-        // A far target: the step stops at the box (a0 + d = high).
-        let i3 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
-        let d = qp
-            .solve(
-                &i3,
-                &[-5.0, 0.3, 0.0],
-                3,
-                0.0,
-                &[-1.0; 3],
-                &[1.0; 3],
-                &[0.5, 0.0, 0.0],
-            )
-            .unwrap();
-        assert!(
-            (d[0] - 0.5).abs() < 1e-5 && (d[1] + 0.3).abs() < 1e-5 && d[2].abs() < 1e-5,
-            "{d:?}"
-        );
-        // Back to two dimensions with the same solver object.
-        let d = qp
-            .solve(
-                &[2.0, 0.0],
-                &[1.0],
-                2,
-                0.0,
-                &[-1.0; 2],
-                &[1.0; 2],
-                &[0.0; 2],
-            )
-            .unwrap();
-        assert!((d[0] + 0.5).abs() < 1e-4, "{d:?}");
     }
 }
