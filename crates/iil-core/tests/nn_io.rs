@@ -1,8 +1,6 @@
 //! Safetensors save/load of networks.
 
-use iil_core::nn::{
-    Activation, CnnConfig, ConvSpec, Init, LayerSpec, MlpConfig, Network, NnError,
-};
+use iil_core::nn::{Activation, CnnConfig, ConvSpec, Init, LayerSpec, MlpConfig, Network, NnError};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
@@ -24,8 +22,18 @@ fn cnn(seed: u64) -> Network {
         width: 10,
         channels: 3,
         convs: vec![
-            ConvSpec { out_channels: 4, kernel: 4, stride: 2, padding: 1 },
-            ConvSpec { out_channels: 5, kernel: 3, stride: 1, padding: 0 },
+            ConvSpec {
+                out_channels: 4,
+                kernel: 4,
+                stride: 2,
+                padding: 1,
+            },
+            ConvSpec {
+                out_channels: 5,
+                kernel: 3,
+                stride: 1,
+                padding: 0,
+            },
         ],
         hidden: vec![8],
         output: 3,
@@ -37,7 +45,9 @@ fn cnn(seed: u64) -> Network {
 }
 
 fn inputs(net: &Network, batch: usize) -> Vec<f32> {
-    (0..batch * net.input_len()).map(|i| ((i as f32) * 0.618).fract() - 0.5).collect()
+    (0..batch * net.input_len())
+        .map(|i| ((i as f32) * 0.618).fract() - 0.5)
+        .collect()
 }
 
 #[test]
@@ -64,9 +74,15 @@ fn load_weights_replaces_every_parameter() {
 #[test]
 fn mismatched_file_names_both_shapes() {
     let mut net = mlp(vec![16, 16], 1);
-    let err = net.load_weights(&mlp(vec![32, 16], 1).to_safetensors()).unwrap_err();
+    let err = net
+        .load_weights(&mlp(vec![32, 16], 1).to_safetensors())
+        .unwrap_err();
     match &err {
-        NnError::ShapeMismatch { name, expected, found } => {
+        NnError::ShapeMismatch {
+            name,
+            expected,
+            found,
+        } => {
             assert_eq!(name, "0.weight");
             assert_eq!(expected, &vec![16, 4]);
             assert_eq!(found, &vec![32, 4]);
@@ -74,8 +90,15 @@ fn mismatched_file_names_both_shapes() {
         other => panic!("wrong error {other:?}"),
     }
     let text = err.to_string();
-    assert!(text.contains("[16, 4]") && text.contains("[32, 4]"), "{text}");
-    assert_eq!(net, mlp(vec![16, 16], 1), "a failed load leaves the weights alone");
+    assert!(
+        text.contains("[16, 4]") && text.contains("[32, 4]"),
+        "{text}"
+    );
+    assert_eq!(
+        net,
+        mlp(vec![16, 16], 1),
+        "a failed load leaves the weights alone"
+    );
 }
 
 #[test]
@@ -101,8 +124,17 @@ fn missing_tensor_and_garbage_are_errors() {
     let smaller = mlp(vec![16], 1);
     // The smaller file has 0.* and 2.* but no 4.* tensors.
     let err = net.load_weights(&smaller.to_safetensors()).unwrap_err();
-    assert!(matches!(err, NnError::ShapeMismatch { .. } | NnError::MissingTensor(_)), "{err}");
-    assert!(matches!(Network::from_safetensors(b"not a file"), Err(NnError::Safetensors(_))));
+    assert!(
+        matches!(
+            err,
+            NnError::ShapeMismatch { .. } | NnError::MissingTensor(_)
+        ),
+        "{err}"
+    );
+    assert!(matches!(
+        Network::from_safetensors(b"not a file"),
+        Err(NnError::Safetensors(_))
+    ));
 }
 
 #[test]
@@ -124,4 +156,31 @@ fn file_layout_is_the_documented_one() {
     let at = start + 4 * (4 + 2);
     let value = f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
     assert_eq!(value, net.params()[0][4 + 2]);
+}
+
+#[test]
+fn files_without_metadata_load_when_the_tensors_match() {
+    // What numpy's `safetensors.numpy.save_file(tensors)` writes: tensors, no metadata.
+    let source = mlp(vec![16], 3);
+    let bytes = source.to_safetensors();
+    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let bare = safetensors::serialize(file.tensors(), None).unwrap();
+    let mut target = mlp(vec![16], 4);
+    target.load_weights(&bare).unwrap();
+    assert_eq!(target, source);
+    assert!(
+        Network::from_safetensors(&bare).is_err(),
+        "no architecture to build from"
+    );
+}
+
+#[test]
+fn a_foreign_format_is_an_error() {
+    let net = mlp(vec![16], 3);
+    let bytes = net.to_safetensors();
+    let file = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let metadata = std::collections::HashMap::from([("format".to_string(), "pt".to_string())]);
+    let foreign = safetensors::serialize(file.tensors(), Some(metadata)).unwrap();
+    let err = Network::from_safetensors(&foreign).unwrap_err();
+    assert!(err.to_string().contains("`pt`"), "{err}");
 }

@@ -28,9 +28,11 @@ impl Network {
     pub fn to_safetensors(&self) -> Vec<u8> {
         let architecture =
             serde_json::to_string(&self.architecture()).expect("layer specs serialise to JSON");
-        let tensors = self.tensor_layout().into_iter().zip(self.params()).map(
-            |((name, shape), values)| (name, shape, values),
-        );
+        let tensors = self
+            .tensor_layout()
+            .into_iter()
+            .zip(self.params())
+            .map(|((name, shape), values)| (name, shape, values));
         let metadata = HashMap::from([
             ("format".to_string(), FORMAT.to_string()),
             ("architecture".to_string(), architecture),
@@ -78,15 +80,27 @@ impl Network {
     }
 }
 
-/// The architecture stored in a file's metadata, if any.
+/// The architecture stored in a file's metadata, if any. A file that names another `format`
+/// is an error.
 fn read_architecture(bytes: &[u8]) -> Result<Option<Vec<LayerSpec>>, NnError> {
     let (_, header) = SafeTensors::read_metadata(bytes)?;
+    if let Some(format) = read_metadata_entry(header.metadata(), "format") {
+        if format != FORMAT {
+            return Err(NnError::Metadata {
+                key: "format".into(),
+                reason: format!("is `{format}`, expected `{FORMAT}`"),
+            });
+        }
+    }
     let Some(json) = read_metadata_entry(header.metadata(), "architecture") else {
         return Ok(None);
     };
     serde_json::from_str(json)
         .map(Some)
-        .map_err(|e| NnError::Metadata { key: "architecture".into(), reason: e.to_string() })
+        .map_err(|e| NnError::Metadata {
+            key: "architecture".into(),
+            reason: e.to_string(),
+        })
 }
 
 /// One metadata entry.
@@ -105,7 +119,11 @@ pub(crate) fn write_f32_tensors<'a>(
     let owned: Vec<(String, Vec<usize>, Vec<u8>)> = tensors
         .into_iter()
         .map(|(name, shape, values)| {
-            (name, shape, values.iter().flat_map(|v| v.to_le_bytes()).collect())
+            (
+                name,
+                shape,
+                values.iter().flat_map(|v| v.to_le_bytes()).collect(),
+            )
         })
         .collect();
     let views = owned.iter().map(|(name, shape, bytes)| {
@@ -122,7 +140,9 @@ pub(crate) fn read_f32_tensor(
     name: &str,
     shape: &[usize],
 ) -> Result<Vec<f32>, NnError> {
-    let tensor = file.tensor(name).map_err(|_| NnError::MissingTensor(name.to_string()))?;
+    let tensor = file
+        .tensor(name)
+        .map_err(|_| NnError::MissingTensor(name.to_string()))?;
     if tensor.dtype() != Dtype::F32 {
         return Err(NnError::WrongDtype {
             name: name.to_string(),
