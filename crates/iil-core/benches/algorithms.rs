@@ -4,10 +4,12 @@
 //! - the QP encoding: ≤ 30 µs;
 //! - sampling vs QP: achieved internal cost and time on a trained model (printed).
 //!
+//! Criterion measures wall time; each workload also prints its median thread CPU time
+//! (`CLOCK_THREAD_CPUTIME_ID`), which is what counts on a machine shared with other jobs.
+//!
 //! `cargo bench -p iil-core --bench algorithms`
 
 use std::hint::black_box;
-use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use iil_core::config::LearnerConfig;
@@ -22,6 +24,64 @@ use iil_core::{
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
+/// Nanoseconds of CPU time this thread has used.
+fn thread_cpu_ns() -> u64 {
+    let mut now = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `now` is a valid timespec to write to; the clock id is a constant of libc.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut now) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    now.tv_sec as u64 * 1_000_000_000 + now.tv_nsec as u64
+}
+
+/// Prints the median over 30 rounds of the mean thread CPU time of `iters` calls of `f`.
+fn print_cpu_time(name: &str, iters: usize, mut f: impl FnMut()) {
+    let mut rounds: Vec<f64> = (0..30)
+        .map(|_| {
+            let start = thread_cpu_ns();
+            (0..iters).for_each(|_| f());
+            (thread_cpu_ns() - start) as f64 * 1e-3 / iters as f64
+        })
+        .collect();
+    rounds.sort_by(f64::total_cmp);
+    println!("{name}: thread CPU time {:.2} µs (median)", rounds[15]);
+}
+
+/// A pool of random steps (observation, proposed action, correction), taken in turn, so that
+/// the policy keeps learning (a constant label would drive the gradients to subnormal floats
+/// and time something no run does).
+struct StepPool {
+    steps: Vec<([f32; 4], Action, Feedback)>,
+    next: usize,
+}
+
+impl StepPool {
+    fn new(rng: &mut Pcg64) -> Self {
+        let mut unit = || rng.random_range(-1.0f32..1.0);
+        let steps = (0..256)
+            .map(|_| {
+                let obs = [unit(), unit(), unit(), unit()];
+                let action = Action::Continuous(vec![unit(), unit()]);
+                let h = vec![unit().signum(), unit().signum()];
+                let feedback = Feedback::Action(ActionCorrection::Shift {
+                    h,
+                    zero_uncorrected: false,
+                });
+                (obs, action, feedback)
+            })
+            .collect();
+        StepPool { steps, next: 0 }
+    }
+
+    fn feed(&mut self, agent: &mut DCoach) -> iil_core::FeedbackReport {
+        let (obs, action, feedback) = &self.steps[self.next];
+        self.next = (self.next + 1) % self.steps.len();
+        agent.feedback(Moment { obs, action }, feedback).unwrap()
+    }
+}
+
 fn dcoach_feedback_step(c: &mut Criterion) {
     let space = ActionSpace::uniform_box(2, -1.0, 1.0);
     let config = DCoachConfig {
@@ -29,39 +89,17 @@ fn dcoach_feedback_step(c: &mut Criterion) {
         learner: LearnerConfig::new(&[16, 16], 32),
     };
     let mut agent = DCoach::new(4, space, config, 0).unwrap();
-    let mut rng = Pcg64::seed_from_u64(1);
-    let obs: Vec<[f32; 4]> = (0..64)
-        .map(|_| [0; 4].map(|_: i32| rng.random_range(-1.0..1.0)))
-        .collect();
-    let feedback = Feedback::Action(ActionCorrection::Shift {
-        h: vec![1.0, -1.0],
-        zero_uncorrected: false,
-    });
-    let action = Action::Continuous(vec![0.1, -0.2]);
-    for o in &obs {
-        agent
-            .feedback(
-                Moment {
-                    obs: o,
-                    action: &action,
-                },
-                &feedback,
-            )
-            .unwrap();
+    let mut pool = StepPool::new(&mut Pcg64::seed_from_u64(1));
+    // Fill B beyond N so that every step makes its batch update.
+    for _ in 0..64 {
+        pool.feed(&mut agent);
     }
-    let mut i = 0;
+    print_cpu_time("dcoach_feedback_step_4-16-16-2_batch32", 200, || {
+        black_box(pool.feed(&mut agent));
+    });
     c.bench_function("dcoach_feedback_step_4-16-16-2_batch32", |b| {
         b.iter(|| {
-            i = (i + 1) % obs.len();
-            let report = agent
-                .feedback(
-                    Moment {
-                        obs: &obs[i],
-                        action: &action,
-                    },
-                    &feedback,
-                )
-                .unwrap();
+            let report = pool.feed(&mut agent);
             assert_eq!((report.updates.immediate, report.updates.batch), (1, 1));
             black_box(report)
         })
@@ -115,21 +153,17 @@ fn tips_encoding(c: &mut Criterion) {
         ),
     ] {
         let mut agent = llc_tips(encoder);
-        c.bench_function(name, |b| {
-            b.iter(|| {
-                black_box(
-                    agent
-                        .label(
-                            Moment {
-                                obs: &obs,
-                                action: &action,
-                            },
-                            &feedback,
-                        )
-                        .unwrap(),
-                )
-            })
+        let mut encode = || {
+            let at = Moment {
+                obs: &obs,
+                action: &action,
+            };
+            black_box(agent.label(at, &feedback).unwrap())
+        };
+        print_cpu_time(name, 50, || {
+            encode();
         });
+        c.bench_function(name, |b| b.iter(&mut encode));
     }
 }
 
@@ -233,7 +267,7 @@ fn encoder_comparison(_: &mut Criterion) {
     );
     for (name, encoder) in encoders.iter_mut() {
         let (mut cost, mut true_cost) = (0.0f64, 0.0f64);
-        let start = Instant::now();
+        let start = thread_cpu_ns();
         for (s, desired) in &problems {
             let request = EncodeRequest {
                 state: s,
@@ -253,10 +287,10 @@ fn encoder_comparison(_: &mut Criterion) {
                 .filter_map(|(d, k)| d.map(|d| (next[k] - d).abs() as f64))
                 .sum::<f64>();
         }
-        let per = start.elapsed().as_secs_f64() * 1e6 / problems.len() as f64;
+        let per = (thread_cpu_ns() - start) as f64 * 1e-3 / problems.len() as f64;
         let n = problems.len() as f64;
         println!(
-            "  {name:<26} mean cost {:.5} (true system {:.5}), {per:.1} µs per encoding",
+            "  {name:<26} mean cost {:.5} (true system {:.5}), {per:.1} µs CPU per encoding",
             cost / n,
             true_cost / n
         );
