@@ -6,8 +6,8 @@ mod common;
 use common::linear::{costs, grid_points, linear_model, linear_next, random_vec};
 use common::values;
 use iil_core::tips::{
-    ActionEncoder, Candidates, Deviation, EncodeRequest, ObsComponents, QpConfig, QpEncoder,
-    SamplingEncoder, StateFeatures,
+    ActionEncoder, Candidates, Deviation, EncodeRequest, EncodingQp, Linearised, ObsComponents,
+    QpConfig, QpEncoder, SamplingEncoder, StateFeatures,
 };
 use iil_core::{Action, ActionSpace};
 use rand::{RngExt, SeedableRng};
@@ -231,4 +231,31 @@ fn relinearising_brings_the_qp_closer_to_the_optimum_of_a_nonlinear_feature_map(
         gap_relinearised < 0.5 * gap_once,
         "mean gap to the optimum: {gap_once} once, {gap_relinearised} re-linearised"
     );
+}
+
+proptest::proptest! {
+    /// The linearised problem's step keeps a0 + d inside the box (up to the solver's tolerance,
+    /// before the encoder's final clamp) for any Jacobian, residual and box.
+    #[test]
+    fn encoding_qp_never_leaves_the_box(
+        m in 1usize..=4,
+        c in 1usize..=3,
+        seed in 0u64..10_000,
+        lambda in 0.0f32..1.0,
+        absolute in proptest::bool::ANY,
+    ) {
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let jac = random_vec(&mut rng, c * m, -3.0, 3.0);
+        let r = random_vec(&mut rng, c, -10.0, 10.0);
+        let low = random_vec(&mut rng, m, -1.0, 0.0);
+        let high: Vec<f32> = low.iter().map(|l| l + rng.random_range(0.01..2.0)).collect();
+        let a0: Vec<f32> = low.iter().zip(&high).map(|(l, h)| rng.random_range(*l..=*h)).collect();
+        let deviation = if absolute { Deviation::Absolute } else { Deviation::Squared };
+        let problem = Linearised { jac: &jac, r: &r, a0: &a0, low: &low, high: &high, lambda };
+        let d = EncodingQp::default().solve(deviation, problem).unwrap();
+        for i in 0..m {
+            let a = a0[i] + d[i];
+            proptest::prop_assert!(a >= low[i] - 1e-5 && a <= high[i] + 1e-5, "a[{}] = {} outside [{}, {}]", i, a, low[i], high[i]);
+        }
+    }
 }
