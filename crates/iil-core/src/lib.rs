@@ -3,7 +3,10 @@
 //! D-COACH (corrections in action space, thesis Table 3.1), TIPS (corrections in state space
 //! through a learned forward dynamics model, Table 4.1), HG-DAgger and BC, on f32 slices and a
 //! small [`ActionSpace`]: no physics and no env types, so every env and every teacher plugs in.
-//! Every algorithm implements [`Agent`], the interface the teaching loop drives.
+//! Every algorithm implements [`Agent`], the interface the teaching loop drives; the loop
+//! turns env spaces, actions and key mappings into [`ActionSpace`], [`Action`],
+//! [`ActionCorrection`] / [`FeatureCorrection`], and an env's φ into a
+//! [`tips::StateFeatures`]. Full agent state saves to one safetensors file ([`checkpoint`]).
 //!
 //! ```
 //! use iil_core::{Action, ActionCorrection, ActionSpace, Agent, DCoach, DCoachConfig, Feedback, Mode, Moment, Transition};

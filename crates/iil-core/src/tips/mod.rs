@@ -7,12 +7,17 @@
 //!     if h_t present:                                                    feedback
 //!         s_des = φ(s_t) + e·h_t          (corrected features only)      label: StateCorrection
 //!         a_des = argmin_a cost(φ(f(s_t, a)), s_des)                     label: ActionEncoder
-//!         immediate + batch updates of π on (s_t, a_des); append to D    learn
+//!         append (s_t, a_des) to D; immediate + batch updates of π       learn
 //!         execute a_des
 //!     else: execute π(s_t)
 //!     append (s_t, a_t, s_t+1) to E; if t mod b == 0: batch update of π  step_done
 //!     at episode end: n_fdm minibatch updates of f from E                end_episode
 //! ```
+//!
+//! Differences from the thesis code: features that a correction leaves alone stay out of the
+//! cost (`algorithms.md`) instead of being set to 0 (LunarLanderContinuous, thesis 4.4.3 B);
+//! the model sees the whole observation (the Reacher code zeroes the target's coordinates in
+//! the model's input); the encoder can be the QP on the linearised model instead of sampling.
 
 mod config;
 mod encoder;
