@@ -123,14 +123,17 @@ impl TipsConfig {
     }
 
     /// Reacher: e 0.008 on the fingertip (x, y), policy 32-32, FDM 64-64, N 32, 500 actions in
-    /// [−0.4, 0.4]², 10000 transitions.
+    /// [−0.4, 0.4]², 10000 transitions; the model ignores the target's coordinates (obs 4, 5,
+    /// 8, 9, 10 of Gymnasium's Reacher observation), as the thesis code does.
     pub fn reacher() -> Self {
         let c = Candidates::UniformBox {
             n: 500,
             low: vec![-0.4; 2],
             high: vec![0.4; 2],
         };
-        tips(vec![0.008; 2], &[32, 32], &[64, 64], 32, c, 10_000)
+        let mut config = tips(vec![0.008; 2], &[32, 32], &[64, 64], 32, c, 10_000);
+        config.dynamics.ignored_components = vec![4, 5, 8, 9, 10];
+        config
     }
 
     /// The preset for `env_id`.
@@ -187,6 +190,7 @@ fn tips(
             pretraining_steps: dyn_samples,
             pretraining_iterations: 2000,
             episode_iterations: 100,
+            ignored_components: Vec::new(),
         },
         encoder: EncoderConfig::Sampling { candidates },
     }

@@ -52,6 +52,7 @@ fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
             pretraining_steps: 40,
             pretraining_iterations: 30,
             episode_iterations: 5,
+            ignored_components: vec![1],
         },
         encoder,
     };

@@ -225,3 +225,37 @@ fn discrete_tips_enumerates_every_action_and_learns_the_toy_task() {
         assert!(x.abs() < 0.15, "from {start} the policy ends at {x}");
     }
 }
+
+#[test]
+fn ignored_components_do_not_reach_the_model() {
+    let mut rng = Pcg64::seed_from_u64(11);
+    let mut config = dynamics_config(&[16]);
+    config.ignored_components = vec![1];
+    // s' = s + (0.1·a, 0): component 1 (a "target") never changes and carries no information.
+    let mut e = ExperienceBuffer::new(2, 1, 2000);
+    for _ in 0..2000 {
+        let (s, a) = (
+            random_vec(&mut rng, 2, -1.0, 1.0),
+            random_vec(&mut rng, 1, -1.0, 1.0),
+        );
+        e.push(&s, &a, &[s[0] + 0.1 * a[0], s[1]]);
+    }
+    let mut fdm = ForwardDynamics::new(2, 1, &config, &mut rng).unwrap();
+    fdm.normalise_from(&e);
+    fdm.train(&e, 500, 32, &mut rng);
+    // The prediction does not depend on component 1, which stays where it was.
+    let (mut p, mut q) = ([0.0; 2], [0.0; 2]);
+    fdm.predict(&[0.3, -0.9], &[0.5], 1, &mut p);
+    fdm.predict(&[0.3, 0.7], &[0.5], 1, &mut q);
+    assert_eq!(p[0], q[0]);
+    assert!(
+        (p[1] + 0.9).abs() < 1e-6 && (q[1] - 0.7).abs() < 1e-6,
+        "{p:?} {q:?}"
+    );
+    config.ignored_components = vec![2];
+    let err = ForwardDynamics::new(2, 1, &config, &mut rng).unwrap_err();
+    assert!(
+        err.to_string().contains("dynamics.ignored_components"),
+        "{err}"
+    );
+}

@@ -34,6 +34,10 @@ pub struct DynamicsConfig {
     pub pretraining_iterations: usize,
     /// n_fdm: minibatch updates at each episode end.
     pub episode_iterations: usize,
+    /// Observation components the model ignores: zeroed in its inputs, no change predicted
+    /// (the thesis' Reacher code drops the target's coordinates, obs 4, 5, 8, 9, 10, so that
+    /// the model does not depend on where the target is).
+    pub ignored_components: Vec<usize>,
 }
 
 impl DynamicsConfig {
@@ -87,6 +91,9 @@ pub struct ForwardDynamics {
     targets: Vec<f32>,
     grad: Vec<f32>,
     indices: Vec<usize>,
+    ignored: Vec<usize>,
+    /// Per output: 1, or 0 for an ignored component (no change predicted).
+    keep: Vec<f32>,
 }
 
 impl ForwardDynamics {
@@ -108,6 +115,12 @@ impl ForwardDynamics {
             out_mean: vec![0.0; state_dim],
             out_std: vec![1.0; state_dim],
         };
+        if let Some(&i) = cfg.ignored_components.iter().find(|&&i| i >= state_dim) {
+            return Err(CoreError::config(
+                "dynamics.ignored_components",
+                format!("component {i} is not in a {state_dim}-value observation"),
+            ));
+        }
         let (inputs, targets, grad, indices) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         Ok(ForwardDynamics {
             net,
@@ -119,6 +132,16 @@ impl ForwardDynamics {
             targets,
             grad,
             indices,
+            ignored: cfg.ignored_components.clone(),
+            keep: (0..state_dim)
+                .map(|j| {
+                    if cfg.ignored_components.contains(&j) {
+                        0.0
+                    } else {
+                        1.0
+                    }
+                })
+                .collect(),
         })
     }
 
@@ -147,10 +170,12 @@ impl ForwardDynamics {
             let (s, a, s1) = e.get(i);
             row[..n].copy_from_slice(s);
             row[n..].copy_from_slice(a);
+            zero(&self.ignored, &mut row[..n]);
             delta
                 .iter_mut()
                 .zip(s1.iter().zip(s))
                 .for_each(|(d, (x1, x))| *d = x1 - x);
+            zero(&self.ignored, &mut delta);
             inputs.add(&row);
             deltas.add(&delta);
         }
@@ -181,10 +206,15 @@ impl ForwardDynamics {
                 let x = &mut self.inputs[k * (n + m)..(k + 1) * (n + m)];
                 x[..n].copy_from_slice(s);
                 x[n..].copy_from_slice(a);
+                zero(&self.ignored, &mut x[..n]);
                 normalise(x, &self.norm.in_mean, &self.norm.in_std);
                 let y = &mut self.targets[k * n..(k + 1) * n];
                 for j in 0..n {
-                    y[j] = (s1[j] - s[j] - self.norm.out_mean[j]) / self.norm.out_std[j];
+                    y[j] = s1[j] - s[j];
+                }
+                zero(&self.ignored, y);
+                for j in 0..n {
+                    y[j] = (y[j] - self.norm.out_mean[j]) / self.norm.out_std[j];
                 }
             }
             loss.add(fit_batch(
@@ -206,8 +236,8 @@ impl ForwardDynamics {
         let y = self.net.forward(&self.inputs, count);
         for k in 0..count {
             for j in 0..n {
-                out[k * n + j] =
-                    state[j] + self.norm.out_mean[j] + self.norm.out_std[j] * y[k * n + j];
+                let delta = self.norm.out_mean[j] + self.norm.out_std[j] * y[k * n + j];
+                out[k * n + j] = state[j] + self.keep[j] * delta;
             }
         }
         debug_assert_eq!(actions.len(), count * m);
@@ -220,12 +250,14 @@ impl ForwardDynamics {
         self.inputs.resize(copies * (n + m), 0.0);
         for x in self.inputs.chunks_exact_mut(n + m) {
             x[..n].copy_from_slice(state);
+            zero(&self.ignored, &mut x[..n]);
             x[n..].copy_from_slice(action);
             normalise(x, &self.norm.in_mean, &self.norm.in_std);
         }
         let y = self.net.forward(&self.inputs, copies.max(1));
         for j in 0..n {
-            next[j] = state[j] + self.norm.out_mean[j] + self.norm.out_std[j] * y[j];
+            let delta = self.norm.out_mean[j] + self.norm.out_std[j] * y[j];
+            next[j] = state[j] + self.keep[j] * delta;
         }
     }
 
@@ -237,7 +269,7 @@ impl ForwardDynamics {
         let k = rows.len() / n;
         self.grad.resize(k * n, 0.0);
         for (g, (r, j)) in self.grad.iter_mut().zip(rows.iter().zip((0..n).cycle())) {
-            *g = r * self.norm.out_std[j];
+            *g = r * self.norm.out_std[j] * self.keep[j];
         }
         let dx = self.net.backward(&self.grad);
         for i in 0..k {
@@ -256,6 +288,7 @@ impl ForwardDynamics {
             .zip(actions.chunks_exact(m))
         {
             x[..n].copy_from_slice(state);
+            zero(&self.ignored, &mut x[..n]);
             x[n..].copy_from_slice(a);
             normalise(x, &self.norm.in_mean, &self.norm.in_std);
         }
@@ -308,6 +341,13 @@ impl ForwardDynamics {
             out_std: d.to_vec(),
         };
         Ok(())
+    }
+}
+
+/// Sets the `ignored` components of `x` to 0.
+fn zero(ignored: &[usize], x: &mut [f32]) {
+    for &i in ignored {
+        x[i] = 0.0;
     }
 }
 

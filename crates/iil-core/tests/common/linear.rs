@@ -14,6 +14,7 @@ pub fn dynamics_config(hidden: &[usize]) -> DynamicsConfig {
         pretraining_steps: 200,
         pretraining_iterations: 300,
         episode_iterations: 20,
+        ignored_components: Vec::new(),
     }
 }
 
