@@ -209,13 +209,10 @@ impl ForwardDynamics {
                 zero(&self.ignored, &mut x[..n]);
                 normalise(x, &self.norm.in_mean, &self.norm.in_std);
                 let y = &mut self.targets[k * n..(k + 1) * n];
-                for j in 0..n {
-                    y[j] = s1[j] - s[j];
+                for ((y, (x1, x)), keep) in y.iter_mut().zip(s1.iter().zip(s)).zip(&self.keep) {
+                    *y = keep * (x1 - x);
                 }
-                zero(&self.ignored, y);
-                for j in 0..n {
-                    y[j] = (y[j] - self.norm.out_mean[j]) / self.norm.out_std[j];
-                }
+                normalise(y, &self.norm.out_mean, &self.norm.out_std);
             }
             loss.add(fit_batch(
                 &mut self.net,
