@@ -3,29 +3,19 @@
 //! The workhorse is [`accumulate_row`]: a row of `c` gains `Σ_p a(i, p) · b[p]` over the
 //! contiguous rows of `b`, with a block of sums held in registers. A transposed `b` (the
 //! `x · Wᵀ` of a linear layer) is first transposed into a stack buffer when enough rows of `a`
-//! share it; otherwise its rows are contiguous dot products.
+//! share it; otherwise its rows are contiguous dot products. A product with few columns but
+//! many rows (a first layer's weight gradient) is computed as `cᵀ = bᵀ · aᵀ` and transposed
+//! back. Each case is covered by the product test in `gemm.rs`.
 
 use super::gemm::Mat;
+use super::simd::multiversion;
 use std::mem::MaybeUninit;
 
-/// `c = a · b + beta · c`; `c` is row-major `m × n`.
-///
-/// On x86-64 CPUs with AVX2 and FMA (checked at run time, as matrixmultiply does) the loops
-/// are compiled for them; the portable build targets SSE2 only.
-pub(crate) fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-        // SAFETY: the CPU has the features `small_gemm_avx2` is compiled for.
-        return unsafe { small_gemm_avx2(c, a, b, beta) };
+multiversion! {
+    /// `c = a · b + beta · c`; `c` is row-major `m × n`.
+    pub(crate) fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+        small_gemm_portable(c, a, b, beta)
     }
-    small_gemm_portable(c, a, b, beta)
-}
-
-/// [`small_gemm_portable`] compiled for AVX2 + FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn small_gemm_avx2(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
-    small_gemm_portable(c, a, b, beta)
 }
 
 /// Largest transposed `b` (in values) that is repacked on the stack (16 KiB).
