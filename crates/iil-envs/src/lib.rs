@@ -18,18 +18,25 @@
 //! println!("expert return {episode_return}");
 //! ```
 
+pub mod cartpole;
 mod env;
 mod error;
 pub mod feedback;
+mod frame_png;
+pub mod kuka;
 mod lander;
 mod options;
+pub mod reacher;
 mod registry;
+mod sample;
 mod space;
 
 pub use env::{Env, EnvSpec, Step};
 pub use error::EnvError;
 pub use feedback::{ActionCorrection, FeatureCorrection, FeedbackMap, Key, Keys};
+pub use frame_png::write_png;
 pub use lander::{LanderOptions, LunarLander};
 pub use options::{Options, episode_options, merge_options, parse_options};
 pub use registry::{REGISTRY, Registration, ids, make};
+pub use sample::sample_action;
 pub use space::{Action, Image, Observation, Space};

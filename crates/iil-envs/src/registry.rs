@@ -1,6 +1,6 @@
 //! Every env by id: `make("CartPole-v0", &options)`.
 
-use crate::{Env, EnvError, Options};
+use crate::{Env, EnvError, Options, cartpole::CartPole, reacher::Reacher};
 
 /// One registered env id.
 pub struct Registration {
@@ -12,6 +12,36 @@ pub struct Registration {
 
 /// All registered envs, in a stable order.
 pub const REGISTRY: &[Registration] = &[
+    Registration {
+        id: "CartPole-v0",
+        summary: "cart-pole on rapier2d, Discrete(2), 200 steps",
+        make: CartPole::v0,
+    },
+    Registration {
+        id: "CartPole-v1",
+        summary: "cart-pole on rapier2d, Discrete(2), 500 steps",
+        make: CartPole::v1,
+    },
+    Registration {
+        id: crate::reacher::REACHER_ID,
+        summary: "two-link arm reaching a random target (Gymnasium Reacher-v5 on rapier2d)",
+        make: Reacher::make_standard,
+    },
+    Registration {
+        id: crate::reacher::REACHER_FIXED_GOAL_ID,
+        summary: "Reacher-v5 with the target fixed at (0.1, 0.1) and hidden from the agent",
+        make: Reacher::make_fixed_goal,
+    },
+    Registration {
+        id: "KukaReach-v0",
+        summary: "KUKA iiwa reaches one of 4 targets from camera images, Discrete(6) tip moves",
+        make: crate::kuka::make_discrete,
+    },
+    Registration {
+        id: "KukaReachContinuous-v0",
+        summary: "KUKA iiwa reaches one of 4 targets from camera images, Box(3) tip velocity",
+        make: crate::kuka::make_continuous,
+    },
     Registration {
         id: "LunarLander-v3",
         summary: "Gymnasium's lunar lander on rapier2d, Discrete(4) engines",
