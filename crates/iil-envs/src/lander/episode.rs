@@ -9,7 +9,7 @@ use super::LanderOptions;
 use super::engines::{Throttle, Wind, main_engine, side_engine};
 use super::reward::{Outcome, RestClock, fuel_cost, observe, shaping};
 use super::terrain::Terrain;
-use super::world::{SCALE, World};
+use super::world::{FPS, SCALE, World};
 
 /// The bound of each component of the random force on the lander during the reset step (N).
 const INITIAL_RANDOM: f32 = 1000.0;
@@ -98,10 +98,11 @@ impl Episode {
                 dispersion,
             ));
         }
+        // As a force over the step: rapier's multibodies take forces, not velocity changes.
         for i in impulses {
             self.world
                 .lander_mut()
-                .apply_impulse_at_point(i.impulse, i.point, true);
+                .add_force_at_point(i.impulse * FPS, i.point, true);
         }
 
         self.world.step();

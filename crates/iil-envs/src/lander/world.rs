@@ -3,7 +3,7 @@
 
 use rapier2d::prelude::*;
 
-use super::legs::{leg_anchor, reference_angle};
+use super::legs::{LegJoints, leg_anchor, reference_angle};
 use super::terrain::Terrain;
 
 /// Pixels per metre.
@@ -78,14 +78,12 @@ pub(super) struct World {
     pub(super) physics: PhysicsWorld,
     pub(super) lander: RigidBodyHandle,
     pub(super) legs: [RigidBodyHandle; 2],
-    pub(super) joints: [ImpulseJointHandle; 2],
+    pub(super) joints: LegJoints,
     pub(super) lander_collider: ColliderHandle,
     pub(super) leg_colliders: [ColliderHandle; 2],
     pub(super) ground: [ColliderHandle; 2],
     /// The lander's angle, unwrapped (Box2D's angle is not reduced to (−π, π]).
     pub(super) angle: f32,
-    /// Whether the legs are assembled (after the first step).
-    pub(super) assembled: bool,
 }
 
 impl World {
@@ -186,22 +184,19 @@ impl World {
             physics,
             lander,
             legs,
-            joints: [joints[0], joints[1]],
+            joints: LegJoints::Assembling([joints[0], joints[1]]),
             lander_collider,
             leg_colliders,
             ground: [base, surface],
             angle: 0.0,
-            assembled: false,
         }
     }
 
     /// Advances 1/FPS s; forces added before are applied during this step only. The first
     /// step ends with the legs' assembly.
     pub fn step(&mut self) {
-        if self.assembled {
-            self.drive_legs();
-        }
         self.physics.step();
+        self.sync_velocities();
         for handle in self.bodies() {
             let body = &mut self.physics.bodies[handle];
             body.reset_forces(false);
@@ -211,7 +206,7 @@ impl World {
         let turn = (wrapped - self.angle + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
             - std::f32::consts::PI;
         self.angle += turn;
-        if !self.assembled {
+        if matches!(self.joints, LegJoints::Assembling(_)) {
             self.assemble_legs();
         }
     }

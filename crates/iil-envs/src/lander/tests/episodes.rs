@@ -117,10 +117,14 @@ fn expert_episode(env: &mut LunarLander, seed: u64) -> (f64, usize, f64) {
     }
 }
 
-/// Not a pass/fail test of the threshold (see the module docs): prints the expert's figures
-/// and checks that it never crashes.
+/// Gymnasium's heuristic solves both ids here as on Box2D (seeds 0–99; Gymnasium: 252.8 and
+/// 280.3, see the module docs), landing at rest rather than running out the clock.
 #[test]
-fn expert_lands_without_crashing() {
+#[cfg_attr(
+    debug_assertions,
+    ignore = "200 episodes of physics: run with --release"
+)]
+fn expert_solves_both_ids() {
     for continuous in [false, true] {
         let mut env = lander(continuous);
         let (mut sum, mut len, mut crashed, mut landed) = (0.0, 0, 0, 0);
@@ -131,12 +135,14 @@ fn expert_lands_without_crashing() {
             crashed += usize::from(last == -100.0);
             landed += usize::from(last == 100.0);
         }
+        let mean = sum / 100.0;
         println!(
-            "expert continuous={continuous}: mean return {:.1}, mean length {:.1}, \
+            "expert continuous={continuous}: mean return {mean:.1}, mean length {:.1}, \
              crashes {crashed}, at rest {landed}",
-            sum / 100.0,
             len as f64 / 100.0
         );
-        assert!(crashed <= 15, "{crashed} crashes");
+        assert!(mean >= SOLVED_THRESHOLD, "mean return {mean}");
+        assert!(landed >= 90, "{landed} at rest");
+        assert!(crashed <= 10, "{crashed} crashes");
     }
 }

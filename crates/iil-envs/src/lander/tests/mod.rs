@@ -57,7 +57,9 @@ fn free_fall_accelerates_at_gravity() {
     let (before, mass) = (world.momentum(), world.total_mass());
     env.step(&Action::Discrete(0)).unwrap();
     let dp = (env.episode.world.momentum() - before) / (mass * 0.02);
-    assert!((dp - Vector::new(0.0, -5.0)).length() < 1e-3, "{dp:?}");
+    // The legs swing in to their limits in this step: the multibody's integration keeps the
+    // momentum to 0.05 %.
+    assert!((dp - Vector::new(0.0, -5.0)).length() < 5e-3, "{dp:?}");
 }
 
 /// The momentum an action adds in one step, relative to doing nothing (same dispersion draws).
@@ -276,4 +278,48 @@ fn reset_gives_box2d_initial_spin_and_assembled_legs() {
         ratios.iter().all(|r| (-0.14..=-0.04).contains(r)),
         "{ratios:?}"
     );
+}
+
+#[test]
+fn a_landed_lander_comes_to_rest_and_gets_100() {
+    for continuous in [false, true] {
+        let mut env = placed(
+            continuous,
+            BodyState {
+                linvel: Vector::new(0.0, -0.5),
+                ..at(10.0, STANDING_Y + 0.1)
+            },
+        );
+        let idle = if continuous {
+            Action::Continuous(vec![-1.0, 0.0])
+        } else {
+            Action::Discrete(0)
+        };
+        let mut last = None;
+        for t in 1..=150 {
+            let s = env.step(&idle).unwrap();
+            if s.done() {
+                last = Some((t, s));
+                break;
+            }
+        }
+        let (t, s) = last.expect("the episode ended");
+        println!("continuous={continuous}: at rest after {t} steps");
+        assert!(s.terminated && !s.truncated, "{s:?}");
+        assert_eq!(s.reward, 100.0);
+        assert_eq!(&vector(&s.obs)[6..], &[1.0, 1.0], "standing on both legs");
+        assert!(env.state()[13] >= 0.5, "0.5 s at rest");
+        assert!(
+            env.episode
+                .world
+                .speeds()
+                .iter()
+                .all(|&(v, w)| v < 0.01 && w < 0.035)
+        );
+        // Legs against their retracted limits, as in Box2D (0.4 rad; Box2D: 0.394–0.397).
+        for a in env.episode.world.leg_angles() {
+            assert!((a.abs() - 0.4).abs() < 0.01, "{a}");
+        }
+        assert!(t < 100, "{t}");
+    }
 }
