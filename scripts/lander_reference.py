@@ -2,7 +2,7 @@
 
 Run: /work/venv/bin/python scripts/lander_reference.py
 Prints, for LunarLander-v3 and LunarLanderContinuous-v3, Gymnasium's `heuristic` over seeds
-0-99 (mean return, mean length, episodes ending at rest with +100), the reset state's
+0-99 (mean return, mean length, episodes ending at rest with +100, crashes with -100), the reset state's
 spin-to-push ratio w/vx and leg joint angles, and the free fall from rest at the top to the
 first leg contact.
 """
@@ -14,7 +14,7 @@ from gymnasium.envs.box2d.lunar_lander import heuristic
 
 def heuristic_returns(env_id):
     env = gym.make(env_id)
-    returns, lengths, landed = [], [], 0
+    returns, lengths, landed, crashed = [], [], 0, 0
     for seed in range(100):
         s, _ = env.reset(seed=seed)
         total, n = 0.0, 0
@@ -27,9 +27,10 @@ def heuristic_returns(env_id):
         returns.append(total)
         lengths.append(n)
         landed += r == 100
+        crashed += r == -100
     print(f"{env_id}: heuristic mean return {np.mean(returns):.1f} "
           f"(min {np.min(returns):.1f}), mean length {np.mean(lengths):.1f}, "
-          f"at rest +100: {landed}/100")
+          f"at rest +100: {landed}/100, crashes: {crashed}/100")
 
 
 def reset_state():

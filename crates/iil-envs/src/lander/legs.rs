@@ -1,5 +1,5 @@
-//! The legs: their joints' limits, Box2D's assembly of the joints during the reset step, and
-//! the legs' motors.
+//! The legs: Box2D's assembly of their joints during the reset step, then multibody joints
+//! with Box2D's limits and motors.
 
 use rapier2d::prelude::*;
 

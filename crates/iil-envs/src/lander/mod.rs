@@ -1,6 +1,6 @@
 //! Lunar lander on rapier2d: `LunarLander-v3` and `LunarLanderContinuous-v3`.
 //!
-//! Files: `world` (bodies, contacts), `legs` (joints, assembly, motors), `terrain`, `engines` (impulses, wind),
+//! Files: `world` (bodies, contacts), `legs` (assembly, multibody joints with limits and motors), `terrain`, `engines` (impulses, wind),
 //! `reward` (observation, shaping, termination, rest rule), `episode` (one step), `expert`,
 //! `feedback`.
 
@@ -148,29 +148,38 @@ impl LanderOptions {
 /// | `turbulence_power` | 1.5 | N·m |
 ///
 /// ## Expert and feedback
-/// The expert is Gymnasium's `heuristic`, unchanged, on the observation (it lands here, but
-/// see the measured returns below). Feedback: see
+/// The expert is Gymnasium's `heuristic`, unchanged, on the observation; it solves both ids
+/// here as on Box2D (measured below). Feedback: see
 /// `feedback.rs` (`envs.md`): continuous UP/DOWN → main ±1, LEFT/RIGHT → lateral ∓/±1;
 /// discrete DOWN → 0, LEFT → 1, UP → 2, RIGHT → 3; state space φ = (obs[3], obs[5]).
 ///
 /// ## Physics: rapier instead of Box2D
-/// Same bodies, masses (lander 4.817 kg, legs 0.0711 kg), joints and limits, friction
-/// (geometric mean, as Box2D), engine impulses and their points, 1 physics step per 0.02 s
-/// (Box2D's 180/60 iterations become 4 rapier substeps of 10 sweeps, joints warm-started;
-/// about 13 µs per step, Gymnasium's is about 40 µs on the same machine). Where the
+/// Same bodies, masses (lander 4.817 kg, legs 0.0711 kg), joints, limits and motors, densities,
+/// friction (geometric mean, as Box2D) and restitution 0, engine impulses and their points,
+/// 1 physics step per 0.02 s (Box2D's 180/60 iterations become 4 rapier substeps of 10
+/// sweeps; 14–19 µs per step under a random policy, `cargo bench -p iil-envs --bench
+/// env_steps -- LunarLander`; Gymnasium's is about 40 µs on the same machine). Where the
 /// engines differ:
 /// - Leg assembly: Gymnasium creates the legs 0.6 m from their joints and Box2D assembles them
 ///   in the reset step, solving its velocities with the legs hanging and then moving them to
 ///   ≈ 0.542 rad. This port does the same explicitly, so the reset's spin follows the push as
 ///   in Box2D: ω/vx = −0.113 for most seeds here (−0.06 … −0.114, mean −0.106 over 17
 ///   seeds), −0.1133 for every seed in Gymnasium.
-/// - Leg motors: in flight rapier's joint motor is Box2D's (0.3 rad/s towards the retracted
-///   limit, at most 40 N·m). Rapier's torque-limited motors do not resist loads that come
-///   through the joint's point constraint, so near the ground the motor is its saturated
-///   torque, 40 N·m towards the retracted limit (what Box2D's gives a loaded leg). This
-///   holds the lander up, but a standing lander keeps jittering (speeds of a few cm/s and
-///   tenths of rad/s, above the rest thresholds), so in practice it never meets the rest
-///   rule (+100) and a landed episode runs to the 1000-step limit.
+/// - Leg joints: after the reset step the legs hang on rapier multibody (reduced-coordinate)
+///   revolute joints carrying Box2D's limits and motor (0.3 rad/s towards the retracted limit,
+///   at most 40 N·m). With rapier's impulse joints the solver does not converge for legs this
+///   light (1.4 % of the mass, 0.9 m from their joints): even 50 sweeps per substep let the
+///   legs fold under the standing lander's weight until the body touches down (Box2D holds it
+///   with the same 40 N·m). In reduced coordinates the joints hold exactly, and a landed lander
+///   comes to rest with its legs against their retracted limits (0.400 rad; Box2D 0.394–0.397,
+///   its limit slop) and the motors saturated, as in Box2D, so the rest rule fires.
+/// - Engine impulses act as forces over the step (impulse × 50 Hz): a rapier multibody takes
+///   forces, not velocity changes. The step's momentum change is the impulse, as in Box2D; the
+///   displacement within the step is 3/8 · impulse/mass · 0.02 s shorter (≤ 3 mm for the
+///   main engine) because rapier spreads the force over its 4 substeps.
+/// - Rapier writes a multibody's velocities into its bodies one substep early; this port
+///   reads them from the multibody after each step (otherwise a step would show 3/4 of its
+///   gravity), and gives the root its angle, which rapier 2D does not take from the body.
 /// - Contacts count from 0.02 m (Box2D's two polygon skins), read from the contacts found at
 ///   the start of the step, as Box2D's listener; rapier lets shapes rest in contact where
 ///   Box2D keeps them ≈ 0.015 m apart.
@@ -180,9 +189,11 @@ impl LanderOptions {
 /// | figure | Gymnasium (Box2D) | here |
 /// |--------|-------------------|------|
 /// | free fall from rest at the top: first leg contact | 68–69 steps, crash next step | 70 steps, crash next step |
-/// | side engine, one step from rest: Δω | −0.099 rad/s | ∓0.100 rad/s |
-/// | heuristic, seeds 0–99, `LunarLander-v3` | mean 252.8, 253 steps, 95 at rest | mean 151.9, 948 steps, 0 at rest, 7 crashes |
-/// | heuristic, seeds 0–99, `LunarLanderContinuous-v3` | mean 280.3, 207 steps, 99 at rest | mean 181.6, 1000 steps, 0 at rest, 0 crashes |
+/// | side engine, one step from rest: Δω | −0.099 rad/s | +0.105 (left), −0.094 (right) rad/s, one dispersion draw |
+/// | standing on flat ground from 0.1 m above at −0.5 m/s: at rest (+100) | — | after 63 steps |
+/// | heuristic, seeds 0–99, `LunarLander-v3` | mean 252.8, 253 steps, 95 at rest, 4 crashes | mean 246.9, 248 steps, 95 at rest, 5 crashes |
+/// | heuristic, seeds 0–99, `LunarLanderContinuous-v3` | mean 280.3, 207 steps, 99 at rest, 1 crash | mean 282.8, 206 steps, 100 at rest, 0 crashes |
+/// | random policy, 300 episodes: observation extremes (angle, angular velocity) | ±3.8, −7.0 … 6.3 | −4.5 … 5.0, −8.3 … 8.9 (inside the Box, as Gymnasium's) |
 ///
 /// ## Version history
 /// v3 as Gymnasium 1.4 (observation bounds ±2.5, ±10, ±2π; wind phases drawn per reset).

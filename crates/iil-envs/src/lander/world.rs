@@ -1,5 +1,6 @@
 //! The lander's rapier world: the terrain, the lander body and its two legs on motorised
-//! revolute joints, built as Gymnasium's `LunarLander.reset` builds its Box2D world.
+//! revolute joints (locked for the reset step, then multibody joints, see `legs`), built as
+//! Gymnasium's `LunarLander.reset` builds its Box2D world.
 
 use rapier2d::prelude::*;
 
@@ -42,8 +43,9 @@ const BASE_FRICTION: f32 = 0.2;
 const TOUCH_DISTANCE: f32 = 0.02;
 /// Rapier substeps per 0.02 s step (see [`integration_parameters`]).
 const SOLVER_ITERATIONS: usize = 4;
-/// Gauss-Seidel sweeps per substep: the light legs (1.4 % of the mass) between the lander and
-/// the ground need them to converge (fewer leave the standing lander visibly jittering).
+/// Gauss-Seidel sweeps per substep: the contacts of the light legs (1.4 % of the mass) between
+/// the lander and the ground need them to converge (with 4 a standing lander keeps jittering
+/// above the rest thresholds, and the heuristic's mean return drops to 146).
 const PGS_ITERATIONS: usize = 10;
 const GROUND: Group = Group::GROUP_1;
 const LANDER: Group = Group::GROUP_5;
@@ -51,8 +53,7 @@ const LEGS: Group = Group::GROUP_6;
 
 /// Box2D steps once per 0.02 s with 180 velocity and 60 position iterations: joints and
 /// contacts are solved to convergence. Rapier's equivalent is a few TGS substeps of several
-/// sweeps each, with warm-started joints; contact recycling is off so contact distances are
-/// always current.
+/// sweeps each; contact recycling is off so contact distances are always current.
 fn integration_parameters() -> IntegrationParameters {
     IntegrationParameters {
         dt: 1.0 / FPS,

@@ -112,6 +112,7 @@ fn side_engines_push_sideways_and_turn_the_rotated_body() {
             assert!(cos > 7f32.to_radians().cos(), "{angle} {action}: {dp:?}");
             assert!((0.6 * 0.3..=0.6 * 0.5).contains(&dp.length()), "{dp:?}");
             // The right engine (3) turns the lander clockwise, the left one anticlockwise.
+            println!("side engine {action} at angle {angle}: dw {dw:.4} rad/s");
             assert!(dw * direction < 0.0, "{angle} {action}: {dw}");
         }
     }
