@@ -158,8 +158,8 @@ impl LanderOptions {
 /// friction (geometric mean, as Box2D) and restitution 0, engine impulses and their points,
 /// 1 physics step per 0.02 s (Box2D's 180/60 iterations become 4 rapier substeps of 10
 /// sweeps; 14–19 µs per step under a random policy, `cargo bench -p iil-envs --bench
-/// env_steps -- LunarLander`; Gymnasium's is about 40 µs on the same machine). Where the
-/// engines differ:
+/// env_steps -- LunarLander`, 19–22 µs under the heuristic, `--bench lander`, on a shared
+/// machine; Gymnasium's is about 40 µs on the same machine). Where the engines differ:
 /// - Leg assembly: Gymnasium creates the legs 0.6 m from their joints and Box2D assembles them
 ///   in the reset step, solving its velocities with the legs hanging and then moving them to
 ///   ≈ 0.542 rad. This port does the same explicitly, so the reset's spin follows the push as
