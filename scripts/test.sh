@@ -20,6 +20,9 @@ echo "== Python: build iil into the venv"
 VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" maturin develop --release --quiet \
   --manifest-path crates/iil-py/Cargo.toml
 
+echo "== Python: the stubs match the extension module (mypy.stubtest)"
+"$venv/bin/python" -m mypy.stubtest iil._iil
+
 echo "== Python: pytest tests/python"
 set +e
 "$venv/bin/python" -m pytest -q tests/python

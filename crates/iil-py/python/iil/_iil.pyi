@@ -1,15 +1,17 @@
 """Type stubs of the Rust extension module iil._iil (kept honest by mypy.stubtest)."""
 
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = ["__version__", "Env", "make", "ids"]
 
-Obs = npt.NDArray[np.float32] | npt.NDArray[np.uint8]
-Action = int | npt.NDArray[np.float32]
+_Obs = npt.NDArray[np.float32] | npt.NDArray[np.uint8]
+_Action = int | npt.NDArray[np.float32]
 
+@final
 class Env:
     """An iil environment with Gymnasium's calling conventions."""
 
@@ -29,12 +31,12 @@ class Env:
     def state_names(self) -> list[str]: ...
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[Obs, dict[str, Any]]: ...
+    ) -> tuple[_Obs, dict[str, Any]]: ...
     def step(
         self, action: int | Any
-    ) -> tuple[Obs, float, bool, bool, dict[str, float]]: ...
+    ) -> tuple[_Obs, float, bool, bool, dict[str, float]]: ...
     def state(self) -> npt.NDArray[np.float32]: ...
-    def expert(self) -> Action: ...
+    def expert(self) -> _Action: ...
     def clone(self) -> Env: ...
 
 def make(id: str, options: dict[str, Any] | None = None) -> Env: ...
