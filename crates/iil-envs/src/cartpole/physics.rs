@@ -1,5 +1,13 @@
-//! The cart-pole as a rapier2d world: a fixed rail, the cart on a prismatic joint along x, the
-//! pole on a revolute joint at the cart's centre. `build` makes the world, `step` advances it.
+//! The cart-pole as a rapier2d world: the cart a body whose vertical motion and rotation are
+//! locked (a frictionless rail), the pole on a revolute joint at the cart's centre. `build` makes
+//! the world, `step` advances it, `state` reads it.
+//!
+//! Rapier integrates each sub-step as "kick, then drift" (symplectic Euler), first order: its
+//! error grows like the sub-step h = `TAU / SUBSTEPS`. Started half a drift late, the same
+//! sequence of kicks and drifts is the drift–kick–drift leapfrog (Störmer–Verlet), second
+//! order: so from its first step the world runs with its positions h/2 ahead of the state's
+//! time (moved there by `stagger`), each kick then spans exactly one sub-step of the held push,
+//! and `state` reads the positions h/2 of drift back.
 
 use rapier2d::prelude::*;
 
@@ -15,14 +23,17 @@ pub(crate) const POLE_HALF_LENGTH: f32 = 0.5;
 pub(crate) const FORCE_MAG: f32 = 10.0;
 /// Simulated seconds per env step.
 pub(crate) const TAU: f32 = 0.02;
-/// Solver sub-steps of the one rapier step per env step (the env's doc comment says why 16).
-pub(crate) const SUBSTEPS: usize = 16;
+/// Solver sub-steps of the one rapier step per env step (the env's doc comment says why 4).
+pub(crate) const SUBSTEPS: usize = 4;
+/// The length h of one sub-step (s).
+const SUBSTEP: f32 = TAU / SUBSTEPS as f32;
 
 /// The physical state `[x, x_dot, theta, theta_dot]`, theta = 0 upright, positive towards +x.
 pub(crate) type CartPoleState = [f32; 4];
 
-/// The rapier world of one cart-pole. `Clone` is a full snapshot: the bodies, the joints with
-/// their warm-start impulses, the islands; only the pipeline's scratch buffers are made afresh.
+/// The rapier world of one cart-pole. `Clone` is a full snapshot: the bodies, the joint with
+/// its warm-start impulses, the islands, the last push; only the pipeline's scratch buffers are
+/// made afresh.
 pub(crate) struct CartPolePhysics {
     integration_parameters: IntegrationParameters,
     pipeline: PhysicsPipeline,
@@ -37,6 +48,8 @@ pub(crate) struct CartPolePhysics {
     ccd_solver: CCDSolver,
     cart: RigidBodyHandle,
     pole: RigidBodyHandle,
+    /// Whether the positions are h/2 of drift ahead of the state (from the first step on).
+    staggered: bool,
 }
 
 impl Clone for CartPolePhysics {
@@ -55,40 +68,32 @@ impl Clone for CartPolePhysics {
             ccd_solver: self.ccd_solver.clone(),
             cart: self.cart,
             pole: self.pole,
+            staggered: self.staggered,
         }
     }
 }
 
 impl CartPolePhysics {
     /// Builds the rail, cart and pole in `state`.
-    pub(crate) fn build([x, x_dot, theta, theta_dot]: CartPoleState) -> Self {
+    pub(crate) fn build(state: CartPoleState) -> Self {
         let mut bodies = RigidBodySet::new();
         let mut impulse_joints = ImpulseJointSet::new();
 
-        let rail = bodies.insert(RigidBodyBuilder::fixed());
-        // The cart's rotation is locked by its joint; its inertia only has to be positive.
+        // The rail: the cart moves along x only. Locked axes are exact (the solver gives the
+        // cart no inverse mass along y nor about z), where a prismatic joint to a fixed body
+        // would be one more soft constraint to solve every sub-step. The cart's inertia only
+        // has to be positive.
         let cart = bodies.insert(
             RigidBodyBuilder::dynamic()
-                .translation(Vector::new(x, 0.0))
-                .linvel(Vector::new(x_dot, 0.0))
+                .locked_axes(LockedAxes::TRANSLATION_LOCKED_Y | LockedAxes::ROTATION_LOCKED)
                 .additional_mass_properties(MassProperties::new(Vector::ZERO, CART_MASS, 1.0))
                 .can_sleep(false),
         );
         // A uniform rod of length 2l standing on the pivot: centre of mass l above it,
-        // inertia m (2l)² / 12 about that centre. Rapier's angles are counter-clockwise and
-        // theta leans the pole towards +x (clockwise), so the body's angle is −theta; its
-        // linear velocity is that of its centre of mass.
+        // inertia m (2l)² / 12 about that centre.
         let l = POLE_HALF_LENGTH;
-        let (sin, cos) = theta.sin_cos();
         let pole = bodies.insert(
             RigidBodyBuilder::dynamic()
-                .translation(Vector::new(x, 0.0))
-                .rotation(-theta)
-                .linvel(Vector::new(
-                    x_dot + l * theta_dot * cos,
-                    -l * theta_dot * sin,
-                ))
-                .angvel(-theta_dot)
                 .additional_mass_properties(MassProperties::new(
                     Vector::new(0.0, l),
                     POLE_MASS,
@@ -96,16 +101,17 @@ impl CartPolePhysics {
                 ))
                 .can_sleep(false),
         );
-        impulse_joints.insert(rail, cart, PrismaticJointBuilder::new(Vector::X), true);
+        place(&mut bodies, (cart, pole), state);
         impulse_joints.insert(cart, pole, RevoluteJointBuilder::new(), true);
 
-        // No stabilization pass: with no contacts it only takes the joints' position-correction
-        // velocity back out, and measured it made the cart-pole less faithful (3.5e-2 rad off
-        // over a fall, against 5.2e-3 without) at 15% more time per step.
+        // No stabilization pass: with no contacts it only takes the joint's position-correction
+        // velocity back out, and measured it made the cart-pole less faithful. No CCD: there
+        // are no colliders.
         let integration_parameters = IntegrationParameters {
             dt: TAU,
             num_solver_iterations: SUBSTEPS,
             num_internal_stabilization_iterations: 0,
+            max_ccd_substeps: 0,
             ..IntegrationParameters::default()
         };
 
@@ -123,22 +129,32 @@ impl CartPolePhysics {
             ccd_solver: CCDSolver::new(),
             cart,
             pole,
+            staggered: false,
         }
     }
 
     /// The state `[x, x_dot, theta, theta_dot]`.
     pub(crate) fn state(&self) -> CartPoleState {
         let (cart, pole) = (&self.bodies[self.cart], &self.bodies[self.pole]);
-        [
+        let [x, x_dot, theta, theta_dot] = [
             cart.translation().x,
             cart.linvel().x,
             -pole.rotation().angle(),
             -pole.angvel(),
-        ]
+        ];
+        if self.staggered {
+            let back = -0.5 * SUBSTEP;
+            [x + back * x_dot, x_dot, theta + back * theta_dot, theta_dot]
+        } else {
+            [x, x_dot, theta, theta_dot]
+        }
     }
 
     /// Holds `force` (N, along +x) on the cart for one env step of `TAU` seconds.
     pub(crate) fn step(&mut self, force: f32) {
+        if !self.staggered {
+            self.stagger();
+        }
         let cart = &mut self.bodies[self.cart];
         cart.reset_forces(false);
         cart.add_force(Vector::new(force, 0.0), true);
@@ -158,6 +174,48 @@ impl CartPolePhysics {
             &(),
         );
     }
+
+    /// Drifts the positions h/2 ahead at the current velocities: the leapfrog's opening half
+    /// drift.
+    fn stagger(&mut self) {
+        let [x, x_dot, theta, theta_dot] = self.state();
+        let ahead = 0.5 * SUBSTEP;
+        let (cart, pole) = (self.cart, self.pole);
+        place(
+            &mut self.bodies,
+            (cart, pole),
+            [
+                x + ahead * x_dot,
+                x_dot,
+                theta + ahead * theta_dot,
+                theta_dot,
+            ],
+        );
+        self.staggered = true;
+    }
+}
+
+/// Puts the cart and the pole in `state`. Rapier's angles are counter-clockwise and theta leans
+/// the pole towards +x (clockwise), so the pole's angle is −theta; its body origin is the pivot
+/// and its linear velocity that of its centre of mass, l above the pivot.
+fn place(
+    bodies: &mut RigidBodySet,
+    (cart, pole): (RigidBodyHandle, RigidBodyHandle),
+    [x, x_dot, theta, theta_dot]: CartPoleState,
+) {
+    let l = POLE_HALF_LENGTH;
+    let (sin, cos) = theta.sin_cos();
+    let cart = &mut bodies[cart];
+    cart.set_translation(Vector::new(x, 0.0), true);
+    cart.set_linvel(Vector::new(x_dot, 0.0), true);
+    let pole = &mut bodies[pole];
+    pole.set_translation(Vector::new(x, 0.0), true);
+    pole.set_rotation(Rotation::new(-theta), true);
+    pole.set_linvel(
+        Vector::new(x_dot + l * theta_dot * cos, -l * theta_dot * sin),
+        true,
+    );
+    pole.set_angvel(-theta_dot, true);
 }
 
 #[cfg(test)]
@@ -176,7 +234,7 @@ mod tests {
             let off_rail = cart.translation().y.abs() + cart.rotation().angle().abs();
             worst = (worst.0.max(gap), worst.1.max(off_rail));
         }
-        // 10 s of pushes that spin the pole over and over: the soft joints give way by < 1 mm.
+        // 10 s of pushes that spin the pole over and over: the soft joint gives way by < 1 mm.
         assert!(worst.0 < 1e-3 && worst.1 < 1e-6, "{worst:?}");
     }
 }
