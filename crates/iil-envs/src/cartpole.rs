@@ -147,8 +147,10 @@ pub struct CartPole {
     spec: EnvSpec,
     options: CartPoleOptions,
     rng: Pcg64,
-    /// The world of the running episode; `None` before the first reset and after the end.
-    physics: Option<CartPolePhysics>,
+    /// The world, built once and restarted by every reset.
+    physics: CartPolePhysics,
+    /// Whether an episode is running (reset and not ended).
+    running: bool,
     /// The last observed state (kept after the episode ends, for `state()` and the expert).
     state: CartPoleState,
     steps: usize,
@@ -185,7 +187,8 @@ impl CartPole {
             },
             options,
             rng: Pcg64::seed_from_u64(0),
-            physics: None,
+            physics: CartPolePhysics::build([0.0; 4]),
+            running: false,
             state: [0.0; 4],
             steps: 0,
         })
@@ -228,31 +231,32 @@ impl Env for CartPole {
             self.rng = Pcg64::seed_from_u64(seed);
         }
         self.state = self.draw(start);
-        self.physics = Some(CartPolePhysics::build(self.state));
+        self.physics.restart(self.state);
+        self.running = true;
         self.steps = 0;
         Ok(Observation::Vector(self.state.to_vec()))
     }
 
     fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
         self.spec.action_space.check_action(self.spec.id, action)?;
-        let physics = self.physics.as_mut().ok_or_else(|| EnvError::NeedsReset {
-            env: self.spec.id.to_string(),
-        })?;
+        if !self.running {
+            return Err(EnvError::NeedsReset {
+                env: self.spec.id.to_string(),
+            });
+        }
         let force = if *action == Action::Discrete(1) {
             FORCE_MAG
         } else {
             -FORCE_MAG
         };
-        physics.step(force);
-        self.state = physics.state();
+        self.physics.step(force);
+        self.state = self.physics.state();
         self.steps += 1;
         let [x, _, theta, _] = self.state;
         let terminated = !(-X_THRESHOLD..=X_THRESHOLD).contains(&x)
             || !(-THETA_THRESHOLD..=THETA_THRESHOLD).contains(&theta);
         let truncated = self.steps >= self.spec.max_episode_steps;
-        if terminated || truncated {
-            self.physics = None;
-        }
+        self.running = !(terminated || truncated);
         Ok(Step {
             obs: Observation::Vector(self.state.to_vec()),
             reward: 1.0,

@@ -133,6 +133,13 @@ impl CartPolePhysics {
         }
     }
 
+    /// Puts the cart-pole back in `state`, keeping the world and its buffers: the same as a
+    /// fresh [`Self::build`], bit for bit, without the allocations.
+    pub(crate) fn restart(&mut self, state: CartPoleState) {
+        place(&mut self.bodies, (self.cart, self.pole), state);
+        self.staggered = false;
+    }
+
     /// The state `[x, x_dot, theta, theta_dot]`.
     pub(crate) fn state(&self) -> CartPoleState {
         let (cart, pole) = (&self.bodies[self.cart], &self.bodies[self.pole]);
@@ -221,6 +228,24 @@ fn place(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_restarted_world_runs_as_a_fresh_one() {
+        let mut reused = CartPolePhysics::build([0.3, 0.1, -0.2, 0.5]);
+        for _ in 0..40 {
+            reused.step(FORCE_MAG);
+        }
+        let start = [0.1, -0.2, 0.03, 0.04];
+        reused.restart(start);
+        let mut fresh = CartPolePhysics::build(start);
+        assert_eq!(reused.state(), fresh.state());
+        for k in 0..100 {
+            let force = if k % 3 == 0 { FORCE_MAG } else { -FORCE_MAG };
+            reused.step(force);
+            fresh.step(force);
+            assert_eq!(reused.state(), fresh.state(), "step {k}");
+        }
+    }
 
     #[test]
     fn joints_hold_the_pivot_on_the_cart_and_the_cart_on_the_rail() {
