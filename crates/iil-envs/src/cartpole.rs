@@ -18,16 +18,20 @@
 //! | 3 | pole angular velocity θ̇ | rad/s |
 //!
 //! **Physics.** Gravity 9.8 m/s², cart 1.0 kg, pole a uniform rod of length 1.0 m (l = 0.5)
-//! and mass 0.1 kg, no friction anywhere. The cart is on a prismatic joint to a fixed rail, the
-//! pole on a revolute joint at the cart's centre; no colliders. Both are *impulse* joints:
-//! rapier's multibody (reduced-coordinate) joints were tried first and are no more accurate at
-//! a given sub-step count (both integrate semi-implicitly, to first order), but cost about
-//! twice as much per sub-step (a mass matrix and its LU every sub-step). One rapier step of
-//! 0.02 s with 16 solver sub-steps and no stabilization pass per env step: the first-order lag
-//! shrinks as 1/sub-steps, and the hardest in-episode case of the fidelity test (a start at
-//! θ = 0.15, θ̇ = −0.4 with the expert recovering) is off by 1.3e-2 rad at 8 sub-steps,
-//! 8.8e-3 at 12 and 6.7e-3 at 16; 16 holds the 0.01 rad tolerance with a margin. The soft
-//! joints let the pivot slip off the cart's centre by < 0.1 mm.
+//! and mass 0.1 kg, no friction anywhere, no colliders. The rail is the cart's locked axes
+//! (no vertical motion, no rotation: exact, and one joint fewer to solve than a prismatic joint
+//! to a fixed body, which cost 20% of the step); the pole is on a revolute impulse joint at the
+//! cart's centre. One rapier step of 0.02 s with 4 solver sub-steps and no stabilization pass
+//! per env step, and one world per env, restarted (not rebuilt) by `reset`. Rapier's sub-step
+//! is a kick then a drift (symplectic Euler, first order); the world runs it as the
+//! drift–kick–drift leapfrog (Störmer–Verlet, second order) by keeping its positions half a
+//! sub-step ahead of the state's time — a half drift before the first step, read back when
+//! observing — so each kick spans exactly one sub-step of the held push. Measured on the
+//! falling cases of the fidelity test, the leapfrog is off by 9.3e-3 rad at 2 sub-steps,
+//! 4.2e-3 at 3, 2.3e-3 at 4 and 5.9e-4 at 8 (the plain scheme, in episode: 1.3e-2 at 8
+//! sub-steps, 6.7e-3 at 16); 4 holds the 0.01 rad tolerance with a margin of four. Rapier's multibody (reduced-coordinate) joints were tried and cost about twice as
+//! much per sub-step. The soft joint lets the pivot slip off the cart's centre by < 0.5 mm
+//! (2 sub-steps: 1.7 mm).
 //!
 //! **Reward.** +1 for every step, the terminating step included (Gymnasium's default,
 //! `sutton_barto_reward=False`).
@@ -49,14 +53,18 @@
 //! **Difference from Gymnasium's physics** (measured by `tests::fidelity_*`, 50 steps from the
 //! same states and actions, against the exact ODE of `envs.md` integrated by RK4 at dt/10):
 //!
-//! | Cases | this port | Gymnasium's explicit Euler |
+//! | Cases | this port: θ, x (ẋ, θ̇) | Gymnasium's explicit Euler: θ, x (ẋ, θ̇) |
 //! |---|---|---|
-//! | 12 in-episode runs (4 starts, expert with 0/10/20% flipped pushes, \|θ\| ≤ 0.14) | 6.7e-3 rad, 4.8e-4 m | 6.6e-2 rad, 7.7e-3 m |
-//! | 3 runs where the pole falls over (\|θ\| up to 4.75 rad) | 5.2e-3 rad, 5.7e-3 m | 3.1e-1 rad, 8.2e-2 m |
+//! | 12 in-episode runs (4 starts, expert with 0/10/20% flipped pushes, \|θ\| ≤ 0.14) | 4.9e-5 rad, 5.1e-6 m (1.1e-5 m/s, 2.0e-4 rad/s) | 6.6e-2 rad, 7.7e-3 m (1.2e-2 m/s, 2.6e-1 rad/s) |
+//! | 3 runs where the pole falls over (\|θ\| up to 4.75 rad) | 2.3e-3 rad, 8.4e-5 m (8.4e-4 m/s, 5.9e-3 rad/s) | 3.1e-1 rad, 8.2e-2 m (1.2e-1 m/s, 1.2 rad/s) |
 //!
-//! So this port is about ten times closer to the exact cart-pole than Gymnasium's own
+//! So this port is over a hundred times closer to the exact cart-pole than Gymnasium's own
 //! integration. Reset draws come from our PCG stream, not NumPy's: seeds do not match
 //! Gymnasium's.
+//!
+//! **Speed.** 532k steps per CPU second under a random policy, resets included, against
+//! Gymnasium's 128k: 4.2× (`benchmarks/env_speed.py --seconds 3 --ids CartPole-v1`, a busy
+//! 2-core machine).
 //!
 //! **Expert.** A discrete-time LQR on the model linearised at the upright rest state; it pushes
 //! in the direction of the LQR force. It holds all 500 steps of `CartPole-v1` from every

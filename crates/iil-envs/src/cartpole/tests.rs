@@ -88,13 +88,27 @@ fn angle_difference(a: f64, b: f64) -> f64 {
     (a - b + PI).rem_euclid(2.0 * PI) - PI
 }
 
-/// Largest |Δθ| and |Δx| between `step` and the exact ODE over `cases`, and the largest |θ|
-/// of the exact trajectories.
+/// The largest deviations from the exact ODE over some runs.
+#[derive(Clone, Copy, Debug, Default)]
+struct Deviation {
+    /// Largest |Δθ| (rad), wrapped into [−π, π).
+    theta: f64,
+    /// Largest |Δx| (m).
+    x: f64,
+    /// Largest |Δθ̇| (rad/s).
+    theta_dot: f64,
+    /// Largest |Δẋ| (m/s).
+    x_dot: f64,
+    /// Largest |θ| of the exact trajectories (rad).
+    max_theta: f64,
+}
+
+/// The largest deviations of `step` from the exact ODE over `cases`.
 fn max_deviation(
     cases: Vec<(CartPoleState, Policy)>,
     mut step: impl FnMut(usize, &mut [f64; 4], f64),
-) -> (f64, f64, f64) {
-    let (mut d_theta, mut d_x, mut max_theta) = (0.0f64, 0.0f64, 0.0f64);
+) -> Deviation {
+    let mut d = Deviation::default();
     for (start, mut policy) in cases {
         let mut exact = to_f64(start);
         let mut ours = to_f64(start);
@@ -102,16 +116,18 @@ fn max_deviation(
             let force = f64::from(policy(k, &exact) * FORCE_MAG);
             exact = exact_step(exact, force);
             step(k, &mut ours, force);
-            d_x = d_x.max((ours[0] - exact[0]).abs());
-            d_theta = d_theta.max(angle_difference(ours[2], exact[2]).abs());
-            max_theta = max_theta.max(exact[2].abs());
+            d.x = d.x.max((ours[0] - exact[0]).abs());
+            d.x_dot = d.x_dot.max((ours[1] - exact[1]).abs());
+            d.theta = d.theta.max(angle_difference(ours[2], exact[2]).abs());
+            d.theta_dot = d.theta_dot.max((ours[3] - exact[3]).abs());
+            d.max_theta = d.max_theta.max(exact[2].abs());
         }
     }
-    (d_theta, d_x, max_theta)
+    d
 }
 
 /// [`max_deviation`] of the rapier port, a fresh world per case.
-fn rapier_deviation(cases: Vec<(CartPoleState, Policy)>) -> (f64, f64, f64) {
+fn rapier_deviation(cases: Vec<(CartPoleState, Policy)>) -> Deviation {
     let mut world = CartPolePhysics::build([0.0; 4]);
     max_deviation(cases, |k, s, force| {
         if k == 0 {
@@ -123,37 +139,78 @@ fn rapier_deviation(cases: Vec<(CartPoleState, Policy)>) -> (f64, f64, f64) {
 }
 
 /// [`max_deviation`] of Gymnasium's explicit Euler step.
-fn euler_deviation(cases: Vec<(CartPoleState, Policy)>) -> (f64, f64, f64) {
+fn euler_deviation(cases: Vec<(CartPoleState, Policy)>) -> Deviation {
     max_deviation(cases, |_, s, force| *s = gymnasium_step(*s, force))
+}
+
+/// A line of the deviations, velocities in parentheses.
+fn report(d: &Deviation) -> String {
+    format!(
+        "{:.2e} rad, {:.2e} m ({:.2e} m/s, {:.2e} rad/s)",
+        d.theta, d.x, d.x_dot, d.theta_dot
+    )
 }
 
 #[test]
 fn fidelity_to_the_exact_ode_over_50_steps() {
-    let (theta, x, max_theta) = rapier_deviation(in_episode_cases());
-    let (euler_theta, euler_x, _) = euler_deviation(in_episode_cases());
+    let ours = rapier_deviation(in_episode_cases());
+    let euler = euler_deviation(in_episode_cases());
     eprintln!(
-        "within episodes (|theta| up to {max_theta:.3}): rapier {theta:.2e} rad, {x:.2e} m; \
-         Gymnasium's Euler {euler_theta:.2e} rad, {euler_x:.2e} m"
+        "within episodes (|theta| up to {:.3}): rapier {}; Gymnasium's Euler {}",
+        ours.max_theta,
+        report(&ours),
+        report(&euler)
     );
     assert!(
-        max_theta <= f64::from(THETA_THRESHOLD),
+        ours.max_theta <= f64::from(THETA_THRESHOLD),
         "a case left the episode"
     );
-    assert!(theta < TOLERANCE && x < TOLERANCE, "{theta} rad, {x} m");
+    assert!(
+        ours.theta < TOLERANCE && ours.x < TOLERANCE,
+        "{} rad, {} m",
+        ours.theta,
+        ours.x
+    );
     // The reference is discriminating: Euler's error shows in it.
-    assert!(euler_theta > theta, "{euler_theta} vs {theta}");
+    assert!(
+        euler.theta > ours.theta,
+        "{} vs {}",
+        euler.theta,
+        ours.theta
+    );
+    assert_velocities_closer_than_euler(&ours, &euler);
+}
+
+/// The observed velocities are closer to the exact ones than Gymnasium's too.
+fn assert_velocities_closer_than_euler(ours: &Deviation, euler: &Deviation) {
+    assert!(
+        ours.x_dot < euler.x_dot && ours.theta_dot < euler.theta_dot,
+        "ours {ours:?}, Euler {euler:?}"
+    );
 }
 
 #[test]
 fn fidelity_through_a_full_fall() {
-    let (theta, x, max_theta) = rapier_deviation(falling_cases());
-    let (euler_theta, euler_x, _) = euler_deviation(falling_cases());
+    let ours = rapier_deviation(falling_cases());
+    let euler = euler_deviation(falling_cases());
     eprintln!(
-        "falling over (|theta| up to {max_theta:.3}): rapier {theta:.2e} rad, {x:.2e} m; \
-         Gymnasium's Euler {euler_theta:.2e} rad, {euler_x:.2e} m"
+        "falling over (|theta| up to {:.3}): rapier {}; Gymnasium's Euler {}",
+        ours.max_theta,
+        report(&ours),
+        report(&euler)
     );
-    assert!(max_theta > 1.5, "the pole did not fall: {max_theta}");
-    assert!(theta < TOLERANCE && x < TOLERANCE, "{theta} rad, {x} m");
+    assert!(
+        ours.max_theta > 1.5,
+        "the pole did not fall: {}",
+        ours.max_theta
+    );
+    assert!(
+        ours.theta < TOLERANCE && ours.x < TOLERANCE,
+        "{} rad, {} m",
+        ours.theta,
+        ours.x
+    );
+    assert_velocities_closer_than_euler(&ours, &euler);
 }
 
 #[test]
