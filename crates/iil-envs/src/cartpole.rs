@@ -29,9 +29,10 @@
 //! observing — so each kick spans exactly one sub-step of the held push. Measured on the
 //! falling cases of the fidelity test, the leapfrog is off by 9.3e-3 rad at 2 sub-steps,
 //! 4.2e-3 at 3, 2.3e-3 at 4 and 5.9e-4 at 8 (the plain scheme, in episode: 1.3e-2 at 8
-//! sub-steps, 6.7e-3 at 16); 4 holds the 0.01 rad tolerance with a margin of four. Rapier's multibody (reduced-coordinate) joints were tried and cost about twice as
-//! much per sub-step. The soft joint lets the pivot slip off the cart's centre by < 0.5 mm
-//! (2 sub-steps: 1.7 mm).
+//! sub-steps, 6.7e-3 at 16); 4 holds the 0.01 rad tolerance with a margin of four. Rapier's
+//! multibody (reduced-coordinate) joints were tried and cost 2.4 times as much per step at 16
+//! sub-steps. The soft joint lets the pivot slip off the cart's centre by < 0.5 mm (2
+//! sub-steps: 1.7 mm).
 //!
 //! **Reward.** +1 for every step, the terminating step included (Gymnasium's default,
 //! `sutton_barto_reward=False`).
@@ -62,9 +63,10 @@
 //! integration. Reset draws come from our PCG stream, not NumPy's: seeds do not match
 //! Gymnasium's.
 //!
-//! **Speed.** 532k steps per CPU second under a random policy, resets included, against
-//! Gymnasium's 128k: 4.2× (`benchmarks/env_speed.py --seconds 3 --ids CartPole-v1`, a busy
-//! 2-core machine).
+//! **Speed.** About 525k steps per CPU second under a random policy, resets included, against
+//! Gymnasium's 130k: 3.9–4.2× over three runs of `benchmarks/env_speed.py --seconds 3` on a
+//! busy 2-core machine (before the leapfrog and the locked rail: 1.3×). A step is about 24k
+//! instructions, 96% of them inside rapier's pipeline step.
 //!
 //! **Expert.** A discrete-time LQR on the model linearised at the upright rest state; it pushes
 //! in the direction of the LQR force. It holds all 500 steps of `CartPole-v1` from every
