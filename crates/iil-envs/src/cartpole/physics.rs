@@ -32,7 +32,7 @@ const SUBSTEP: f32 = TAU / SUBSTEPS as f32;
 pub(crate) type CartPoleState = [f32; 4];
 
 /// The rapier world of one cart-pole. `Clone` is a full snapshot: the bodies, the joint with
-/// its warm-start impulses, the islands, the last push; only the pipeline's scratch buffers are
+/// its warm-start impulses, the islands, the stagger; only the pipeline's scratch buffers are
 /// made afresh.
 pub(crate) struct CartPolePhysics {
     integration_parameters: IntegrationParameters,
