@@ -7,21 +7,12 @@
 
 use std::time::Instant;
 
+#[path = "../benches/support/cpu_time.rs"]
+mod cpu_time;
+use cpu_time::thread_cpu_ns;
 #[path = "../benches/support/workloads.rs"]
 mod workloads;
 use workloads::{CnnWorkload, MlpWorkload};
-
-/// Nanoseconds of CPU time this thread has used.
-fn thread_cpu_ns() -> u64 {
-    let mut now = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `now` is a valid timespec to write to; the clock id is a constant of libc.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut now) };
-    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
-    now.tv_sec as u64 * 1_000_000_000 + now.tv_nsec as u64
-}
 
 /// Median over `rounds` of the mean (wall, on-CPU) time of `iters` calls, in microseconds.
 fn time_us(rounds: usize, iters: usize, mut f: impl FnMut()) -> (f64, f64) {

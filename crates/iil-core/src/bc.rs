@@ -3,14 +3,13 @@
 //! from interventions during teacher-driven episodes; each episode end fits π for `epochs`
 //! epochs of ⌈|D| / N⌉ minibatch updates.
 
-use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::{Agent, Mode, Moment, Transition};
-use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::{AdamConfig, LearnerConfig, NetworkConfig};
 use crate::hg_dagger::intervention_label;
+use crate::learner::{load_learner_agent, save_learner_agent};
 use crate::{Action, ActionSpace, CoreError, Exploration, Feedback, Label, PolicyLearner, Updates};
 
 /// BC's hyperparameters.
@@ -92,8 +91,7 @@ impl Bc {
     ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space)?;
-        let mut rng = Pcg64::seed_from_u64(seed);
-        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner(), &mut rng)?;
+        let (learner, rng) = PolicyLearner::seeded(obs_dim, &space, &config.learner(), seed)?;
         Ok(Bc {
             id: Identity {
                 obs_dim,
@@ -154,20 +152,12 @@ impl Agent for Bc {
     }
 
     fn save(&self) -> Result<Vec<u8>, CoreError> {
-        let mut w = CheckpointWriter::new(self.algorithm());
-        w.json("identity", &self.id)?;
-        w.json("rng", &self.rng)?;
-        self.learner.save(&mut w, "policy");
-        w.finish()
+        save_learner_agent(self.algorithm(), &self.id, None, &self.rng, &self.learner)
     }
 
     fn load(&mut self, checkpoint: &[u8]) -> Result<(), CoreError> {
-        let r = CheckpointReader::new(checkpoint, self.algorithm())?;
-        r.expect_json("identity", &self.id)?;
-        let mut learner = self.learner.clone();
-        learner.load(&r, "policy")?;
-        let rng = r.json("rng")?;
-        (self.learner, self.rng) = (learner, rng);
-        Ok(())
+        let algorithm = self.algorithm();
+        let (id, rng, learner) = (&self.id, &mut self.rng, &mut self.learner);
+        load_learner_agent(checkpoint, algorithm, id, None, rng, learner)
     }
 }

@@ -249,21 +249,7 @@ impl LearnerConfig {
     pub fn validate(&self, field: &str, space: &ActionSpace) -> Result<(), CoreError> {
         self.policy.validate(&format!("{field}.policy"))?;
         self.optimizer.validate(&format!("{field}.optimizer"))?;
-        if self.batch_size == 0 {
-            return Err(CoreError::config(
-                format!("{field}.batch_size"),
-                "must be ≥ 1",
-            ));
-        }
-        if self.buffer_capacity < self.batch_size {
-            return Err(CoreError::config(
-                format!("{field}.buffer_capacity"),
-                format!(
-                    "K = {} is smaller than the batch size {}",
-                    self.buffer_capacity, self.batch_size
-                ),
-            ));
-        }
+        validate_batch(field, self.batch_size, self.buffer_capacity, "K = ")?;
         if self.update_interval == 0 {
             return Err(CoreError::config(
                 format!("{field}.update_interval"),
@@ -273,6 +259,29 @@ impl LearnerConfig {
         self.exploration
             .validate(&format!("{field}.exploration"), space)
     }
+}
+
+/// Checks `{field}.batch_size` ≥ 1 and `{field}.buffer_capacity` ≥ it; the capacity's error
+/// names it `capacity_name` (e.g. "K = ") before its value.
+pub(crate) fn validate_batch(
+    field: &str,
+    batch_size: usize,
+    buffer_capacity: usize,
+    capacity_name: &str,
+) -> Result<(), CoreError> {
+    if batch_size == 0 {
+        return Err(CoreError::config(
+            format!("{field}.batch_size"),
+            "must be ≥ 1",
+        ));
+    }
+    if buffer_capacity < batch_size {
+        return Err(CoreError::config(
+            format!("{field}.buffer_capacity"),
+            format!("{capacity_name}{buffer_capacity} is smaller than the batch size {batch_size}"),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks that the error constant `e` is finite and > 0; the error names `field`.

@@ -11,15 +11,14 @@
 //!     if t mod b == 0: update π on a minibatch       step_done
 //! ```
 
-use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::{Agent, Mode, Moment, Transition};
-use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::{LearnerConfig, validate_error_constant};
 use crate::{
-    Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates, learner::Append,
+    Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates,
+    learner::{Append, load_learner_agent, save_learner_agent},
 };
 
 /// D-COACH's hyperparameters.
@@ -69,8 +68,7 @@ impl DCoach {
     ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space)?;
-        let mut rng = Pcg64::seed_from_u64(seed);
-        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng)?;
+        let (learner, rng) = PolicyLearner::seeded(obs_dim, &space, &config.learner, seed)?;
         Ok(DCoach {
             id: Identity {
                 obs_dim,
@@ -133,21 +131,20 @@ impl Agent for DCoach {
     }
 
     fn save(&self) -> Result<Vec<u8>, CoreError> {
-        let mut w = CheckpointWriter::new(self.algorithm());
-        w.json("identity", &self.id)?;
-        w.json("t", &self.t)?;
-        w.json("rng", &self.rng)?;
-        self.learner.save(&mut w, "policy");
-        w.finish()
+        let (id, t) = (&self.id, Some(self.t));
+        save_learner_agent(self.algorithm(), id, t, &self.rng, &self.learner)
     }
 
     fn load(&mut self, checkpoint: &[u8]) -> Result<(), CoreError> {
-        let r = CheckpointReader::new(checkpoint, self.algorithm())?;
-        r.expect_json("identity", &self.id)?;
-        let mut learner = self.learner.clone();
-        learner.load(&r, "policy")?;
-        let (t, rng) = (r.json("t")?, r.json("rng")?);
-        (self.learner, self.t, self.rng) = (learner, t, rng);
-        Ok(())
+        let algorithm = self.algorithm();
+        let (id, t) = (&self.id, Some(&mut self.t));
+        load_learner_agent(
+            checkpoint,
+            algorithm,
+            id,
+            t,
+            &mut self.rng,
+            &mut self.learner,
+        )
     }
 }

@@ -2,15 +2,14 @@
 //! as the label; the agent's own actions are not stored; π is fit on the aggregate D every b
 //! steps and at episode end.
 
-use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::{Agent, Mode, Moment, Transition};
-use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::LearnerConfig;
 use crate::{
-    Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates, learner::Append,
+    Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates,
+    learner::{Append, load_learner_agent, save_learner_agent},
 };
 
 /// HG-DAgger's hyperparameters. The learner's `interval_updates` are the minibatch updates
@@ -70,8 +69,7 @@ impl HgDagger {
     ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space)?;
-        let mut rng = Pcg64::seed_from_u64(seed);
-        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng)?;
+        let (learner, rng) = PolicyLearner::seeded(obs_dim, &space, &config.learner, seed)?;
         Ok(HgDagger {
             id: Identity {
                 obs_dim,
@@ -139,21 +137,20 @@ impl Agent for HgDagger {
     }
 
     fn save(&self) -> Result<Vec<u8>, CoreError> {
-        let mut w = CheckpointWriter::new(self.algorithm());
-        w.json("identity", &self.id)?;
-        w.json("t", &self.t)?;
-        w.json("rng", &self.rng)?;
-        self.learner.save(&mut w, "policy");
-        w.finish()
+        let (id, t) = (&self.id, Some(self.t));
+        save_learner_agent(self.algorithm(), id, t, &self.rng, &self.learner)
     }
 
     fn load(&mut self, checkpoint: &[u8]) -> Result<(), CoreError> {
-        let r = CheckpointReader::new(checkpoint, self.algorithm())?;
-        r.expect_json("identity", &self.id)?;
-        let mut learner = self.learner.clone();
-        learner.load(&r, "policy")?;
-        let (t, rng) = (r.json("t")?, r.json("rng")?);
-        (self.learner, self.t, self.rng) = (learner, t, rng);
-        Ok(())
+        let algorithm = self.algorithm();
+        let (id, t) = (&self.id, Some(&mut self.t));
+        load_learner_agent(
+            checkpoint,
+            algorithm,
+            id,
+            t,
+            &mut self.rng,
+            &mut self.learner,
+        )
     }
 }

@@ -2,7 +2,10 @@
 //! and 4.1 share — immediate updates on a new pair, minibatch updates from the buffer, the
 //! every-b-steps update. D-COACH, TIPS and HG-DAgger each own one.
 
+use rand::SeedableRng;
 use rand_pcg::Pcg64;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
 
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::LearnerConfig;
@@ -42,6 +45,19 @@ impl PolicyLearner {
         })
     }
 
+    /// An agent's start: its one PRNG seeded from `seed` and a fresh learner drawn from it
+    /// (`space` and `cfg` validated).
+    pub(crate) fn seeded(
+        obs_dim: usize,
+        space: &ActionSpace,
+        cfg: &LearnerConfig,
+        seed: u64,
+    ) -> Result<(Self, Pcg64), CoreError> {
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let learner = PolicyLearner::new(obs_dim, space.clone(), cfg, &mut rng)?;
+        Ok((learner, rng))
+    }
+
     /// The policy.
     pub fn policy(&self) -> &Policy {
         &self.policy
@@ -75,14 +91,7 @@ impl PolicyLearner {
         append: Append,
         rng: &mut Pcg64,
     ) -> Result<Updates, CoreError> {
-        if obs.len() != self.policy.obs_dim() {
-            return Err(CoreError::shape(
-                "observation",
-                self.policy.obs_dim(),
-                obs.len(),
-            ));
-        }
-        self.policy.target(label, &mut self.label)?;
+        self.set_label(obs, label)?;
         if append == Append::BeforeUpdates {
             self.demos.push(obs, &self.label);
         }
@@ -111,6 +120,13 @@ impl PolicyLearner {
 
     /// Appends (o, label) to D without updating (HG-DAgger's aggregation).
     pub fn store(&mut self, obs: &[f32], label: &Action) -> Result<(), CoreError> {
+        self.set_label(obs, label)?;
+        self.demos.push(obs, &self.label);
+        Ok(())
+    }
+
+    /// Checks `obs` and writes the network target of `label` into `self.label`.
+    fn set_label(&mut self, obs: &[f32], label: &Action) -> Result<(), CoreError> {
         if obs.len() != self.policy.obs_dim() {
             return Err(CoreError::shape(
                 "observation",
@@ -118,9 +134,7 @@ impl PolicyLearner {
                 obs.len(),
             ));
         }
-        self.policy.target(label, &mut self.label)?;
-        self.demos.push(obs, &self.label);
-        Ok(())
+        self.policy.target(label, &mut self.label)
     }
 
     /// The every-b-steps update (Table 3.1 lines 13–14): `interval_updates` minibatch updates
@@ -210,6 +224,50 @@ impl PolicyLearner {
         self.demos.extend_flat(&states, &labels);
         Ok(())
     }
+}
+
+/// Checkpoints an agent made of one learner (D-COACH, HG-DAgger, BC): its `identity` (what a
+/// checkpoint must match), its step count where it counts steps, its PRNG and the learner.
+pub(crate) fn save_learner_agent(
+    algorithm: &str,
+    identity: &impl Serialize,
+    steps: Option<u64>,
+    rng: &Pcg64,
+    learner: &PolicyLearner,
+) -> Result<Vec<u8>, CoreError> {
+    let mut w = CheckpointWriter::new(algorithm);
+    w.json("identity", identity)?;
+    if let Some(t) = steps {
+        w.json("t", &t)?;
+    }
+    w.json("rng", rng)?;
+    learner.save(&mut w, "policy");
+    w.finish()
+}
+
+/// Restores what [`save_learner_agent`] wrote; changes nothing on error.
+pub(crate) fn load_learner_agent<I: Serialize + DeserializeOwned + PartialEq + std::fmt::Debug>(
+    checkpoint: &[u8],
+    algorithm: &str,
+    identity: &I,
+    steps: Option<&mut u64>,
+    rng: &mut Pcg64,
+    learner: &mut PolicyLearner,
+) -> Result<(), CoreError> {
+    let r = CheckpointReader::new(checkpoint, algorithm)?;
+    r.expect_json("identity", identity)?;
+    let mut loaded = learner.clone();
+    loaded.load(&r, "policy")?;
+    let t = match steps {
+        Some(_) => Some(r.json("t")?),
+        None => None,
+    };
+    let loaded_rng = r.json("rng")?;
+    (*learner, *rng) = (loaded, loaded_rng);
+    if let (Some(steps), Some(t)) = (steps, t) {
+        *steps = t;
+    }
+    Ok(())
 }
 
 /// When a new pair joins the demo buffer relative to the updates made on it.

@@ -41,7 +41,7 @@ fn learner() -> LearnerConfig {
 }
 
 fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
-    let tips = |encoder| TipsConfig {
+    let tips_config = |encoder| TipsConfig {
         error_constant: vec![0.1, 0.2],
         learner: learner(),
         dynamics: DynamicsConfig {
@@ -56,6 +56,18 @@ fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
         },
         encoder,
     };
+    let tips = |encoder| -> Box<dyn Agent> {
+        Box::new(
+            Tips::new(
+                3,
+                space(),
+                Box::new(ObsComponents(vec![0, 2])),
+                tips_config(encoder),
+                seed,
+            )
+            .unwrap(),
+        )
+    };
     match kind {
         Kind::DCoach => Box::new(
             DCoach::new(
@@ -69,44 +81,20 @@ fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
             )
             .unwrap(),
         ),
-        Kind::TipsSampling => {
-            let encoder = EncoderConfig::Sampling {
-                candidates: Candidates::UniformBox {
-                    n: 30,
-                    low: vec![-1.0; 2],
-                    high: vec![1.0; 2],
-                },
-            };
-            Box::new(
-                Tips::new(
-                    3,
-                    space(),
-                    Box::new(ObsComponents(vec![0, 2])),
-                    tips(encoder),
-                    seed,
-                )
-                .unwrap(),
-            )
-        }
-        Kind::TipsQp => {
-            let encoder = EncoderConfig::Qp(QpConfig {
-                deviation: iil_core::tips::Deviation::Absolute,
-                regularisation: 0.01,
-                relinearisations: 1,
+        Kind::TipsSampling => tips(EncoderConfig::Sampling {
+            candidates: Candidates::UniformBox {
+                n: 30,
                 low: vec![-1.0; 2],
                 high: vec![1.0; 2],
-            });
-            Box::new(
-                Tips::new(
-                    3,
-                    space(),
-                    Box::new(ObsComponents(vec![0, 2])),
-                    tips(encoder),
-                    seed,
-                )
-                .unwrap(),
-            )
-        }
+            },
+        }),
+        Kind::TipsQp => tips(EncoderConfig::Qp(QpConfig {
+            deviation: iil_core::tips::Deviation::Absolute,
+            regularisation: 0.01,
+            relinearisations: 1,
+            low: vec![-1.0; 2],
+            high: vec![1.0; 2],
+        })),
         Kind::HgDagger => {
             Box::new(HgDagger::new(3, space(), HgDaggerConfig::new(&[16, 16], 8), seed).unwrap())
         }

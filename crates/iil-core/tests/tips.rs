@@ -8,7 +8,8 @@ use common::{step, values};
 use iil_core::config::LearnerConfig;
 use iil_core::tips::{Candidates, EncoderConfig, ForwardDynamics, ObsComponents, QpConfig};
 use iil_core::{
-    Action, ActionSpace, Agent, ExperienceBuffer, Feedback, Mode, Tips, TipsConfig, Transition,
+    Action, ActionSpace, Agent, ExperienceBuffer, Feedback, FeedbackReport, Mode, Tips, TipsConfig,
+    Transition, Updates,
 };
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -117,6 +118,47 @@ fn pretrain(agent: &mut Tips, rng: &mut Pcg64) {
     );
 }
 
+/// `episodes` teaching episodes of `steps` steps on the toy task, starting alternately at
+/// `start` and −`start`; the teacher asks "towards the origin" on φ = x while |x| > 0.05, and
+/// `check` sees each feedback report with the x it was given at. Returns each episode end's
+/// updates.
+fn teach_toy(
+    agent: &mut Tips,
+    episodes: usize,
+    steps: usize,
+    start: f32,
+    mut check: impl FnMut(f32, &FeedbackReport),
+) -> Vec<Updates> {
+    (0..episodes)
+        .map(|episode| {
+            let mut x = if episode % 2 == 0 { start } else { -start };
+            for _ in 0..steps {
+                let out = step(
+                    agent,
+                    &[x],
+                    |a| vec![toy_next(x, a)],
+                    |_| (x.abs() > 0.05).then(|| Feedback::State(vec![Some(-x.signum())])),
+                )
+                .unwrap();
+                if let Some(report) = &out.report {
+                    check(x, report);
+                }
+                x = toy_next(x, &out.executed);
+            }
+            agent.end_episode().unwrap()
+        })
+        .collect()
+}
+
+/// Where the policy alone takes the toy system from `start` in `steps` steps.
+fn evaluate_toy(agent: &mut Tips, start: f32, steps: usize) -> f32 {
+    let mut x = start;
+    for _ in 0..steps {
+        x = toy_next(x, &agent.act(&[x], Mode::Eval).unwrap());
+    }
+    x
+}
+
 #[test]
 fn tips_agent_follows_table_4_1_and_learns_from_state_corrections() {
     for encoder in [
@@ -149,38 +191,20 @@ fn tips_agent_follows_table_4_1_and_learns_from_state_corrections() {
         assert_eq!(agent.experience().len(), 200);
         // The teacher wants x → 0: "move towards the origin" on φ = x.
         let mut feedbacks = 0;
-        for episode in 0..12 {
-            let mut x = if episode % 2 == 0 { 0.8 } else { -0.8 };
-            for _ in 0..30 {
-                let out = step(
-                    &mut agent,
-                    &[x],
-                    |a| vec![toy_next(x, a)],
-                    |_| (x.abs() > 0.05).then(|| Feedback::State(vec![Some(-x.signum())])),
-                )
-                .unwrap();
-                if let Some(report) = &out.report {
-                    // Table 4.1: the pair joins D (line 9) before the batch update (line 11),
-                    // which runs once D holds N = 8 pairs.
-                    assert_eq!(report.updates.batch, usize::from(feedbacks + 1 >= 8));
-                    feedbacks += 1;
-                    let desired = report.label.desired_state.as_ref().unwrap()[0].unwrap();
-                    assert!((desired - (x - 0.1 * x.signum())).abs() < 1e-6);
-                    assert!(report.label.cost.is_some() && report.updates.immediate == 1);
-                }
-                x = toy_next(x, &out.executed);
-            }
-            let updates = agent.end_episode().unwrap();
-            assert_eq!(updates.dynamics, 20);
-        }
+        let episode_updates = teach_toy(&mut agent, 12, 30, 0.8, |x, report| {
+            // Table 4.1: the pair joins D (line 9) before the batch update (line 11),
+            // which runs once D holds N = 8 pairs.
+            assert_eq!(report.updates.batch, usize::from(feedbacks + 1 >= 8));
+            feedbacks += 1;
+            let desired = report.label.desired_state.as_ref().unwrap()[0].unwrap();
+            assert!((desired - (x - 0.1 * x.signum())).abs() < 1e-6);
+            assert!(report.label.cost.is_some() && report.updates.immediate == 1);
+        });
+        assert!(episode_updates.iter().all(|u| u.dynamics == 20));
         assert!(feedbacks > 0);
         // Evaluation: the policy alone now drives x to the origin.
         for start in [0.8f32, -0.8] {
-            let mut x = start;
-            for _ in 0..30 {
-                let a = agent.act(&[x], Mode::Eval).unwrap();
-                x = toy_next(x, &a);
-            }
+            let x = evaluate_toy(&mut agent, start, 30);
             assert!(
                 x.abs() < 0.15,
                 "{encoder:?}: from {start} the policy ends at {x}"
@@ -198,30 +222,13 @@ fn discrete_tips_enumerates_every_action_and_learns_the_toy_task() {
     let mut agent = Tips::new(1, space, Box::new(ObsComponents(vec![0])), config, 9).unwrap();
     let mut rng = Pcg64::seed_from_u64(10);
     pretrain(&mut agent, &mut rng);
-    for episode in 0..10 {
-        let mut x = if episode % 2 == 0 { 0.7 } else { -0.7 };
-        for _ in 0..25 {
-            let out = step(
-                &mut agent,
-                &[x],
-                |a| vec![toy_next(x, a)],
-                |_| (x.abs() > 0.05).then(|| Feedback::State(vec![Some(-x.signum())])),
-            )
-            .unwrap();
-            if let Some(report) = &out.report {
-                // Moving towards the origin is the best of the three actions.
-                let best = if x > 0.0 { 0 } else { 2 };
-                assert_eq!(report.label.action, Action::Discrete(best), "at x = {x}");
-            }
-            x = toy_next(x, &out.executed);
-        }
-        agent.end_episode().unwrap();
-    }
+    teach_toy(&mut agent, 10, 25, 0.7, |x, report| {
+        // Moving towards the origin is the best of the three actions.
+        let best = if x > 0.0 { 0 } else { 2 };
+        assert_eq!(report.label.action, Action::Discrete(best), "at x = {x}");
+    });
     for start in [0.7f32, -0.7] {
-        let mut x = start;
-        for _ in 0..25 {
-            x = toy_next(x, &agent.act(&[x], Mode::Eval).unwrap());
-        }
+        let x = evaluate_toy(&mut agent, start, 25);
         assert!(x.abs() < 0.15, "from {start} the policy ends at {x}");
     }
 }

@@ -8,7 +8,7 @@
 //! fallback is no option: `axcpy_uninit` in nalgebra 0.35.0 walks a column with the length of
 //! the underlying *slice*, which for row-strided views reads past its end.)
 
-use super::small_gemm::small_gemm;
+use super::small_gemm::{repacks, small_gemm};
 use nalgebra::{Dyn, MatrixView, MatrixViewMut};
 
 type View<'a> = MatrixView<'a, f32, Dyn, Dyn, Dyn, Dyn>;
@@ -86,6 +86,7 @@ pub(crate) fn gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
         || n <= NALGEBRA_SMALL_DIM
         || k <= NALGEBRA_SMALL_DIM
         || m * n * k < LARGE_PRODUCT
+        || (repacks(a, b) && !a.transposed)
     {
         small_gemm(&mut c[..m * n], a, b, beta);
         return;

@@ -26,6 +26,15 @@ const PACK_MIN_ROWS: usize = 4;
 /// run in the slower column tail of [`accumulate_row`]).
 const PACK_MIN_COLUMNS: usize = 8;
 
+/// Whether [`small_gemm`] repacks `b` (a transposed `b` that fits the stack buffer, for at
+/// least [`PACK_MIN_ROWS`] rows and [`PACK_MIN_COLUMNS`] columns): its row-block loops then run
+/// at any number of rows.
+#[inline(always)]
+pub(crate) fn repacks(a: Mat<'_>, b: Mat<'_>) -> bool {
+    let ((m, k), (_, n)) = (a.shape(), b.shape());
+    b.transposed && k * n <= PACK && m >= PACK_MIN_ROWS && n >= PACK_MIN_COLUMNS
+}
+
 #[inline(always)]
 fn small_gemm_portable(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
     let ((m, k), (_, n)) = (a.shape(), b.shape());
@@ -34,7 +43,7 @@ fn small_gemm_portable(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
     } else if beta != 1.0 {
         c.iter_mut().for_each(|x| *x *= beta);
     }
-    if b.transposed && k * n <= PACK && m >= PACK_MIN_ROWS && n >= PACK_MIN_COLUMNS {
+    if repacks(a, b) {
         // b = dᵀ with d stored n × k: write b (k × n) row-major.
         let mut packed = [MaybeUninit::<f32>::uninit(); PACK];
         for (j, d_row) in b.data[..n * k].chunks_exact(k).enumerate() {
@@ -89,7 +98,17 @@ fn small_gemm_portable(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
 #[inline(always)]
 fn accumulate(c: &mut [f32], a: Mat<'_>, b: Mat<'_>) {
     let ((m, k), (_, n)) = (a.shape(), b.shape());
-    for (i, c_row) in c.chunks_exact_mut(n).enumerate() {
+    let mut done = 0;
+    if !a.transposed {
+        // Blocks of rows share each load of `b` (one row at a time would wait on the latency
+        // of its few accumulator chains): 4 rows × 16 columns, or 8 rows × 8 for narrow `c`.
+        done = if n >= BLOCK {
+            accumulate_rows::<4, BLOCK>(c, n, &a.data[..m * k], k, b.data)
+        } else {
+            accumulate_rows::<8, 8>(c, n, &a.data[..m * k], k, b.data)
+        };
+    }
+    for (i, c_row) in c.chunks_exact_mut(n).enumerate().skip(done) {
         if a.transposed {
             accumulate_row(c_row, k, |p| a.data[p * m + i], b.data);
         } else {
@@ -97,6 +116,57 @@ fn accumulate(c: &mut [f32], a: Mat<'_>, b: Mat<'_>) {
             accumulate_row(c_row, k, |p| a_row[p], b.data);
         }
     }
+}
+
+/// `c += a · b` for the first rows of `c` (`n` columns) in blocks of `R` rows (row-major `a`
+/// with `k` columns) and returns how many rows it did. Each value is summed in the order of
+/// [`accumulate_row`] (from `c`, one `mul_add` per `p` in turn), so both give the same bits.
+#[inline(always)]
+fn accumulate_rows<const R: usize, const W: usize>(
+    c: &mut [f32],
+    n: usize,
+    a: &[f32],
+    k: usize,
+    b: &[f32],
+) -> usize {
+    let b = &b[..k * n];
+    let blocks = c.len() / (R * n);
+    for (c_rows, a_rows) in c
+        .chunks_exact_mut(R * n)
+        .zip(a.chunks_exact(R * k))
+        .take(blocks)
+    {
+        let mut j0 = 0;
+        while j0 + W <= n {
+            let mut acc = [[0.0f32; W]; R];
+            for (r, acc_r) in acc.iter_mut().enumerate() {
+                acc_r.copy_from_slice(&c_rows[r * n + j0..r * n + j0 + W]);
+            }
+            for (p, b_row) in b.chunks_exact(n).enumerate() {
+                let b_block: &[f32; W] = b_row[j0..j0 + W].try_into().expect("a full block");
+                for (r, acc_r) in acc.iter_mut().enumerate() {
+                    let x = a_rows[r * k + p];
+                    for jj in 0..W {
+                        acc_r[jj] = b_block[jj].mul_add(x, acc_r[jj]);
+                    }
+                }
+            }
+            for (r, acc_r) in acc.iter().enumerate() {
+                c_rows[r * n + j0..r * n + j0 + W].copy_from_slice(acc_r);
+            }
+            j0 += W;
+        }
+        if j0 < n {
+            for (c_row, a_row) in c_rows.chunks_exact_mut(n).zip(a_rows.chunks_exact(k)) {
+                for (p, b_row) in b.chunks_exact(n).enumerate() {
+                    for (s, &x) in c_row[j0..].iter_mut().zip(&b_row[j0..]) {
+                        *s = x.mul_add(a_row[p], *s);
+                    }
+                }
+            }
+        }
+    }
+    blocks * R
 }
 
 /// `Σ x[i] · y[i]` with eight independent accumulators (so the sum vectorises).

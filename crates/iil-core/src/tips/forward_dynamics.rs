@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::buffers::sample_indices;
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
-use crate::config::{AdamConfig, NetworkConfig};
+use crate::config::{AdamConfig, NetworkConfig, validate_batch};
 use crate::learner::LossSum;
 use crate::nn::{Activation, Adam, Network, fit_batch};
 use crate::{CoreError, ExperienceBuffer};
@@ -45,21 +45,7 @@ impl DynamicsConfig {
     pub fn validate(&self, field: &str) -> Result<(), CoreError> {
         self.network.validate(&format!("{field}.network"))?;
         self.optimizer.validate(&format!("{field}.optimizer"))?;
-        if self.batch_size == 0 {
-            return Err(CoreError::config(
-                format!("{field}.batch_size"),
-                "must be ≥ 1",
-            ));
-        }
-        if self.buffer_capacity < self.batch_size {
-            return Err(CoreError::config(
-                format!("{field}.buffer_capacity"),
-                format!(
-                    "{} is smaller than the batch size {}",
-                    self.buffer_capacity, self.batch_size
-                ),
-            ));
-        }
+        validate_batch(field, self.batch_size, self.buffer_capacity, "")?;
         if self.pretraining_steps == 0 {
             return Err(CoreError::config(
                 format!("{field}.pretraining_steps"),
@@ -276,19 +262,30 @@ impl ForwardDynamics {
         }
     }
 
+    /// Writes the normalised inputs (state, action k) for the `count` actions; the state part,
+    /// the same in every row, is normalised once.
     fn fill_inputs(&mut self, state: &[f32], actions: &[f32], count: usize) {
         let (n, m) = (self.state_dim, self.action_dim);
         self.inputs.resize(count * (n + m), 0.0);
-        for (x, a) in self
-            .inputs
-            .chunks_exact_mut(n + m)
-            .zip(actions.chunks_exact(m))
-        {
-            x[..n].copy_from_slice(state);
-            zero(&self.ignored, &mut x[..n]);
-            x[n..].copy_from_slice(a);
-            normalise(x, &self.norm.in_mean, &self.norm.in_std);
+        let (mean, std) = (&self.norm.in_mean, &self.norm.in_std);
+        if count == 0 {
+            return;
         }
+        let (head, tail) = self.inputs.split_at_mut(n + m);
+        head[..n].copy_from_slice(state);
+        zero(&self.ignored, &mut head[..n]);
+        normalise(&mut head[..n], &mean[..n], &std[..n]);
+        let normalised_state = &head[..n];
+        for (x, a) in tail
+            .chunks_exact_mut(n + m)
+            .zip(actions[m..].chunks_exact(m))
+        {
+            x[..n].copy_from_slice(normalised_state);
+            x[n..].copy_from_slice(a);
+            normalise(&mut x[n..], &mean[n..], &std[n..]);
+        }
+        head[n..].copy_from_slice(&actions[..m]);
+        normalise(&mut head[n..], &mean[n..], &std[n..]);
     }
 
     /// Writes the network, Adam's moments and the normalisation under `prefix`.

@@ -37,7 +37,6 @@ pub use internal_cost::internal_cost;
 pub use qp_encoder::{QpConfig, QpEncoder};
 pub use state_correction::StateCorrection;
 
-use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
@@ -87,9 +86,8 @@ impl Tips {
     ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space, features.dim())?;
-        let mut rng = Pcg64::seed_from_u64(seed);
         let width = space.policy_outputs();
-        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng)?;
+        let (learner, mut rng) = PolicyLearner::seeded(obs_dim, &space, &config.learner, seed)?;
         let dynamics = ForwardDynamics::new(obs_dim, width, &config.dynamics, &mut rng)?;
         Ok(Tips {
             experience: ExperienceBuffer::new(obs_dim, width, config.dynamics.buffer_capacity),
