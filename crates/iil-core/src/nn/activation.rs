@@ -1,5 +1,6 @@
 //! Element-wise activation functions and their derivatives.
 
+use super::simd::multiversion;
 use serde::{Deserialize, Serialize};
 
 /// The default negative slope of [`Activation::LeakyRelu`] (0.2, as in the TIPS code).
@@ -25,11 +26,7 @@ impl Activation {
     /// `output[i] = f(input[i])`.
     pub(crate) fn forward(self, input: &[f32], output: &mut [f32]) {
         match self {
-            Activation::LeakyRelu(slope) => {
-                for (y, &x) in output.iter_mut().zip(input) {
-                    *y = if x > 0.0 { x } else { slope * x };
-                }
-            }
+            Activation::LeakyRelu(slope) => leaky_relu(input, output, slope),
             Activation::Tanh => {
                 for (y, &x) in output.iter_mut().zip(input) {
                     *y = x.tanh();
@@ -59,6 +56,16 @@ impl Activation {
                 }
             }
             Activation::Identity => grad_input.copy_from_slice(grad_output),
+        }
+    }
+}
+
+multiversion! {
+    /// `output[i] = LeakyReLU(input[i])` (the hidden layers of every network, so worth the
+    /// wider vectors).
+    fn leaky_relu(input: &[f32], output: &mut [f32], slope: f32) {
+        for (y, &x) in output.iter_mut().zip(input) {
+            *y = if x > 0.0 { x } else { slope * x };
         }
     }
 }

@@ -8,14 +8,39 @@
 //! back. Each case is covered by the product test in `gemm.rs`.
 
 use super::gemm::Mat;
-use super::simd::multiversion;
 use std::mem::MaybeUninit;
 
-multiversion! {
-    /// `c = a · b + beta · c`; `c` is row-major `m × n`.
-    pub(crate) fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
-        small_gemm_portable(c, a, b, beta)
+/// `c = a · b + beta · c`; `c` is row-major `m × n`. Compiled three times: portable, AVX2 +
+/// FMA (as [`super::simd::multiversion`] does) and AVX-512, whose 32 vector registers hold
+/// twice the row block; the CPU's best is chosen at run time. All give the same bits.
+pub(crate) fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx2")
+            && std::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has the features `small_gemm_avx512` is compiled for.
+            return unsafe { small_gemm_avx512(c, a, b, beta) };
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has the features `small_gemm_avx2` is compiled for.
+            return unsafe { small_gemm_avx2(c, a, b, beta) };
+        }
     }
+    small_gemm_portable::<4>(c, a, b, beta)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn small_gemm_avx2(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+    small_gemm_portable::<4>(c, a, b, beta)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn small_gemm_avx512(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+    small_gemm_portable::<8>(c, a, b, beta)
 }
 
 /// Largest transposed `b` (in values) that is repacked on the stack (16 KiB).
@@ -35,8 +60,9 @@ pub(crate) fn repacks(a: Mat<'_>, b: Mat<'_>) -> bool {
     b.transposed && k * n <= PACK && m >= PACK_MIN_ROWS && n >= PACK_MIN_COLUMNS
 }
 
+/// The product with row blocks of `ROWS` × [`BLOCK`] sums in registers.
 #[inline(always)]
-fn small_gemm_portable(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
+fn small_gemm_portable<const ROWS: usize>(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
     let ((m, k), (_, n)) = (a.shape(), b.shape());
     if beta == 0.0 {
         c.fill(0.0);
@@ -55,7 +81,7 @@ fn small_gemm_portable(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
         // MaybeUninit<f32> has the layout of f32.
         let packed = unsafe { std::slice::from_raw_parts(packed.as_ptr().cast::<f32>(), k * n) };
         let b = Mat::new(packed, k, n);
-        return accumulate(c, a, b);
+        return accumulate::<ROWS>(c, a, b);
     }
     if a.transposed
         && !b.transposed
@@ -71,7 +97,7 @@ fn small_gemm_portable(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
         }
         // SAFETY: the first n·m values were just written; MaybeUninit<f32> has f32's layout.
         let c_t = unsafe { std::slice::from_raw_parts_mut(c_t.as_mut_ptr().cast::<f32>(), n * m) };
-        accumulate(c_t, b.transpose(), a.transpose());
+        accumulate::<ROWS>(c_t, b.transpose(), a.transpose());
         for (j, c_t_row) in c_t.chunks_exact(m).enumerate() {
             for (i, &x) in c_t_row.iter().enumerate() {
                 c[i * n + j] += x;
@@ -80,7 +106,7 @@ fn small_gemm_portable(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
         return;
     }
     if !b.transposed {
-        return accumulate(c, a, b);
+        return accumulate::<ROWS>(c, a, b);
     }
     // c[i][j] += a(i) · d[j], with b = dᵀ and d's rows contiguous.
     for (i, c_row) in c.chunks_exact_mut(n).enumerate() {
@@ -94,16 +120,16 @@ fn small_gemm_portable(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
     }
 }
 
-/// `c += a · b` for a `b` stored as is.
+/// `c += a · b` for a `b` stored as is, in blocks of `ROWS` rows where `a` is not transposed.
 #[inline(always)]
-fn accumulate(c: &mut [f32], a: Mat<'_>, b: Mat<'_>) {
+fn accumulate<const ROWS: usize>(c: &mut [f32], a: Mat<'_>, b: Mat<'_>) {
     let ((m, k), (_, n)) = (a.shape(), b.shape());
     let mut done = 0;
     if !a.transposed {
         // Blocks of rows share each load of `b` (one row at a time would wait on the latency
-        // of its few accumulator chains): 4 rows × 16 columns, or 8 rows × 8 for narrow `c`.
+        // of its few accumulator chains): `ROWS` × 16 columns, or 8 rows × 8 for narrow `c`.
         done = if n >= BLOCK {
-            accumulate_rows::<4, BLOCK>(c, n, &a.data[..m * k], k, b.data)
+            accumulate_rows::<ROWS, BLOCK>(c, n, &a.data[..m * k], k, b.data)
         } else {
             accumulate_rows::<8, 8>(c, n, &a.data[..m * k], k, b.data)
         };
@@ -136,16 +162,21 @@ fn accumulate_rows<const R: usize, const W: usize>(
         .zip(a.chunks_exact(R * k))
         .take(blocks)
     {
+        assert_eq!(a_rows.len(), R * k);
         let mut j0 = 0;
         while j0 + W <= n {
             let mut acc = [[0.0f32; W]; R];
             for (r, acc_r) in acc.iter_mut().enumerate() {
                 acc_r.copy_from_slice(&c_rows[r * n + j0..r * n + j0 + W]);
             }
-            for (p, b_row) in b.chunks_exact(n).enumerate() {
-                let b_block: &[f32; W] = b_row[j0..j0 + W].try_into().expect("a full block");
+            for p in 0..k {
+                let b_block: [f32; W] = b[p * n + j0..p * n + j0 + W]
+                    .try_into()
+                    .expect("a full block");
                 for (r, acc_r) in acc.iter_mut().enumerate() {
-                    let x = a_rows[r * k + p];
+                    // SAFETY: r < R and p < k, and `a_rows` holds R·k values (asserted above);
+                    // a checked index would cost a compare per multiply-add in this loop.
+                    let x = unsafe { *a_rows.get_unchecked(r * k + p) };
                     for jj in 0..W {
                         acc_r[jj] = b_block[jj].mul_add(x, acc_r[jj]);
                     }
@@ -213,6 +244,41 @@ fn accumulate_row(c_row: &mut [f32], k: usize, a_at: impl Fn(usize) -> f32, b: &
             let a = a_at(p);
             for (s, &x) in tail.iter_mut().zip(&b_row[j0..]) {
                 *s = x.mul_add(a, *s);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The row blocks (with rows and columns left over) sum in the order of the row-by-row
+    /// loop, so the products agree to the bit, in every compiled copy.
+    #[test]
+    fn row_blocks_give_the_bits_of_single_rows() {
+        for &(m, k, n) in &[(13, 10, 64), (21, 64, 8), (9, 7, 20), (17, 33, 5)] {
+            let a: Vec<f32> = (0..m * k).map(|i| (i as f32 * 0.37).sin()).collect();
+            let b: Vec<f32> = (0..k * n).map(|i| (i as f32 * 0.73).cos()).collect();
+            let start: Vec<f32> = (0..m * n).map(|i| (i as f32 * 0.11).sin()).collect();
+            let mut want = start.clone();
+            for (c_row, a_row) in want.chunks_exact_mut(n).zip(a.chunks_exact(k)) {
+                accumulate_row(c_row, k, |p| a_row[p], &b);
+            }
+            let (a, b) = (Mat::new(&a, m, k), Mat::new(&b, k, n));
+            let mut four = start.clone();
+            accumulate::<4>(&mut four, a, b);
+            let mut eight = start.clone();
+            accumulate::<8>(&mut eight, a, b);
+            let mut dispatched = start;
+            small_gemm(&mut dispatched, a, b, 1.0);
+            for got in [four, eight, dispatched] {
+                assert!(
+                    got.iter()
+                        .zip(&want)
+                        .all(|(x, y)| x.to_bits() == y.to_bits()),
+                    "{m}×{k}×{n}"
+                );
             }
         }
     }

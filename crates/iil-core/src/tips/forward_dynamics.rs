@@ -217,10 +217,10 @@ impl ForwardDynamics {
         let (n, m) = (self.state_dim, self.action_dim);
         self.fill_inputs(state, actions, count);
         let y = self.net.forward(&self.inputs, count);
-        for k in 0..count {
-            for j in 0..n {
-                let delta = self.norm.out_mean[j] + self.norm.out_std[j] * y[k * n + j];
-                out[k * n + j] = state[j] + self.keep[j] * delta;
+        let (mean, std) = (&self.norm.out_mean[..n], &self.norm.out_std[..n]);
+        for (out, y) in out[..count * n].chunks_exact_mut(n).zip(y.chunks_exact(n)) {
+            for (j, (o, &y)) in out.iter_mut().zip(y).enumerate() {
+                *o = state[j] + self.keep[j] * (mean[j] + std[j] * y);
             }
         }
         debug_assert_eq!(actions.len(), count * m);
