@@ -85,6 +85,22 @@ impl Network {
             input.len(),
             self.input_len()
         );
+        self.forward_pass(input, batch, 0)
+    }
+
+    /// [`forward`](Network::forward) for a batch whose rows all begin with the same `shared`
+    /// values (TIPS' candidates: one state, many actions): a first linear layer takes their
+    /// products once. Same result, to the bit where the layer's product is a small one.
+    pub(crate) fn forward_shared(&mut self, input: &[f32], batch: usize, shared: usize) -> &[f32] {
+        assert_eq!(
+            input.len(),
+            batch * self.input_len(),
+            "forward_shared: input size"
+        );
+        self.forward_pass(input, batch, shared)
+    }
+
+    fn forward_pass(&mut self, input: &[f32], batch: usize, shared: usize) -> &[f32] {
         self.batch = batch;
         self.values[0].clear();
         self.values[0].extend_from_slice(input);
@@ -92,7 +108,15 @@ impl Network {
             let (done, rest) = self.values.split_at_mut(i + 1);
             let out = &mut rest[0];
             out.resize(batch * layer.spec().output_len(), 0.0);
-            layer.forward(&done[i], out, batch);
+            let took_shared = match layer {
+                Layer::Linear(l) if i == 0 && shared > 0 => {
+                    l.forward_shared(&done[i], out, batch, shared)
+                }
+                _ => false,
+            };
+            if !took_shared {
+                layer.forward(&done[i], out, batch);
+            }
         }
         &self.values[self.layers.len()]
     }

@@ -216,7 +216,7 @@ impl ForwardDynamics {
     pub fn predict(&mut self, state: &[f32], actions: &[f32], count: usize, out: &mut [f32]) {
         let (n, m) = (self.state_dim, self.action_dim);
         self.fill_inputs(state, actions, count);
-        let y = self.net.forward(&self.inputs, count);
+        let y = self.net.forward_shared(&self.inputs, count, n);
         let (mean, std) = (&self.norm.out_mean[..n], &self.norm.out_std[..n]);
         for (out, y) in out[..count * n].chunks_exact_mut(n).zip(y.chunks_exact(n)) {
             for (j, (o, &y)) in out.iter_mut().zip(y).enumerate() {
