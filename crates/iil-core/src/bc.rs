@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::agent::{Agent, Mode, Moment, Transition};
 use crate::config::{AdamConfig, LearnerConfig, NetworkConfig};
 use crate::hg_dagger::intervention_label;
-use crate::learner::{load_learner_agent, save_learner_agent};
+use crate::learner_agent::{Identity, load_learner_agent, save_learner_agent};
 use crate::{Action, ActionSpace, CoreError, Exploration, Feedback, Label, PolicyLearner, Updates};
 
 /// BC's hyperparameters.
@@ -66,17 +66,10 @@ impl BcConfig {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-struct Identity {
-    obs_dim: usize,
-    space: ActionSpace,
-    config: BcConfig,
-}
-
 /// A BC agent.
 #[derive(Clone, Debug)]
 pub struct Bc {
-    id: Identity,
+    id: Identity<BcConfig>,
     learner: PolicyLearner,
     rng: Pcg64,
 }

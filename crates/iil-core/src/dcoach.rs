@@ -11,15 +11,12 @@
 //!     if t mod b == 0: update π on a minibatch       step_done
 //! ```
 
-use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::{Agent, Mode, Moment, Transition};
 use crate::config::{LearnerConfig, validate_error_constant};
-use crate::{
-    Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates,
-    learner::{Append, load_learner_agent, save_learner_agent},
-};
+use crate::learner_agent::LearnerAgent;
+use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates};
 
 /// D-COACH's hyperparameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -40,22 +37,10 @@ impl DCoachConfig {
     }
 }
 
-/// What a D-COACH checkpoint must match.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-struct Identity {
-    obs_dim: usize,
-    space: ActionSpace,
-    config: DCoachConfig,
-}
-
 /// A D-COACH agent.
 #[derive(Clone, Debug)]
 pub struct DCoach {
-    id: Identity,
-    learner: PolicyLearner,
-    rng: Pcg64,
-    /// Steps taken (Table 3.1's t).
-    t: u64,
+    core: LearnerAgent<DCoachConfig>,
 }
 
 impl DCoach {
@@ -68,27 +53,18 @@ impl DCoach {
     ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space)?;
-        let (learner, rng) = PolicyLearner::seeded(obs_dim, &space, &config.learner, seed)?;
-        Ok(DCoach {
-            id: Identity {
-                obs_dim,
-                space,
-                config,
-            },
-            learner,
-            rng,
-            t: 0,
-        })
+        let core = LearnerAgent::new(obs_dim, space, config, |c| &c.learner, seed)?;
+        Ok(DCoach { core })
     }
 
     /// The policy learner (π, its optimiser, B).
     pub fn learner(&self) -> &PolicyLearner {
-        &self.learner
+        &self.core.learner
     }
 
     /// Steps taken so far.
     pub fn steps(&self) -> u64 {
-        self.t
+        self.core.t
     }
 }
 
@@ -98,14 +74,17 @@ impl Agent for DCoach {
     }
 
     fn act(&mut self, obs: &[f32], mode: Mode) -> Result<Action, CoreError> {
-        self.learner.act(obs, mode, &mut self.rng)
+        self.core.act(obs, mode)
     }
 
     fn label(&mut self, at: Moment<'_>, feedback: &Feedback) -> Result<Label, CoreError> {
         match feedback {
             Feedback::Action(correction) => {
-                let target =
-                    correction.label(at.action, self.id.config.error_constant, &self.id.space)?;
+                let target = correction.label(
+                    at.action,
+                    self.core.id.config.error_constant,
+                    &self.core.id.space,
+                )?;
                 Ok(Label::action(target))
             }
             other => Err(CoreError::Feedback {
@@ -117,13 +96,11 @@ impl Agent for DCoach {
     }
 
     fn learn(&mut self, obs: &[f32], label: &Label) -> Result<Updates, CoreError> {
-        self.learner
-            .learn(obs, &label.action, Append::AfterUpdates, &mut self.rng)
+        self.core.learn(obs, label)
     }
 
     fn step_done(&mut self, _transition: Transition<'_>) -> Result<Updates, CoreError> {
-        self.t += 1;
-        Ok(self.learner.interval_update(self.t, &mut self.rng))
+        Ok(self.core.step_done())
     }
 
     fn end_episode(&mut self) -> Result<Updates, CoreError> {
@@ -131,20 +108,10 @@ impl Agent for DCoach {
     }
 
     fn save(&self) -> Result<Vec<u8>, CoreError> {
-        let (id, t) = (&self.id, Some(self.t));
-        save_learner_agent(self.algorithm(), id, t, &self.rng, &self.learner)
+        self.core.save(self.algorithm())
     }
 
     fn load(&mut self, checkpoint: &[u8]) -> Result<(), CoreError> {
-        let algorithm = self.algorithm();
-        let (id, t) = (&self.id, Some(&mut self.t));
-        load_learner_agent(
-            checkpoint,
-            algorithm,
-            id,
-            t,
-            &mut self.rng,
-            &mut self.learner,
-        )
+        self.core.load(self.algorithm(), checkpoint)
     }
 }

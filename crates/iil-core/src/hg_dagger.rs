@@ -2,15 +2,12 @@
 //! as the label; the agent's own actions are not stored; π is fit on the aggregate D every b
 //! steps and at episode end.
 
-use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::{Agent, Mode, Moment, Transition};
 use crate::config::LearnerConfig;
-use crate::{
-    Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates,
-    learner::{Append, load_learner_agent, save_learner_agent},
-};
+use crate::learner_agent::LearnerAgent;
+use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates};
 
 /// HG-DAgger's hyperparameters. The learner's `interval_updates` are the minibatch updates
 /// every b steps; its `immediate_updates` and `batch_updates` (0 in the plain algorithm) are
@@ -43,20 +40,10 @@ impl HgDaggerConfig {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-struct Identity {
-    obs_dim: usize,
-    space: ActionSpace,
-    config: HgDaggerConfig,
-}
-
-/// An HG-DAgger agent.
+/// A HG-DAgger agent.
 #[derive(Clone, Debug)]
 pub struct HgDagger {
-    id: Identity,
-    learner: PolicyLearner,
-    rng: Pcg64,
-    t: u64,
+    core: LearnerAgent<HgDaggerConfig>,
 }
 
 impl HgDagger {
@@ -69,22 +56,13 @@ impl HgDagger {
     ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space)?;
-        let (learner, rng) = PolicyLearner::seeded(obs_dim, &space, &config.learner, seed)?;
-        Ok(HgDagger {
-            id: Identity {
-                obs_dim,
-                space,
-                config,
-            },
-            learner,
-            rng,
-            t: 0,
-        })
+        let core = LearnerAgent::new(obs_dim, space, config, |c| &c.learner, seed)?;
+        Ok(HgDagger { core })
     }
 
     /// The policy learner (π, its optimiser, D).
     pub fn learner(&self) -> &PolicyLearner {
-        &self.learner
+        &self.core.learner
     }
 }
 
@@ -113,44 +91,33 @@ impl Agent for HgDagger {
     }
 
     fn act(&mut self, obs: &[f32], mode: Mode) -> Result<Action, CoreError> {
-        self.learner.act(obs, mode, &mut self.rng)
+        self.core.act(obs, mode)
     }
 
     fn label(&mut self, _at: Moment<'_>, feedback: &Feedback) -> Result<Label, CoreError> {
-        intervention_label("HG-DAgger", feedback, &self.id.space)
+        intervention_label("HG-DAgger", feedback, &self.core.id.space)
     }
 
     fn learn(&mut self, obs: &[f32], label: &Label) -> Result<Updates, CoreError> {
-        self.learner
-            .learn(obs, &label.action, Append::AfterUpdates, &mut self.rng)
+        self.core.learn(obs, label)
     }
 
     fn step_done(&mut self, _transition: Transition<'_>) -> Result<Updates, CoreError> {
-        self.t += 1;
-        Ok(self.learner.interval_update(self.t, &mut self.rng))
+        Ok(self.core.step_done())
     }
 
     fn end_episode(&mut self) -> Result<Updates, CoreError> {
-        Ok(self
+        let core = &mut self.core;
+        Ok(core
             .learner
-            .fit(self.id.config.episode_updates, &mut self.rng))
+            .fit(core.id.config.episode_updates, &mut core.rng))
     }
 
     fn save(&self) -> Result<Vec<u8>, CoreError> {
-        let (id, t) = (&self.id, Some(self.t));
-        save_learner_agent(self.algorithm(), id, t, &self.rng, &self.learner)
+        self.core.save(self.algorithm())
     }
 
     fn load(&mut self, checkpoint: &[u8]) -> Result<(), CoreError> {
-        let algorithm = self.algorithm();
-        let (id, t) = (&self.id, Some(&mut self.t));
-        load_learner_agent(
-            checkpoint,
-            algorithm,
-            id,
-            t,
-            &mut self.rng,
-            &mut self.learner,
-        )
+        self.core.load(self.algorithm(), checkpoint)
     }
 }

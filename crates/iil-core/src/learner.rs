@@ -4,8 +4,6 @@
 
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
-use serde::Serialize;
-use serde::de::DeserializeOwned;
 
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::LearnerConfig;
@@ -224,50 +222,6 @@ impl PolicyLearner {
         self.demos.extend_flat(&states, &labels);
         Ok(())
     }
-}
-
-/// Checkpoints an agent made of one learner (D-COACH, HG-DAgger, BC): its `identity` (what a
-/// checkpoint must match), its step count where it counts steps, its PRNG and the learner.
-pub(crate) fn save_learner_agent(
-    algorithm: &str,
-    identity: &impl Serialize,
-    steps: Option<u64>,
-    rng: &Pcg64,
-    learner: &PolicyLearner,
-) -> Result<Vec<u8>, CoreError> {
-    let mut w = CheckpointWriter::new(algorithm);
-    w.json("identity", identity)?;
-    if let Some(t) = steps {
-        w.json("t", &t)?;
-    }
-    w.json("rng", rng)?;
-    learner.save(&mut w, "policy");
-    w.finish()
-}
-
-/// Restores what [`save_learner_agent`] wrote; changes nothing on error.
-pub(crate) fn load_learner_agent<I: Serialize + DeserializeOwned + PartialEq + std::fmt::Debug>(
-    checkpoint: &[u8],
-    algorithm: &str,
-    identity: &I,
-    steps: Option<&mut u64>,
-    rng: &mut Pcg64,
-    learner: &mut PolicyLearner,
-) -> Result<(), CoreError> {
-    let r = CheckpointReader::new(checkpoint, algorithm)?;
-    r.expect_json("identity", identity)?;
-    let mut loaded = learner.clone();
-    loaded.load(&r, "policy")?;
-    let t = match steps {
-        Some(_) => Some(r.json("t")?),
-        None => None,
-    };
-    let loaded_rng = r.json("rng")?;
-    (*learner, *rng) = (loaded, loaded_rng);
-    if let (Some(steps), Some(t)) = (steps, t) {
-        *steps = t;
-    }
-    Ok(())
 }
 
 /// When a new pair joins the demo buffer relative to the updates made on it.

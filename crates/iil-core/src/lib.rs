@@ -34,6 +34,7 @@ mod exploration;
 mod feedback;
 mod hg_dagger;
 mod learner;
+mod learner_agent;
 pub mod nn;
 mod policy;
 mod presets;
