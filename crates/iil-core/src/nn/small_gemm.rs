@@ -12,11 +12,16 @@ use std::mem::MaybeUninit;
 
 /// `c = a · b + beta · c`; `c` is row-major `m × n`. Compiled three times: portable, AVX2 +
 /// FMA (as [`super::simd::multiversion`] does) and AVX-512, whose 32 vector registers hold
-/// twice the row block; the CPU's best is chosen at run time. All give the same bits.
+/// twice the row block (for products with a block of rows); the CPU's best is chosen at run
+/// time. All give the same bits.
 pub(crate) fn small_gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx512f")
+        // Only the row blocks gain: row by row, one 16-wide register per block would halve
+        // the sums in flight, so the other products stay with AVX2.
+        if !a.transposed
+            && a.shape().0 >= 8
+            && std::is_x86_feature_detected!("avx512f")
             && std::is_x86_feature_detected!("avx2")
             && std::is_x86_feature_detected!("fma")
         {
