@@ -4,7 +4,10 @@
 //! with every dimension above 5 to matrixmultiply (packed, SIMD micro-kernels, any strides),
 //! which allocates one transient packing buffer per call. Small products — the policy MLPs of
 //! the thesis, where that packing and allocation would cost more than the arithmetic — use
-//! the loops of [`super::small_gemm`], which allocate nothing. (nalgebra's own small-matrix
+//! the loops of [`super::small_gemm`], which allocate nothing; so does a layer's `x · Wᵀ`
+//! whenever `small_gemm` repacks `Wᵀ` (up to 4096 weights), at any batch: its row blocks
+//! (AVX-512 where present) keep pace with matrixmultiply's kernels on TIPS' 500-candidate
+//! batches without the packing allocation. (nalgebra's own small-matrix
 //! fallback is no option: `axcpy_uninit` in nalgebra 0.35.0 walks a column with the length of
 //! the underlying *slice*, which for row-strided views reads past its end.)
 
