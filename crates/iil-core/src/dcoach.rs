@@ -11,16 +11,12 @@
 //!     if t mod b == 0: update π on a minibatch       step_done
 //! ```
 
-use rand::SeedableRng;
-use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::{Agent, Mode, Moment, Transition};
-use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::{LearnerConfig, validate_error_constant};
-use crate::{
-    Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates, learner::Append,
-};
+use crate::learner_agent::LearnerAgent;
+use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates};
 
 /// D-COACH's hyperparameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,22 +37,10 @@ impl DCoachConfig {
     }
 }
 
-/// What a D-COACH checkpoint must match.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-struct Identity {
-    obs_dim: usize,
-    space: ActionSpace,
-    config: DCoachConfig,
-}
-
 /// A D-COACH agent.
 #[derive(Clone, Debug)]
 pub struct DCoach {
-    id: Identity,
-    learner: PolicyLearner,
-    rng: Pcg64,
-    /// Steps taken (Table 3.1's t).
-    t: u64,
+    core: LearnerAgent<DCoachConfig>,
 }
 
 impl DCoach {
@@ -69,28 +53,18 @@ impl DCoach {
     ) -> Result<Self, CoreError> {
         space.validate("space")?;
         config.validate(&space)?;
-        let mut rng = Pcg64::seed_from_u64(seed);
-        let learner = PolicyLearner::new(obs_dim, space.clone(), &config.learner, &mut rng)?;
-        Ok(DCoach {
-            id: Identity {
-                obs_dim,
-                space,
-                config,
-            },
-            learner,
-            rng,
-            t: 0,
-        })
+        let core = LearnerAgent::new(obs_dim, space, config, |c| &c.learner, seed)?;
+        Ok(DCoach { core })
     }
 
     /// The policy learner (π, its optimiser, B).
     pub fn learner(&self) -> &PolicyLearner {
-        &self.learner
+        &self.core.learner
     }
 
     /// Steps taken so far.
     pub fn steps(&self) -> u64 {
-        self.t
+        self.core.t
     }
 }
 
@@ -100,14 +74,17 @@ impl Agent for DCoach {
     }
 
     fn act(&mut self, obs: &[f32], mode: Mode) -> Result<Action, CoreError> {
-        self.learner.act(obs, mode, &mut self.rng)
+        self.core.act(obs, mode)
     }
 
     fn label(&mut self, at: Moment<'_>, feedback: &Feedback) -> Result<Label, CoreError> {
         match feedback {
             Feedback::Action(correction) => {
-                let target =
-                    correction.label(at.action, self.id.config.error_constant, &self.id.space)?;
+                let target = correction.label(
+                    at.action,
+                    self.core.id.config.error_constant,
+                    &self.core.id.space,
+                )?;
                 Ok(Label::action(target))
             }
             other => Err(CoreError::Feedback {
@@ -119,13 +96,11 @@ impl Agent for DCoach {
     }
 
     fn learn(&mut self, obs: &[f32], label: &Label) -> Result<Updates, CoreError> {
-        self.learner
-            .learn(obs, &label.action, Append::AfterUpdates, &mut self.rng)
+        self.core.learn(obs, label)
     }
 
     fn step_done(&mut self, _transition: Transition<'_>) -> Result<Updates, CoreError> {
-        self.t += 1;
-        Ok(self.learner.interval_update(self.t, &mut self.rng))
+        Ok(self.core.step_done())
     }
 
     fn end_episode(&mut self) -> Result<Updates, CoreError> {
@@ -133,21 +108,10 @@ impl Agent for DCoach {
     }
 
     fn save(&self) -> Result<Vec<u8>, CoreError> {
-        let mut w = CheckpointWriter::new(self.algorithm());
-        w.json("identity", &self.id)?;
-        w.json("t", &self.t)?;
-        w.json("rng", &self.rng)?;
-        self.learner.save(&mut w, "policy");
-        w.finish()
+        self.core.save(self.algorithm())
     }
 
     fn load(&mut self, checkpoint: &[u8]) -> Result<(), CoreError> {
-        let r = CheckpointReader::new(checkpoint, self.algorithm())?;
-        r.expect_json("identity", &self.id)?;
-        let mut learner = self.learner.clone();
-        learner.load(&r, "policy")?;
-        let (t, rng) = (r.json("t")?, r.json("rng")?);
-        (self.learner, self.t, self.rng) = (learner, t, rng);
-        Ok(())
+        self.core.load(self.algorithm(), checkpoint)
     }
 }

@@ -2,6 +2,7 @@
 //! and 4.1 share — immediate updates on a new pair, minibatch updates from the buffer, the
 //! every-b-steps update. D-COACH, TIPS and HG-DAgger each own one.
 
+use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
@@ -42,6 +43,19 @@ impl PolicyLearner {
         })
     }
 
+    /// An agent's start: its one PRNG seeded from `seed` and a fresh learner drawn from it
+    /// (`space` and `cfg` validated).
+    pub(crate) fn seeded(
+        obs_dim: usize,
+        space: &ActionSpace,
+        cfg: &LearnerConfig,
+        seed: u64,
+    ) -> Result<(Self, Pcg64), CoreError> {
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let learner = PolicyLearner::new(obs_dim, space.clone(), cfg, &mut rng)?;
+        Ok((learner, rng))
+    }
+
     /// The policy.
     pub fn policy(&self) -> &Policy {
         &self.policy
@@ -75,14 +89,7 @@ impl PolicyLearner {
         append: Append,
         rng: &mut Pcg64,
     ) -> Result<Updates, CoreError> {
-        if obs.len() != self.policy.obs_dim() {
-            return Err(CoreError::shape(
-                "observation",
-                self.policy.obs_dim(),
-                obs.len(),
-            ));
-        }
-        self.policy.target(label, &mut self.label)?;
+        self.set_label(obs, label)?;
         if append == Append::BeforeUpdates {
             self.demos.push(obs, &self.label);
         }
@@ -111,6 +118,13 @@ impl PolicyLearner {
 
     /// Appends (o, label) to D without updating (HG-DAgger's aggregation).
     pub fn store(&mut self, obs: &[f32], label: &Action) -> Result<(), CoreError> {
+        self.set_label(obs, label)?;
+        self.demos.push(obs, &self.label);
+        Ok(())
+    }
+
+    /// Checks `obs` and writes the network target of `label` into `self.label`.
+    fn set_label(&mut self, obs: &[f32], label: &Action) -> Result<(), CoreError> {
         if obs.len() != self.policy.obs_dim() {
             return Err(CoreError::shape(
                 "observation",
@@ -118,9 +132,7 @@ impl PolicyLearner {
                 obs.len(),
             ));
         }
-        self.policy.target(label, &mut self.label)?;
-        self.demos.push(obs, &self.label);
-        Ok(())
+        self.policy.target(label, &mut self.label)
     }
 
     /// The every-b-steps update (Table 3.1 lines 13–14): `interval_updates` minibatch updates

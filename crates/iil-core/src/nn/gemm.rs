@@ -4,11 +4,14 @@
 //! with every dimension above 5 to matrixmultiply (packed, SIMD micro-kernels, any strides),
 //! which allocates one transient packing buffer per call. Small products — the policy MLPs of
 //! the thesis, where that packing and allocation would cost more than the arithmetic — use
-//! the loops of [`super::small_gemm`], which allocate nothing. (nalgebra's own small-matrix
+//! the loops of [`super::small_gemm`], which allocate nothing; so does a layer's `x · Wᵀ`
+//! whenever `small_gemm` repacks `Wᵀ` (up to 4096 weights), at any batch: its row blocks
+//! (AVX-512 where present) keep pace with matrixmultiply's kernels on TIPS' 500-candidate
+//! batches without the packing allocation. (nalgebra's own small-matrix
 //! fallback is no option: `axcpy_uninit` in nalgebra 0.35.0 walks a column with the length of
 //! the underlying *slice*, which for row-strided views reads past its end.)
 
-use super::small_gemm::small_gemm;
+use super::small_gemm::{repacks, small_gemm};
 use nalgebra::{Dyn, MatrixView, MatrixViewMut};
 
 type View<'a> = MatrixView<'a, f32, Dyn, Dyn, Dyn, Dyn>;
@@ -86,6 +89,7 @@ pub(crate) fn gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
         || n <= NALGEBRA_SMALL_DIM
         || k <= NALGEBRA_SMALL_DIM
         || m * n * k < LARGE_PRODUCT
+        || (repacks(a, b) && !a.transposed)
     {
         small_gemm(&mut c[..m * n], a, b, beta);
         return;
