@@ -20,8 +20,13 @@
 //! assert!(given > 500 && given < 700, "{given}");
 //! ```
 
+pub mod algorithm;
+pub mod convert;
 pub mod keys;
 pub mod log;
 pub mod person;
 pub mod protocol;
 pub mod records;
+pub mod run_config;
+pub mod session;
+pub mod teacher;

@@ -100,8 +100,9 @@ pub struct Transition {
     pub feedback: Option<AppliedFeedback>,
     /// The action label the feedback produced (action-space algorithms).
     pub label: Option<Vec<f32>>,
-    /// The desired next state the feedback produced (state-space algorithms).
-    pub desired_state: Option<Vec<f32>>,
+    /// The desired features s_des the feedback produced, per feature of φ (state-space
+    /// algorithms; `null` for a feature the correction left alone).
+    pub desired_state: Option<Vec<Option<f32>>>,
     /// The action the env was stepped with (the proposed one unless a teacher intervened).
     pub executed: Action,
     /// The reward of the step.

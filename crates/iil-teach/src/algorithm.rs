@@ -1,0 +1,225 @@
+//! Which algorithm a run teaches, with its core config: the iil-core preset for the env
+//! (`algorithms.md`'s defaults) with the config file's overrides merged in.
+
+use std::fmt;
+
+use iil_core::{
+    Agent, BcConfig, CoreError, DCoach, DCoachConfig, HgDagger, HgDaggerConfig, Tips, TipsConfig,
+    tips::StateFeatures,
+};
+use iil_envs::Env;
+use serde::{Deserialize, Serialize};
+
+use crate::convert::{EnvFeatures, action_space};
+use crate::run_config::ConfigError;
+use crate::teacher::TeacherKind;
+
+/// The algorithms the loop can teach.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum AlgorithmName {
+    /// D-COACH (thesis Table 3.1).
+    #[serde(rename = "d-coach")]
+    DCoach,
+    /// TIPS (thesis Table 4.1).
+    #[serde(rename = "tips")]
+    Tips,
+    /// HG-DAgger.
+    #[serde(rename = "hg-dagger")]
+    HgDagger,
+    /// Behavioural cloning.
+    #[serde(rename = "bc")]
+    Bc,
+}
+
+impl AlgorithmName {
+    /// Every algorithm.
+    pub const ALL: [AlgorithmName; 4] = [
+        AlgorithmName::DCoach,
+        AlgorithmName::Tips,
+        AlgorithmName::HgDagger,
+        AlgorithmName::Bc,
+    ];
+
+    /// The config / CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            AlgorithmName::DCoach => "d-coach",
+            AlgorithmName::Tips => "tips",
+            AlgorithmName::HgDagger => "hg-dagger",
+            AlgorithmName::Bc => "bc",
+        }
+    }
+
+    /// The teacher kinds whose feedback this algorithm learns from; the first is the default.
+    pub fn teachers(self) -> &'static [TeacherKind] {
+        match self {
+            AlgorithmName::DCoach => &[TeacherKind::ActionCorrector, TeacherKind::NaiveKeyboard],
+            AlgorithmName::Tips => &[TeacherKind::StateCorrector],
+            AlgorithmName::HgDagger | AlgorithmName::Bc => {
+                &[TeacherKind::Intervener, TeacherKind::DirectController]
+            }
+        }
+    }
+}
+
+impl fmt::Display for AlgorithmName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An algorithm with its full core config (what the `iil.config` record stores).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "name", content = "config")]
+pub enum AlgorithmConfig {
+    /// D-COACH.
+    #[serde(rename = "d-coach")]
+    DCoach(DCoachConfig),
+    /// TIPS.
+    #[serde(rename = "tips")]
+    Tips(TipsConfig),
+    /// HG-DAgger.
+    #[serde(rename = "hg-dagger")]
+    HgDagger(HgDaggerConfig),
+    /// BC.
+    #[serde(rename = "bc")]
+    Bc(BcConfig),
+}
+
+impl AlgorithmConfig {
+    /// `name`'s preset for `env_id` with `overrides` (a JSON object of the config's fields,
+    /// merged key by key) applied; unknown keys and bad values are errors naming the key.
+    pub fn resolve(
+        name: AlgorithmName,
+        env_id: &str,
+        overrides: &serde_json::Value,
+    ) -> Result<Self, ConfigError> {
+        let preset = |e: CoreError| ConfigError::new("algorithm", e.to_string());
+        Ok(match name {
+            AlgorithmName::DCoach => AlgorithmConfig::DCoach(merged(
+                DCoachConfig::for_env(env_id).map_err(preset)?,
+                overrides,
+            )?),
+            AlgorithmName::Tips => {
+                AlgorithmConfig::Tips(merged(TipsConfig::for_env(env_id).map_err(preset)?, overrides)?)
+            }
+            AlgorithmName::HgDagger => AlgorithmConfig::HgDagger(merged(
+                HgDaggerConfig::for_env(env_id).map_err(preset)?,
+                overrides,
+            )?),
+            AlgorithmName::Bc => {
+                AlgorithmConfig::Bc(merged(BcConfig::for_env(env_id).map_err(preset)?, overrides)?)
+            }
+        })
+    }
+
+    /// Which algorithm this is.
+    pub fn name(&self) -> AlgorithmName {
+        match self {
+            AlgorithmConfig::DCoach(_) => AlgorithmName::DCoach,
+            AlgorithmConfig::Tips(_) => AlgorithmName::Tips,
+            AlgorithmConfig::HgDagger(_) => AlgorithmName::HgDagger,
+            AlgorithmConfig::Bc(_) => AlgorithmName::Bc,
+        }
+    }
+
+    /// A fresh agent for `env`; `seed` seeds its PRNG. TIPS gets the env's φ.
+    pub fn build(&self, env: &dyn Env, seed: u64) -> Result<Box<dyn Agent>, ConfigError> {
+        let spec = env.spec();
+        let space = action_space(spec.id, &spec.action_space)
+            .map_err(|e| ConfigError::new("env", e.to_string()))?;
+        let obs = spec.observation_space.flat_dim();
+        let core = |e: CoreError| ConfigError::new("algorithm.config", e.to_string());
+        Ok(match self {
+            AlgorithmConfig::DCoach(c) => {
+                Box::new(DCoach::new(obs, space, c.clone(), seed).map_err(core)?)
+            }
+            AlgorithmConfig::Tips(c) => {
+                let phi: Box<dyn StateFeatures> = Box::new(EnvFeatures::new(env));
+                Box::new(Tips::new(obs, space, phi, c.clone(), seed).map_err(core)?)
+            }
+            AlgorithmConfig::HgDagger(c) => {
+                Box::new(HgDagger::new(obs, space, c.clone(), seed).map_err(core)?)
+            }
+            AlgorithmConfig::Bc(c) => {
+                Box::new(iil_core::Bc::new(obs, space, c.clone(), seed).map_err(core)?)
+            }
+        })
+    }
+}
+
+/// `base` with `overrides` merged in: objects key by key, everything else replaced; an object
+/// whose `kind` differs from the base's replaces it whole (another variant of an enum).
+fn merged<T: Serialize + serde::de::DeserializeOwned>(
+    base: T,
+    overrides: &serde_json::Value,
+) -> Result<T, ConfigError> {
+    let mut value = serde_json::to_value(base)
+        .map_err(|e| ConfigError::new("algorithm.config", e.to_string()))?;
+    merge(&mut value, overrides);
+    serde_json::from_value(value).map_err(|e| ConfigError::new("algorithm.config", e.to_string()))
+}
+
+fn merge(base: &mut serde_json::Value, overrides: &serde_json::Value) {
+    use serde_json::Value::Object;
+    match (base, overrides) {
+        (Object(b), Object(o)) if b.get("kind").is_none_or(|k| o.get("kind").is_none_or(|ok| ok == k)) => {
+            for (key, value) in o {
+                match b.get_mut(key) {
+                    Some(slot) => merge(slot, value),
+                    None => {
+                        b.insert(key.clone(), value.clone());
+                    }
+                }
+            }
+        }
+        (slot, value) => *slot = value.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn overrides_merge_into_the_preset() {
+        let c = AlgorithmConfig::resolve(
+            AlgorithmName::DCoach,
+            "CartPole-v0",
+            &json!({"learner": {"batch_size": 4, "policy": {"hidden": [8]}}}),
+        )
+        .unwrap();
+        let AlgorithmConfig::DCoach(c) = c else { panic!() };
+        assert_eq!(c.learner.batch_size, 4);
+        assert_eq!(c.learner.policy.hidden, vec![8]);
+        assert_eq!(c.learner.buffer_capacity, DCoachConfig::cartpole().learner.buffer_capacity);
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_values_name_the_key() {
+        let e = AlgorithmConfig::resolve(
+            AlgorithmName::DCoach,
+            "CartPole-v0",
+            &json!({"learner": {"batchsize": 4}}),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("batchsize"), "{e}");
+        let e = AlgorithmConfig::resolve(
+            AlgorithmName::Tips,
+            "CartPole-v0",
+            &json!({"error_constant": "big"}),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("algorithm.config") && e.contains("big"), "{e}");
+    }
+
+    #[test]
+    fn another_enum_variant_replaces_the_whole_object() {
+        let mut base = json!({"encoder": {"kind": "sampling", "candidates": 3}});
+        merge(&mut base, &json!({"encoder": {"kind": "qp", "steps": 2}}));
+        assert_eq!(base, json!({"encoder": {"kind": "qp", "steps": 2}}));
+    }
+}

@@ -1,0 +1,288 @@
+//! A run's configuration (`data/experiments/*.toml`): the env and its options, the algorithm
+//! and its core config (the preset with overrides), the teacher, the protocol's episode counts,
+//! the seed and where the log goes. Unknown keys and bad values are errors naming the key.
+//!
+//! ```toml
+//! env = "CartPole-v0"
+//! episodes = 50
+//! test_episodes = 3000
+//! [algorithm]
+//! name = "d-coach"            # d-coach | tips | hg-dagger | bc
+//! config = { learner = { batch_size = 8 } }   # overrides of the iil-core preset
+//! [teacher]
+//! kind = "action_corrector"   # default: the algorithm's own kind
+//! preset = "oracle"           # oracle | person
+//! person = { error_rate = 0.2 }
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use iil_envs::Options;
+use serde::{Deserialize, Serialize};
+
+use crate::algorithm::{AlgorithmConfig, AlgorithmName};
+use crate::person::PersonModel;
+use crate::teacher::{TeacherConfig, TeacherKind};
+
+/// A configuration value that is wrong; the message names its key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("config key `{key}`: {reason}")]
+pub struct ConfigError {
+    /// The key (`episodes`, `teacher.kind`, `algorithm.config`, ...).
+    pub key: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+impl ConfigError {
+    /// An error about `key`.
+    pub fn new(key: impl Into<String>, reason: impl Into<String>) -> Self {
+        ConfigError {
+            key: key.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// The `[algorithm]` table: a name and overrides of its preset.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AlgorithmChoice {
+    /// The algorithm.
+    pub name: AlgorithmName,
+    /// Fields of the core config that replace the preset's (nested tables merge key by key).
+    #[serde(default = "empty_object")]
+    pub config: serde_json::Value,
+}
+
+fn empty_object() -> serde_json::Value {
+    serde_json::Value::Object(Default::default())
+}
+
+impl Default for AlgorithmChoice {
+    fn default() -> Self {
+        AlgorithmChoice {
+            name: AlgorithmName::DCoach,
+            config: empty_object(),
+        }
+    }
+}
+
+/// A run as a config file states it (every key optional; defaults: the README's run).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunConfig {
+    /// The run's name (default `<env>-<algorithm>-<teacher>-<preset>-s<seed>`).
+    pub name: Option<String>,
+    /// The env id.
+    pub env: String,
+    /// The env's construction options.
+    pub env_options: Options,
+    /// The algorithm.
+    pub algorithm: AlgorithmChoice,
+    /// The scripted teacher.
+    pub teacher: TeacherConfig,
+    /// Training episodes.
+    pub episodes: usize,
+    /// Evaluation episodes after each training episode.
+    pub eval_episodes: usize,
+    /// Episodes of the test phase (frozen policy).
+    pub test_episodes: usize,
+    /// The run's seed (agent, env, person).
+    pub seed: u64,
+    /// The directory of the run's log, `<out_dir>/<name>.mcap`.
+    pub out_dir: PathBuf,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            name: None,
+            env: "CartPole-v0".into(),
+            env_options: Options::new(),
+            algorithm: AlgorithmChoice::default(),
+            teacher: TeacherConfig::default(),
+            episodes: 50,
+            eval_episodes: 9,
+            test_episodes: 100,
+            seed: 0,
+            out_dir: PathBuf::from("runs"),
+        }
+    }
+}
+
+/// A run with every default filled in and checked: what the loop runs and the log records.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ResolvedRun {
+    /// The run's name.
+    pub name: String,
+    /// The env id.
+    pub env: String,
+    /// The env's options.
+    pub env_options: Options,
+    /// The algorithm and its full core config.
+    pub algorithm: AlgorithmConfig,
+    /// The teacher's kind.
+    pub teacher_kind: TeacherKind,
+    /// The teacher (its `kind` filled in).
+    pub teacher: TeacherConfig,
+    /// The person model the teacher follows.
+    pub person: PersonModel,
+    /// Training episodes.
+    pub episodes: usize,
+    /// Evaluation episodes per training episode.
+    pub eval_episodes: usize,
+    /// Test episodes.
+    pub test_episodes: usize,
+    /// The seed.
+    pub seed: u64,
+    /// The log's path.
+    pub log_path: PathBuf,
+}
+
+impl RunConfig {
+    /// Reads a TOML config file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::new("--config", format!("{}: {e}", path.display())))?;
+        Self::from_toml(&text)
+    }
+
+    /// Parses a TOML config (toml's message names the key and its line).
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        toml::from_str(text).map_err(|e| {
+            let message = e.message().to_string();
+            let key = e
+                .span()
+                .and_then(|s| text.get(s))
+                .map(|k| k.trim().to_string())
+                .unwrap_or_else(|| "(file)".into());
+            ConfigError::new(key, message)
+        })
+    }
+
+    /// Fills in the defaults (preset, teacher kind, name) and checks every value.
+    pub fn resolve(&self) -> Result<ResolvedRun, ConfigError> {
+        iil_envs::make(&self.env, &self.env_options)
+            .map_err(|e| ConfigError::new("env", e.to_string()))?;
+        let algorithm =
+            AlgorithmConfig::resolve(self.algorithm.name, &self.env, &self.algorithm.config)?;
+        let allowed = self.algorithm.name.teachers();
+        let teacher_kind = self.teacher.kind.unwrap_or(allowed[0]);
+        if !allowed.contains(&teacher_kind) {
+            let names: Vec<&str> = allowed.iter().map(|k| k.name()).collect();
+            return Err(ConfigError::new(
+                "teacher.kind",
+                format!(
+                    "{} does not learn from a {teacher_kind}; use one of {names:?}",
+                    self.algorithm.name
+                ),
+            ));
+        }
+        let person = self.teacher.person_model();
+        person
+            .validate()
+            .map_err(|e| ConfigError::new(format!("teacher.person.{}", e.key), e.to_string()))?;
+        for (key, value) in [
+            ("episodes", self.episodes),
+            ("eval_episodes", self.eval_episodes),
+        ] {
+            if value == 0 {
+                return Err(ConfigError::new(key, "must be >= 1"));
+            }
+        }
+        let name = self.name.clone().unwrap_or_else(|| {
+            format!(
+                "{}-{}-{}-{}-s{}",
+                self.env,
+                self.algorithm.name,
+                teacher_kind,
+                preset_name(&self.teacher),
+                self.seed
+            )
+        });
+        if name.is_empty() || name.contains(['/', '\\']) {
+            return Err(ConfigError::new("name", format!("{name:?} is not a file name")));
+        }
+        Ok(ResolvedRun {
+            log_path: self.out_dir.join(format!("{name}.mcap")),
+            name,
+            env: self.env.clone(),
+            env_options: self.env_options.clone(),
+            algorithm,
+            teacher_kind,
+            teacher: TeacherConfig {
+                kind: Some(teacher_kind),
+                ..self.teacher.clone()
+            },
+            person,
+            episodes: self.episodes,
+            eval_episodes: self.eval_episodes,
+            test_episodes: self.test_episodes,
+            seed: self.seed,
+        })
+    }
+}
+
+fn preset_name(teacher: &TeacherConfig) -> &'static str {
+    match teacher.preset {
+        crate::person::Preset::Oracle => "oracle",
+        crate::person::Preset::Person => "person",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_is_the_readme_run() {
+        let r = RunConfig::default().resolve().unwrap();
+        assert_eq!(r.name, "CartPole-v0-d-coach-action_corrector-oracle-s0");
+        assert_eq!(r.log_path, Path::new("runs/CartPole-v0-d-coach-action_corrector-oracle-s0.mcap"));
+        assert_eq!((r.episodes, r.eval_episodes), (50, 9));
+        assert_eq!(r.person, PersonModel::oracle());
+        assert_eq!(r.algorithm.name(), AlgorithmName::DCoach);
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_values_are_errors_naming_the_key() {
+        let e = RunConfig::from_toml("episodse = 3").unwrap_err();
+        assert_eq!(e.key, "episodse");
+        let e = RunConfig::from_toml("[teacher]\npreset = \"guru\"").unwrap_err();
+        assert!(e.to_string().contains("guru"), "{e}");
+        let e = RunConfig::from_toml("[teacher.person]\nerror_rate = 2.0")
+            .unwrap()
+            .resolve()
+            .unwrap_err();
+        assert_eq!(e.key, "teacher.person.error_rate");
+        let e = RunConfig::from_toml("episodes = 0").unwrap().resolve().unwrap_err();
+        assert_eq!(e.key, "episodes");
+        let e = RunConfig::from_toml("env = \"Pong-v5\"").unwrap().resolve().unwrap_err();
+        assert!(e.key == "env" && e.reason.contains("Pong-v5"), "{e}");
+    }
+
+    #[test]
+    fn the_teacher_must_suit_the_algorithm() {
+        let c = RunConfig::from_toml("[algorithm]\nname = \"tips\"").unwrap();
+        assert_eq!(c.resolve().unwrap().teacher_kind, TeacherKind::StateCorrector);
+        let c = RunConfig::from_toml(
+            "[algorithm]\nname = \"tips\"\n[teacher]\nkind = \"action_corrector\"",
+        )
+        .unwrap();
+        assert_eq!(c.resolve().unwrap_err().key, "teacher.kind");
+    }
+
+    #[test]
+    fn the_experiment_configs_resolve() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/experiments");
+        let mut n = 0;
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            let c = RunConfig::load(&path).unwrap();
+            c.resolve().unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            n += 1;
+        }
+        assert!(n >= 2);
+    }
+}

@@ -1,0 +1,256 @@
+//! The teaching loop: one loop for every env, algorithm and teacher (acme's environment loop).
+//!
+//! ```text
+//! pre-training (TIPS): random policy until the agent has its n_dyn transitions  pretrain
+//! for each training episode:
+//!     until the episode ends:
+//!         a = π(o)                           observe, propose          agent.act(Train)
+//!         f = teacher(env, o, a)             teacher feedback          Teacher::feedback
+//!         if f: label, learn; a = label      label, update             agent.feedback
+//!         o' = env.step(a)                   execute                   Env::step
+//!         every-b-steps update               update                    agent.step_done
+//!         log the transition and the feedback                          RunLog
+//!     episode end: agent.end_episode; log the summary
+//!     9 evaluation episodes: π(o) mean, no teacher, no updates         agent.act(Eval)
+//! test phase: N episodes with the frozen policy
+//! the agent's final state as an attachment
+//! ```
+//!
+//! Time is the lockstep clock: every step advances the log time by the env's control period,
+//! so two runs with one seed write byte-identical logs. A [`Session`] runs the phases one call
+//! at a time ([`Session::pretrain`], [`Session::train_episode`], [`Session::test_episode`],
+//! [`Session::finish`]), so a front end shows progress between them and decides when to stop;
+//! [`Session::run`] runs the whole protocol.
+//!
+//! Numerical trouble: an update whose loss is not finite is undone by restoring the agent's
+//! state from the start of the training episode (the last good weights); the episode's
+//! [`TrainingRecord::numerical_trouble`] counts it.
+
+mod error;
+mod report;
+mod step;
+
+use std::io::Write;
+use std::path::Path;
+
+pub use error::RunError;
+pub use report::{RunSummary, TrainingRecord, mean};
+
+use iil_core::{Agent, Mode, Updates};
+use iil_envs::Env;
+
+use crate::log::{ChunkPolicy, RunInfo, RunLog};
+use crate::run_config::ConfigError;
+use crate::records::{EpisodeSummary, EvaluationSummary, Phase};
+use crate::run_config::ResolvedRun;
+use crate::teacher::Teacher;
+
+/// Mixed into the run's seed for the person model's PRNG (so it is not the agent's stream).
+const PERSON_SEED_MIX: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// The attachment holding the agent's final state (`Agent::save`, a safetensors file).
+pub const AGENT_ATTACHMENT: &str = "agent.safetensors";
+
+/// One run in progress.
+pub struct Session<W: Write> {
+    run: ResolvedRun,
+    env: Box<dyn Env>,
+    agent: Box<dyn Agent>,
+    teacher: Box<dyn Teacher>,
+    log: RunLog<W>,
+    /// Simulated time of the next step, ns.
+    now_ns: u64,
+    dt_ns: u64,
+    /// Episodes started per phase.
+    episodes: [u64; Phase::ALL.len()],
+    /// Steps of every phase so far.
+    global_steps: u64,
+    /// Steps of taught episodes so far (the person model's t).
+    taught_steps: u64,
+    /// The env has been reset with the run's seed.
+    seeded: bool,
+    /// The agent's state at the start of the current training episode.
+    last_good: Option<Vec<u8>>,
+    /// Updates undone in the current training episode.
+    trouble: usize,
+    /// Policy updates in the current training episode.
+    policy_updates: usize,
+    summary: RunSummary,
+}
+
+impl<W: Write> Session<W> {
+    /// A session of `run` teaching `agent` in `env` with `teacher`, logging to `log`.
+    pub fn new(
+        run: ResolvedRun,
+        env: Box<dyn Env>,
+        agent: Box<dyn Agent>,
+        teacher: Box<dyn Teacher>,
+        log: RunLog<W>,
+    ) -> Self {
+        let spec = env.spec();
+        let summary = RunSummary {
+            name: run.name.clone(),
+            log_path: run.log_path.clone(),
+            threshold: spec.solved_threshold,
+            pretraining_steps: agent.pretraining_steps(),
+            training: Vec::new(),
+            solved_at: None,
+            solved_after_steps: None,
+            test_returns: Vec::new(),
+        };
+        Session {
+            dt_ns: (spec.control_dt * 1e9).round() as u64,
+            run,
+            env,
+            agent,
+            teacher,
+            log,
+            now_ns: 0,
+            episodes: [0; Phase::ALL.len()],
+            global_steps: 0,
+            taught_steps: 0,
+            seeded: false,
+            last_good: None,
+            trouble: 0,
+            policy_updates: 0,
+            summary,
+        }
+    }
+
+    /// A session of `run` with its scripted teacher, logging to `out` (`path` names the log
+    /// in errors). The env is reset with the run's seed, the agent seeded with it, the
+    /// person with a seed derived from it.
+    pub fn scripted(run: ResolvedRun, out: W, path: &Path) -> Result<Self, RunError> {
+        let env = iil_envs::make(&run.env, &run.env_options)?;
+        let agent = run.algorithm.build(env.as_ref(), run.seed)?;
+        let teacher =
+            run.teacher
+                .build(run.teacher_kind, env.as_ref(), run.seed ^ PERSON_SEED_MIX)?;
+        let info = RunInfo {
+            run: run.name.clone(),
+            config: serde_json::to_value(&run).map_err(|e| ConfigError::new("(run)", e.to_string()))?,
+            seed: run.seed,
+        };
+        let log = RunLog::new(out, path, &info, ChunkPolicy::default())?;
+        Ok(Session::new(run, env, agent, teacher, log))
+    }
+
+    /// The run being taught.
+    pub fn run_config(&self) -> &ResolvedRun {
+        &self.run
+    }
+
+    /// The agent.
+    pub fn agent(&self) -> &dyn Agent {
+        self.agent.as_ref()
+    }
+
+    /// The summary so far.
+    pub fn summary(&self) -> &RunSummary {
+        &self.summary
+    }
+
+    /// The whole protocol: pre-training, the training episodes with their evaluations, the
+    /// test phase; returns the summary and the log's output.
+    pub fn run(mut self) -> Result<(RunSummary, W), RunError> {
+        self.pretrain()?;
+        for _ in 0..self.run.episodes {
+            self.train_episode()?;
+        }
+        for _ in 0..self.run.test_episodes {
+            self.test_episode()?;
+        }
+        self.finish()
+    }
+
+    /// The random-policy stage (TIPS): episodes of `Mode::Random` until the agent has its
+    /// pre-training transitions (the last episode is cut there). Returns the updates made.
+    pub fn pretrain(&mut self) -> Result<Updates, RunError> {
+        let mut updates = Updates::default();
+        let mut left = self.agent.pretraining_steps();
+        while left > 0 {
+            let (summary, u) = self.episode(Phase::Pretrain, Some(left))?;
+            left -= summary.length as usize;
+            updates = u;
+        }
+        Ok(updates)
+    }
+
+    /// One taught episode and the evaluation after it.
+    pub fn train_episode(&mut self) -> Result<TrainingRecord, RunError> {
+        self.last_good = Some(self.agent.save()?);
+        (self.trouble, self.policy_updates) = (0, 0);
+        self.teacher.new_episode();
+        let (train, _) = self.episode(Phase::Train, None)?;
+        let evaluation = self.evaluate(train.episode)?;
+        let record = TrainingRecord {
+            episode: train.episode + 1,
+            episode_return: train.episode_return,
+            length: train.length,
+            feedback_rate: train.feedback_rate,
+            policy_updates: self.policy_updates,
+            eval_mean: evaluation.mean,
+            numerical_trouble: self.trouble,
+        };
+        if evaluation.solved && self.summary.solved_at.is_none() {
+            self.summary.solved_at = Some(record.episode);
+            self.summary.solved_after_steps = Some(self.taught_steps);
+        }
+        self.summary.training.push(record.clone());
+        Ok(record)
+    }
+
+    /// One episode of the test phase (frozen policy); returns its summary.
+    pub fn test_episode(&mut self) -> Result<EpisodeSummary, RunError> {
+        let (summary, _) = self.episode(Phase::Test, None)?;
+        self.summary.test_returns.push(summary.episode_return);
+        Ok(summary)
+    }
+
+    /// Attaches the agent's final state, closes the log; returns the summary and the output.
+    pub fn finish(mut self) -> Result<(RunSummary, W), RunError> {
+        let state = self.agent.save()?;
+        self.log.attach(self.now_ns, AGENT_ATTACHMENT, &state)?;
+        Ok((self.summary, self.log.finish()?))
+    }
+
+    fn evaluate(&mut self, after_episode: u64) -> Result<EvaluationSummary, RunError> {
+        let mut returns = Vec::with_capacity(self.run.eval_episodes);
+        for _ in 0..self.run.eval_episodes {
+            returns.push(self.episode(Phase::Eval, None)?.0.episode_return);
+        }
+        let mean = mean(&returns).unwrap_or(f64::NAN);
+        let evaluation = EvaluationSummary {
+            run: self.run.name.clone(),
+            after_episode,
+            solved: mean >= self.summary.threshold,
+            returns,
+            mean,
+        };
+        self.log.evaluation(self.now_ns, &evaluation)?;
+        Ok(evaluation)
+    }
+
+    /// Which action the agent takes in `phase`.
+    fn mode(phase: Phase) -> Mode {
+        match phase {
+            Phase::Pretrain => Mode::Random,
+            Phase::Train => Mode::Train,
+            Phase::Eval | Phase::Test => Mode::Eval,
+        }
+    }
+
+    /// Notes `updates`; a non-finite loss restores the last good state.
+    fn updated(&mut self, updates: Updates) -> Result<(), RunError> {
+        let finite = |loss: Option<f32>| loss.is_none_or(f32::is_finite);
+        if finite(updates.policy_loss) && finite(updates.dynamics_loss) {
+            self.policy_updates += updates.policy_updates();
+            return Ok(());
+        }
+        self.trouble += 1;
+        if let Some(state) = &self.last_good {
+            self.agent.load(state)?;
+        }
+        Ok(())
+    }
+}

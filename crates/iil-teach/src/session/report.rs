@@ -1,0 +1,71 @@
+//! What a run reports: one record per training episode and the run's summary.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+/// One training episode and the evaluation after it (a learning-curve point).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TrainingRecord {
+    /// The training episode, counted from 1.
+    pub episode: u64,
+    /// Its return.
+    #[serde(rename = "return")]
+    pub episode_return: f64,
+    /// Its length in steps.
+    pub length: u64,
+    /// Steps with feedback / steps.
+    pub feedback_rate: f64,
+    /// Policy updates made during the episode (and at its end).
+    pub policy_updates: usize,
+    /// The mean return of the evaluation episodes after it.
+    pub eval_mean: f64,
+    /// Updates dropped because of a non-finite loss (the last good weights were restored).
+    pub numerical_trouble: usize,
+}
+
+/// A finished run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// The run's name.
+    pub name: String,
+    /// Where its log is.
+    pub log_path: PathBuf,
+    /// The env's solved threshold.
+    pub threshold: f64,
+    /// Random-policy transitions of the pre-training stage.
+    pub pretraining_steps: usize,
+    /// Every training episode.
+    pub training: Vec<TrainingRecord>,
+    /// The first training episode (from 1) whose evaluation mean reached the threshold.
+    pub solved_at: Option<u64>,
+    /// Training steps up to and including the solving episode.
+    pub solved_after_steps: Option<u64>,
+    /// The returns of the test phase.
+    pub test_returns: Vec<f64>,
+}
+
+impl RunSummary {
+    /// The last evaluation mean.
+    pub fn final_eval_mean(&self) -> Option<f64> {
+        self.training.last().map(|r| r.eval_mean)
+    }
+
+    /// The test phase's mean return.
+    pub fn test_mean(&self) -> Option<f64> {
+        mean(&self.test_returns)
+    }
+
+    /// The fraction of test episodes at or above the threshold.
+    pub fn test_solved_fraction(&self) -> Option<f64> {
+        let n = self.test_returns.len();
+        (n > 0).then(|| {
+            self.test_returns.iter().filter(|&&r| r >= self.threshold).count() as f64 / n as f64
+        })
+    }
+}
+
+/// The mean of `values` (`None` if empty).
+pub fn mean(values: &[f64]) -> Option<f64> {
+    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+}
