@@ -10,7 +10,10 @@ use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
 use iil_teach::log;
 
-/// The iil teaching workbench: tools for the MCAP logs of teaching runs.
+mod cli;
+
+/// The iil teaching workbench: teach an agent with a scripted teacher (`run`, `experiment`) and
+/// read the MCAP logs of teaching runs (`inspect`, `recover`).
 #[derive(Parser)]
 #[command(name = "iil-teach", version)]
 struct Cli {
@@ -20,6 +23,18 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Teach one agent in-process with a scripted teacher (default: CartPole-v0, D-COACH, the
+    /// action corrector with the oracle preset, seed 0).
+    ///
+    /// Runs the protocol of experiments.md: pre-training (TIPS), the training episodes each
+    /// followed by the evaluation episodes (no teacher, no updates), the test phase. Prints a
+    /// line per training episode (return, feedback rate, evaluation mean), a summary (solved-at
+    /// episode, final evaluation mean, test mean) and the log's path, `<OUT>/<name>.mcap`.
+    /// Progress goes to stderr.
+    Run(cli::RunArgs),
+    /// Run one config for several seeds in parallel: one log per run, then the median and the
+    /// range of the solved-at episode.
+    Experiment(cli::ExperimentArgs),
     /// Summarise a run's MCAP log: runs, episodes, evaluations, feedback, channels.
     ///
     /// Reads the file front to back, so it also works on a log whose writer died (no
@@ -51,8 +66,14 @@ enum Command {
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
-    let mut stdout = io::stdout().lock();
+    let mut stdout = io::stdout();
     match cli.command {
+        Command::Run(args) => {
+            cli::run(&args, &mut stdout)?;
+        }
+        Command::Experiment(args) => {
+            cli::experiment(&args, &mut stdout)?;
+        }
         Command::Inspect { file, json } => {
             let inspection =
                 log::inspect(&file).with_context(|| format!("inspecting {}", file.display()))?;

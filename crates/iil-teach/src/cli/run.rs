@@ -1,0 +1,190 @@
+//! `iil-teach run`: one teaching run in-process with a scripted teacher.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use iil_teach::algorithm::AlgorithmName;
+use iil_teach::person::Preset;
+use iil_teach::run_config::RunConfig;
+use iil_teach::session::RunSummary;
+use iil_teach::teacher::TeacherKind;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::{opt, session, shown};
+
+/// The options of `run` (and of `experiment`): a config file, then flags that override it.
+#[derive(Args, Clone, Debug, Default)]
+pub struct RunArgs {
+    /// A TOML run config (`data/experiments/*.toml`); flags override its keys.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// The env id (default CartPole-v0).
+    #[arg(long)]
+    pub env: Option<String>,
+    /// The algorithm: d-coach, tips, hg-dagger or bc (default d-coach).
+    #[arg(long, value_parser = parse_algorithm)]
+    pub algo: Option<AlgorithmName>,
+    /// The scripted teacher: action_corrector, naive_keyboard, state_corrector, intervener or
+    /// direct_controller (default: the kind the algorithm learns from).
+    #[arg(long, value_parser = parse_teacher)]
+    pub teacher: Option<TeacherKind>,
+    /// The person-model preset: oracle or person (default oracle).
+    #[arg(long, value_parser = parse_preset)]
+    pub preset: Option<Preset>,
+    /// Training episodes (default 50).
+    #[arg(long)]
+    pub episodes: Option<usize>,
+    /// Evaluation episodes after each training episode (default 9).
+    #[arg(long)]
+    pub eval_episodes: Option<usize>,
+    /// Test-phase episodes with the frozen policy (default 100).
+    #[arg(long)]
+    pub test_episodes: Option<usize>,
+    /// The run's seed (default 0).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// The directory of the log, written as `<OUT>/<name>.mcap` (default runs).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// The run's name (default `<env>-<algorithm>-<teacher>-<preset>-s<seed>`).
+    #[arg(long)]
+    pub name: Option<String>,
+}
+
+fn parse_algorithm(s: &str) -> Result<AlgorithmName, String> {
+    AlgorithmName::ALL
+        .into_iter()
+        .find(|a| a.name() == s)
+        .ok_or_else(|| format!("unknown algorithm {s:?}; one of d-coach, tips, hg-dagger, bc"))
+}
+
+fn parse_teacher(s: &str) -> Result<TeacherKind, String> {
+    let names: Vec<&str> = TeacherKind::ALL.iter().map(|k| k.name()).collect();
+    TeacherKind::ALL
+        .into_iter()
+        .find(|k| k.name() == s)
+        .ok_or_else(|| format!("unknown teacher {s:?}; one of {}", names.join(", ")))
+}
+
+fn parse_preset(s: &str) -> Result<Preset, String> {
+    match s {
+        "oracle" => Ok(Preset::Oracle),
+        "person" => Ok(Preset::Person),
+        _ => Err(format!("unknown preset {s:?}; one of oracle, person")),
+    }
+}
+
+impl RunArgs {
+    /// The config file (or the defaults) with the flags applied.
+    pub fn config(&self) -> anyhow::Result<RunConfig> {
+        let mut c = match &self.config {
+            Some(path) => {
+                RunConfig::load(path).with_context(|| format!("reading {}", path.display()))?
+            }
+            None => RunConfig::default(),
+        };
+        if let Some(env) = &self.env {
+            c.env.clone_from(env);
+        }
+        if let Some(algo) = self.algo {
+            if algo != c.algorithm.name {
+                c.algorithm.config = serde_json::json!({});
+                c.teacher.kind = None;
+            }
+            c.algorithm.name = algo;
+        }
+        if let Some(teacher) = self.teacher {
+            c.teacher.kind = Some(teacher);
+        }
+        if let Some(preset) = self.preset {
+            c.teacher.preset = preset;
+        }
+        c.episodes = self.episodes.unwrap_or(c.episodes);
+        c.eval_episodes = self.eval_episodes.unwrap_or(c.eval_episodes);
+        c.test_episodes = self.test_episodes.unwrap_or(c.test_episodes);
+        c.seed = self.seed.unwrap_or(c.seed);
+        if let Some(out) = &self.out {
+            c.out_dir.clone_from(out);
+        }
+        if self.name.is_some() {
+            c.name.clone_from(&self.name);
+        }
+        Ok(c)
+    }
+}
+
+/// Runs one session, printing a line per training episode and a summary table to `out`.
+pub fn run(args: &RunArgs, out: &mut dyn Write) -> anyhow::Result<RunSummary> {
+    let run = args.config()?.resolve()?;
+    let (episodes, tests) = (run.episodes, run.test_episodes);
+    writeln!(
+        out,
+        "{}: {} on {} taught by {} ({:?} preset), seed {}",
+        run.name,
+        run.algorithm.name(),
+        run.env,
+        run.teacher_kind,
+        run.teacher.preset,
+        run.seed
+    )?;
+    let mut session = session(run)?;
+    let bar = ProgressBar::new((episodes + tests) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>9} [{bar:30}] {pos}/{len} episodes, {elapsed}")
+            .map_err(anyhow::Error::msg)?
+            .progress_chars("=> "),
+    );
+    bar.set_message("pretrain");
+    session.pretrain()?;
+    bar.set_message("train");
+    writeln!(out, "{:>7} {:>8} {:>8} {:>10} {:>9}", "episode", "return", "feedback", "eval mean", "updates")?;
+    for _ in 0..episodes {
+        let r = session.train_episode()?;
+        bar.suspend(|| {
+            writeln!(
+                out,
+                "{:>7} {:>8.1} {:>7.1}% {:>10.1} {:>9}{}",
+                r.episode,
+                r.episode_return,
+                100.0 * r.feedback_rate,
+                r.eval_mean,
+                r.policy_updates,
+                if r.numerical_trouble > 0 { "  (non-finite loss: last good weights restored)" } else { "" }
+            )
+        })?;
+        bar.inc(1);
+    }
+    bar.set_message("test");
+    for _ in 0..tests {
+        session.test_episode()?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let (summary, _) = session.finish()?;
+    write_summary(&summary, out)?;
+    Ok(summary)
+}
+
+fn write_summary(s: &RunSummary, out: &mut dyn Write) -> std::io::Result<()> {
+    let solved = match (s.solved_at, s.solved_after_steps) {
+        (Some(e), Some(steps)) => format!("episode {e} ({steps} training steps)"),
+        _ => format!("not solved (threshold {})", s.threshold),
+    };
+    writeln!(out)?;
+    writeln!(out, "{:<16} {solved}", "solved at")?;
+    writeln!(out, "{:<16} {}", "final eval mean", opt(s.final_eval_mean()))?;
+    let test = match s.test_solved_fraction() {
+        Some(f) => format!(
+            "{} over {} episodes, {:.1}% ≥ {}",
+            opt(s.test_mean()),
+            s.test_returns.len(),
+            100.0 * f,
+            s.threshold
+        ),
+        None => "- (no test episodes)".into(),
+    };
+    writeln!(out, "{:<16} {test}", "test mean")?;
+    writeln!(out, "{:<16} {}", "log", shown(&s.log_path))
+}
