@@ -55,6 +55,7 @@ impl CheckpointWriter {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| CoreError::Checkpoint(e.to_string()))?;
         safetensors::serialize(views, Some(self.metadata))
+            .map(crate::nn::io::sorted_header)
             .map_err(|e| CoreError::Checkpoint(e.to_string()))
     }
 }
@@ -148,6 +149,26 @@ impl<'a> CheckpointReader<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_state_always_gives_the_same_bytes() {
+        // Each writer's HashMap has its own random order; the bytes must not depend on it.
+        let write = || {
+            let mut w = CheckpointWriter::new("demo");
+            for i in 0..24 {
+                w.json(&format!("entry{i}"), &i).unwrap();
+                w.f32s(&format!("tensor{i}"), &[i as f32; 3]);
+            }
+            w.finish().unwrap()
+        };
+        let first = write();
+        for _ in 0..8 {
+            assert!(write() == first, "checkpoint bytes depend on HashMap order");
+        }
+        let r = CheckpointReader::new(&first, "demo").unwrap();
+        assert_eq!(r.json::<i32>("entry7").unwrap(), 7);
+        assert_eq!(r.f32s("tensor23").unwrap(), vec![23.0; 3]);
+    }
 
     #[test]
     fn round_trip_is_exact_and_checks_the_algorithm() {

@@ -100,16 +100,18 @@ impl AlgorithmConfig {
                 DCoachConfig::for_env(env_id).map_err(preset)?,
                 overrides,
             )?),
-            AlgorithmName::Tips => {
-                AlgorithmConfig::Tips(merged(TipsConfig::for_env(env_id).map_err(preset)?, overrides)?)
-            }
+            AlgorithmName::Tips => AlgorithmConfig::Tips(merged(
+                TipsConfig::for_env(env_id).map_err(preset)?,
+                overrides,
+            )?),
             AlgorithmName::HgDagger => AlgorithmConfig::HgDagger(merged(
                 HgDaggerConfig::for_env(env_id).map_err(preset)?,
                 overrides,
             )?),
-            AlgorithmName::Bc => {
-                AlgorithmConfig::Bc(merged(BcConfig::for_env(env_id).map_err(preset)?, overrides)?)
-            }
+            AlgorithmName::Bc => AlgorithmConfig::Bc(merged(
+                BcConfig::for_env(env_id).map_err(preset)?,
+                overrides,
+            )?),
         })
     }
 
@@ -163,7 +165,10 @@ fn merged<T: Serialize + serde::de::DeserializeOwned>(
 fn merge(base: &mut serde_json::Value, overrides: &serde_json::Value) {
     use serde_json::Value::Object;
     match (base, overrides) {
-        (Object(b), Object(o)) if b.get("kind").is_none_or(|k| o.get("kind").is_none_or(|ok| ok == k)) => {
+        (Object(b), Object(o))
+            if b.get("kind")
+                .is_none_or(|k| o.get("kind").is_none_or(|ok| ok == k)) =>
+        {
             for (key, value) in o {
                 match b.get_mut(key) {
                     Some(slot) => merge(slot, value),
@@ -190,10 +195,15 @@ mod tests {
             &json!({"learner": {"batch_size": 4, "policy": {"hidden": [8]}}}),
         )
         .unwrap();
-        let AlgorithmConfig::DCoach(c) = c else { panic!() };
+        let AlgorithmConfig::DCoach(c) = c else {
+            panic!()
+        };
         assert_eq!(c.learner.batch_size, 4);
         assert_eq!(c.learner.policy.hidden, vec![8]);
-        assert_eq!(c.learner.buffer_capacity, DCoachConfig::cartpole().learner.buffer_capacity);
+        assert_eq!(
+            c.learner.buffer_capacity,
+            DCoachConfig::cartpole().learner.buffer_capacity
+        );
     }
 
     #[test]

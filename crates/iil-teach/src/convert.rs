@@ -139,7 +139,16 @@ mod tests {
         );
         let e = action_space("X-v0", &Space::uniform_box(1, 0.0, f32::INFINITY)).unwrap_err();
         assert!(e.to_string().contains("X-v0"), "{e}");
-        assert!(action_space("X-v0", &Space::Image { height: 2, width: 2 }).is_err());
+        assert!(
+            action_space(
+                "X-v0",
+                &Space::Image {
+                    height: 2,
+                    width: 2
+                }
+            )
+            .is_err()
+        );
     }
 
     #[test]

@@ -202,7 +202,10 @@ impl RunConfig {
             )
         });
         if name.is_empty() || name.contains(['/', '\\']) {
-            return Err(ConfigError::new("name", format!("{name:?} is not a file name")));
+            return Err(ConfigError::new(
+                "name",
+                format!("{name:?} is not a file name"),
+            ));
         }
         Ok(ResolvedRun {
             log_path: self.out_dir.join(format!("{name}.mcap")),
@@ -239,7 +242,10 @@ mod tests {
     fn the_default_is_the_readme_run() {
         let r = RunConfig::default().resolve().unwrap();
         assert_eq!(r.name, "CartPole-v0-d-coach-action_corrector-oracle-s0");
-        assert_eq!(r.log_path, Path::new("runs/CartPole-v0-d-coach-action_corrector-oracle-s0.mcap"));
+        assert_eq!(
+            r.log_path,
+            Path::new("runs/CartPole-v0-d-coach-action_corrector-oracle-s0.mcap")
+        );
         assert_eq!((r.episodes, r.eval_episodes), (50, 9));
         assert_eq!(r.person, PersonModel::oracle());
         assert_eq!(r.algorithm.name(), AlgorithmName::DCoach);
@@ -256,16 +262,25 @@ mod tests {
             .resolve()
             .unwrap_err();
         assert_eq!(e.key, "teacher.person.error_rate");
-        let e = RunConfig::from_toml("episodes = 0").unwrap().resolve().unwrap_err();
+        let e = RunConfig::from_toml("episodes = 0")
+            .unwrap()
+            .resolve()
+            .unwrap_err();
         assert_eq!(e.key, "episodes");
-        let e = RunConfig::from_toml("env = \"Pong-v5\"").unwrap().resolve().unwrap_err();
+        let e = RunConfig::from_toml("env = \"Pong-v5\"")
+            .unwrap()
+            .resolve()
+            .unwrap_err();
         assert!(e.key == "env" && e.reason.contains("Pong-v5"), "{e}");
     }
 
     #[test]
     fn the_teacher_must_suit_the_algorithm() {
         let c = RunConfig::from_toml("[algorithm]\nname = \"tips\"").unwrap();
-        assert_eq!(c.resolve().unwrap().teacher_kind, TeacherKind::StateCorrector);
+        assert_eq!(
+            c.resolve().unwrap().teacher_kind,
+            TeacherKind::StateCorrector
+        );
         let c = RunConfig::from_toml(
             "[algorithm]\nname = \"tips\"\n[teacher]\nkind = \"action_corrector\"",
         )
@@ -280,7 +295,8 @@ mod tests {
         for entry in std::fs::read_dir(dir).unwrap() {
             let path = entry.unwrap().path();
             let c = RunConfig::load(&path).unwrap();
-            c.resolve().unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            c.resolve()
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             n += 1;
         }
         assert!(n >= 2);

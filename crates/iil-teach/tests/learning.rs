@@ -24,10 +24,15 @@ fn run(algorithm: &str, seed: u64, episodes: usize) -> RunSummary {
 }
 
 fn solved_in_five_of_six(algorithm: &str) {
-    let solved: Vec<Option<u64>> = (0..6).map(|seed| run(algorithm, seed, 10).solved_at).collect();
+    let solved: Vec<Option<u64>> = (0..6)
+        .map(|seed| run(algorithm, seed, 10).solved_at)
+        .collect();
     eprintln!("{algorithm}: solved at {solved:?}");
     let n = solved.iter().filter(|s| s.is_some()).count();
-    assert!(n >= 5, "{algorithm} solved CartPole-v0 within 10 episodes in {n} of 6 seeds: {solved:?}");
+    assert!(
+        n >= 5,
+        "{algorithm} solved CartPole-v0 within 10 episodes in {n} of 6 seeds: {solved:?}"
+    );
 }
 
 #[test]

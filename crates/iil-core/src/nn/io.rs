@@ -131,7 +131,60 @@ pub(crate) fn write_f32_tensors<'a>(
             .expect("the byte length is 4 × the shape's product");
         (name.as_str(), view)
     });
-    safetensors::serialize(views, Some(metadata)).expect("header far below the size limit")
+    let bytes =
+        safetensors::serialize(views, Some(metadata)).expect("header far below the size limit");
+    sorted_header(bytes)
+}
+
+/// `bytes` (a safetensors file) with its header's keys in sorted order.
+///
+/// safetensors writes the metadata and the tensor table from `HashMap`s, whose iteration order
+/// changes from one map to the next, so one state would give different bytes run to run (and a
+/// lockstep log with the weights attached would not be reproducible). The rewritten header has
+/// the same entries in the same compact JSON, so the same length: only its order changes.
+pub(crate) fn sorted_header(mut bytes: Vec<u8>) -> Vec<u8> {
+    use std::collections::BTreeMap;
+    let Some(n) = bytes
+        .get(..8)
+        .and_then(|b| b.try_into().ok())
+        .map(|b: [u8; 8]| u64::from_le_bytes(b) as usize)
+    else {
+        return bytes;
+    };
+    let Some(header) = bytes.get(8..8 + n) else {
+        return bytes;
+    };
+    let Ok(mut table) = serde_json::from_slice::<BTreeMap<String, serde_json::Value>>(header)
+    else {
+        return bytes;
+    };
+    let metadata = table
+        .remove("__metadata__")
+        .map(serde_json::from_value::<BTreeMap<String, String>>);
+    let sorted = match metadata {
+        None => serde_json::to_vec(&table),
+        Some(Ok(metadata)) => {
+            #[derive(serde::Serialize)]
+            struct Header<'a> {
+                #[serde(rename = "__metadata__")]
+                metadata: BTreeMap<String, String>,
+                #[serde(flatten)]
+                tensors: &'a BTreeMap<String, serde_json::Value>,
+            }
+            serde_json::to_vec(&Header {
+                metadata,
+                tensors: &table,
+            })
+        }
+        Some(Err(_)) => return bytes,
+    };
+    if let Ok(sorted) = sorted
+        && sorted.len() <= n
+    {
+        bytes[8..8 + sorted.len()].copy_from_slice(&sorted);
+        bytes[8 + sorted.len()..8 + n].fill(b' ');
+    }
+    bytes
 }
 
 /// Reads the F32 tensor `name`, which must have `shape`.

@@ -30,7 +30,10 @@ pub struct ExperimentArgs {
 }
 
 /// Runs every seed; prints one line per finished run and the summary.
-pub fn experiment(args: &ExperimentArgs, out: &mut (dyn Write + Send)) -> anyhow::Result<Vec<RunSummary>> {
+pub fn experiment(
+    args: &ExperimentArgs,
+    out: &mut (dyn Write + Send),
+) -> anyhow::Result<Vec<RunSummary>> {
     if args.run.config.is_some() {
         bail!("give the config as the CONFIG argument, not --config");
     }
@@ -54,7 +57,12 @@ pub fn experiment(args: &ExperimentArgs, out: &mut (dyn Write + Send)) -> anyhow
         .collect::<Result<_, _>>()?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = args.jobs.unwrap_or(cores).clamp(1, runs.len());
-    writeln!(out, "{} runs of {} on {jobs} threads", runs.len(), shown(&args.config))?;
+    writeln!(
+        out,
+        "{} runs of {} on {jobs} threads",
+        runs.len(),
+        shown(&args.config)
+    )?;
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<anyhow::Result<RunSummary>>>> =
         Mutex::new((0..runs.len()).map(|_| None).collect());
@@ -93,7 +101,9 @@ pub fn experiment(args: &ExperimentArgs, out: &mut (dyn Write + Send)) -> anyhow
         .into_iter()
         .flatten()
         .collect::<anyhow::Result<_>>()?;
-    let out = out.into_inner().map_err(|_| anyhow::anyhow!("a run panicked"))?;
+    let out = out
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a run panicked"))?;
     write_summary(&summaries, out)?;
     Ok(summaries)
 }
@@ -105,15 +115,28 @@ fn median(values: &[f64]) -> Option<f64> {
 }
 
 fn write_summary(runs: &[RunSummary], out: &mut dyn Write) -> std::io::Result<()> {
-    let mut solved: Vec<f64> = runs.iter().filter_map(|r| r.solved_at).map(|e| e as f64).collect();
+    let mut solved: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| r.solved_at)
+        .map(|e| e as f64)
+        .collect();
     solved.sort_by(f64::total_cmp);
     writeln!(out)?;
-    writeln!(out, "solved            {} of {} runs", solved.len(), runs.len())?;
+    writeln!(
+        out,
+        "solved            {} of {} runs",
+        solved.len(),
+        runs.len()
+    )?;
     let spread = match (solved.first(), solved.last()) {
         (Some(lo), Some(hi)) => format!("{lo}–{hi}"),
         _ => "-".into(),
     };
-    writeln!(out, "solved at median  {} (range {spread})", opt(median(&solved)))?;
+    writeln!(
+        out,
+        "solved at median  {} (range {spread})",
+        opt(median(&solved))
+    )?;
     let mut tests: Vec<f64> = runs.iter().filter_map(RunSummary::test_mean).collect();
     tests.sort_by(f64::total_cmp);
     writeln!(out, "test mean median  {}", opt(median(&tests)))

@@ -139,7 +139,11 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> anyhow::Result<RunSummary> {
     bar.set_message("pretrain");
     session.pretrain()?;
     bar.set_message("train");
-    writeln!(out, "{:>7} {:>8} {:>8} {:>10} {:>9}", "episode", "return", "feedback", "eval mean", "updates")?;
+    writeln!(
+        out,
+        "{:>7} {:>8} {:>8} {:>10} {:>9}",
+        "episode", "return", "feedback", "eval mean", "updates"
+    )?;
     for _ in 0..episodes {
         let r = session.train_episode()?;
         bar.suspend(|| {
@@ -151,7 +155,11 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> anyhow::Result<RunSummary> {
                 100.0 * r.feedback_rate,
                 r.eval_mean,
                 r.policy_updates,
-                if r.numerical_trouble > 0 { "  (non-finite loss: last good weights restored)" } else { "" }
+                if r.numerical_trouble > 0 {
+                    "  (non-finite loss: last good weights restored)"
+                } else {
+                    ""
+                }
             )
         })?;
         bar.inc(1);
@@ -174,7 +182,12 @@ fn write_summary(s: &RunSummary, out: &mut dyn Write) -> std::io::Result<()> {
     };
     writeln!(out)?;
     writeln!(out, "{:<16} {solved}", "solved at")?;
-    writeln!(out, "{:<16} {}", "final eval mean", opt(s.final_eval_mean()))?;
+    writeln!(
+        out,
+        "{:<16} {}",
+        "final eval mean",
+        opt(s.final_eval_mean())
+    )?;
     let test = match s.test_solved_fraction() {
         Some(f) => format!(
             "{} over {} episodes, {:.1}% ≥ {}",

@@ -34,7 +34,7 @@ pub struct RunStats {
     pub last_evaluation_mean: Option<f64>,
     /// The best evaluation mean.
     pub best_evaluation_mean: Option<f64>,
-    /// The first training episode whose evaluation was solved.
+    /// The first training episode (counted from 1) whose evaluation was solved.
     pub solved_at: Option<u64>,
 }
 
@@ -136,7 +136,7 @@ impl Inspection {
                     let best = run.best_evaluation_mean.map_or(s.mean, |b| b.max(s.mean));
                     run.best_evaluation_mean = Some(best);
                     if s.solved && run.solved_at.is_none() {
-                        run.solved_at = Some(s.after_episode);
+                        run.solved_at = Some(s.after_episode + 1);
                     }
                 }
             }

@@ -40,8 +40,8 @@ use iil_core::{Agent, Mode, Updates};
 use iil_envs::Env;
 
 use crate::log::{ChunkPolicy, RunInfo, RunLog};
-use crate::run_config::ConfigError;
 use crate::records::{EpisodeSummary, EvaluationSummary, Phase};
+use crate::run_config::ConfigError;
 use crate::run_config::ResolvedRun;
 use crate::teacher::Teacher;
 
@@ -128,7 +128,8 @@ impl<W: Write> Session<W> {
                 .build(run.teacher_kind, env.as_ref(), run.seed ^ PERSON_SEED_MIX)?;
         let info = RunInfo {
             run: run.name.clone(),
-            config: serde_json::to_value(&run).map_err(|e| ConfigError::new("(run)", e.to_string()))?,
+            config: serde_json::to_value(&run)
+                .map_err(|e| ConfigError::new("(run)", e.to_string()))?,
             seed: run.seed,
         };
         let log = RunLog::new(out, path, &info, ChunkPolicy::default())?;

@@ -60,7 +60,11 @@ impl RunSummary {
     pub fn test_solved_fraction(&self) -> Option<f64> {
         let n = self.test_returns.len();
         (n > 0).then(|| {
-            self.test_returns.iter().filter(|&&r| r >= self.threshold).count() as f64 / n as f64
+            self.test_returns
+                .iter()
+                .filter(|&&r| r >= self.threshold)
+                .count() as f64
+                / n as f64
         })
     }
 }

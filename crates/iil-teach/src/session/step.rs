@@ -4,7 +4,9 @@
 use std::collections::BTreeMap;
 use std::io::Write;
 
-use iil_core::{Action, ActionCorrection, Feedback, Label, Moment, Transition as Executed, Updates};
+use iil_core::{
+    Action, ActionCorrection, Feedback, Label, Moment, Transition as Executed, Updates,
+};
 use iil_envs::Observation;
 
 use super::{RunError, Session};
@@ -112,7 +114,11 @@ impl<W: Write> Session<W> {
                 reward: step.reward,
                 terminated: step.terminated,
                 truncated: step.truncated,
-                info: step.info.iter().map(|&(k, v)| (k.to_string(), v)).collect::<BTreeMap<_, _>>(),
+                info: step
+                    .info
+                    .iter()
+                    .map(|&(k, v)| (k.to_string(), v))
+                    .collect::<BTreeMap<_, _>>(),
             };
             self.log.transition(self.now_ns, &record)?;
             self.now_ns += self.dt_ns;

@@ -164,7 +164,9 @@ impl TeacherConfig {
             )));
         }
         if self.min_steps == 0 {
-            return Err(refuse("min_steps = 0: control lasts at least 1 step".into()));
+            return Err(refuse(
+                "min_steps = 0: control lasts at least 1 step".into(),
+            ));
         }
         let person = Person::new(self.person_model(), seed)?;
         Ok(match kind {

@@ -49,7 +49,12 @@ impl StateCorrector {
     }
 
     /// φ of the observation after stepping a clone of `env` with `action`, into `phi[slot]`.
-    fn phi_after(&mut self, env: &dyn Env, action: &Action, slot: usize) -> Result<(), TeacherError> {
+    fn phi_after(
+        &mut self,
+        env: &dyn Env,
+        action: &Action,
+        slot: usize,
+    ) -> Result<(), TeacherError> {
         let mut clone = env.boxed_clone();
         let step = clone.step(&to_env_action(action))?;
         observation_vector(&step.obs, &mut self.obs);
@@ -67,7 +72,11 @@ impl StateCorrector {
         }
         self.phi_after(view.env, &expert, 0)?;
         self.phi_after(view.env, view.proposed, 1)?;
-        Ok(self.phi[0].iter().zip(&self.phi[1]).map(|(e, a)| e - a).collect())
+        Ok(self.phi[0]
+            .iter()
+            .zip(&self.phi[1])
+            .map(|(e, a)| e - a)
+            .collect())
     }
 }
 
