@@ -48,11 +48,16 @@ impl ConfigError {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AlgorithmChoice {
-    /// The algorithm.
+    /// The algorithm (default d-coach).
+    #[serde(default = "default_algorithm")]
     pub name: AlgorithmName,
     /// Fields of the core config that replace the preset's (nested tables merge key by key).
     #[serde(default = "empty_object")]
     pub config: serde_json::Value,
+}
+
+fn default_algorithm() -> AlgorithmName {
+    AlgorithmName::DCoach
 }
 
 fn empty_object() -> serde_json::Value {
@@ -62,7 +67,7 @@ fn empty_object() -> serde_json::Value {
 impl Default for AlgorithmChoice {
     fn default() -> Self {
         AlgorithmChoice {
-            name: AlgorithmName::DCoach,
+            name: default_algorithm(),
             config: empty_object(),
         }
     }

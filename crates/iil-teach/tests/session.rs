@@ -115,3 +115,16 @@ fn the_config_and_the_final_agent_are_in_the_log() {
     let mut fresh = resolved.algorithm.build(env.as_ref(), 99).unwrap();
     fresh.load(&agent.unwrap()).unwrap();
 }
+
+#[test]
+fn a_non_finite_loss_restores_the_last_good_weights_and_the_run_goes_on() {
+    // A learning rate this large overflows the weights within a few updates.
+    let (summary, bytes) = run(&format!(
+        "{SMALL}[algorithm.config.learner.optimizer]\nlr = 1e30\n"
+    ));
+    let trouble: usize = summary.training.iter().map(|r| r.numerical_trouble).sum();
+    assert!(trouble > 0, "{:?}", summary.training);
+    assert_eq!(summary.training.len(), 3);
+    assert!(summary.training.iter().all(|r| r.eval_mean.is_finite()));
+    assert!(inspect_reader(bytes.as_slice()).unwrap().complete);
+}
