@@ -93,6 +93,9 @@ pub struct RunConfig {
     pub eval_episodes: usize,
     /// Episodes of the test phase (frozen policy).
     pub test_episodes: usize,
+    /// Late-feedback credit: learn a correction at the step this many steps before it arrived
+    /// (0: the thesis' behaviour; `algorithms.md`, "Late feedback").
+    pub credit_delay: usize,
     /// The run's seed (agent, env, person).
     pub seed: u64,
     /// The directory of the run's log, `<out_dir>/<name>.mcap`.
@@ -110,6 +113,7 @@ impl Default for RunConfig {
             episodes: 50,
             eval_episodes: 9,
             test_episodes: 100,
+            credit_delay: 0,
             seed: 0,
             out_dir: PathBuf::from("runs"),
         }
@@ -139,6 +143,8 @@ pub struct ResolvedRun {
     pub eval_episodes: usize,
     /// Test episodes.
     pub test_episodes: usize,
+    /// Late-feedback credit, in steps.
+    pub credit_delay: usize,
     /// The seed.
     pub seed: u64,
     /// The log's path.
@@ -227,6 +233,7 @@ impl RunConfig {
             episodes: self.episodes,
             eval_episodes: self.eval_episodes,
             test_episodes: self.test_episodes,
+            credit_delay: self.credit_delay,
             seed: self.seed,
         })
     }

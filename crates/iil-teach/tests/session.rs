@@ -128,3 +128,18 @@ fn a_non_finite_loss_restores_the_last_good_weights_and_the_run_goes_on() {
     assert!(summary.training.iter().all(|r| r.eval_mean.is_finite()));
     assert!(inspect_reader(bytes.as_slice()).unwrap().complete);
 }
+
+#[test]
+fn a_credit_delay_changes_what_is_learned_and_keeps_the_bookkeeping() {
+    let (plain, plain_log) = run(SMALL);
+    let (late, late_log) = run(&format!("credit_delay = 5\n{SMALL}"));
+    assert_eq!(plain.training.len(), late.training.len());
+    assert!(plain_log != late_log, "the credit delay changed nothing");
+    let stats = inspect_reader(late_log.as_slice()).unwrap().runs[&late.name].clone();
+    let feedback: f64 = late
+        .training
+        .iter()
+        .map(|r| r.feedback_rate * r.length as f64)
+        .sum();
+    assert_eq!(stats.feedback_events, feedback.round() as u64);
+}

@@ -42,6 +42,10 @@ pub struct RunArgs {
     /// Test-phase episodes with the frozen policy (default 100).
     #[arg(long)]
     pub test_episodes: Option<usize>,
+    /// Late-feedback credit: learn each correction at the step this many steps before it
+    /// arrived (default 0; the `person` preset reacts 10 steps late).
+    #[arg(long, value_name = "STEPS")]
+    pub credit_delay: Option<usize>,
     /// The run's seed (default 0).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -105,6 +109,7 @@ impl RunArgs {
         c.eval_episodes = self.eval_episodes.unwrap_or(c.eval_episodes);
         c.test_episodes = self.test_episodes.unwrap_or(c.test_episodes);
         c.seed = self.seed.unwrap_or(c.seed);
+        c.credit_delay = self.credit_delay.unwrap_or(c.credit_delay);
         if let Some(out) = &self.out {
             c.out_dir.clone_from(out);
         }

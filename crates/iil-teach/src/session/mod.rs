@@ -22,10 +22,14 @@
 //! [`Session::finish`]), so a front end shows progress between them and decides when to stop;
 //! [`Session::run`] runs the whole protocol.
 //!
+//! Late feedback: with `credit_delay = d` a correction given at step t is labelled and learned
+//! at step t − d (the moment a person with that reaction delay reacted to) and executed now.
+//!
 //! Numerical trouble: an update whose loss is not finite is undone by restoring the agent's
 //! state from the start of the training episode (the last good weights); the episode's
 //! [`TrainingRecord::numerical_trouble`] counts it.
 
+mod credit;
 mod error;
 mod report;
 mod step;
@@ -75,6 +79,7 @@ pub struct Session<W: Write> {
     trouble: usize,
     /// Policy updates in the current training episode.
     policy_updates: usize,
+    credit: credit::CreditHistory,
     summary: RunSummary,
 }
 
@@ -99,6 +104,7 @@ impl<W: Write> Session<W> {
             test_returns: Vec::new(),
         };
         Session {
+            credit: credit::CreditHistory::new(run.credit_delay),
             dt_ns: (spec.control_dt * 1e9).round() as u64,
             run,
             env,

@@ -30,6 +30,7 @@ impl<W: Write> Session<W> {
         let seed = (!self.seeded).then_some(self.run.seed);
         self.seeded = true;
         let first = self.env.reset(seed, None)?;
+        self.credit.clear();
         let (mut obs, mut next_obs) = (Vec::new(), Vec::new());
         observation_vector(&first, &mut obs);
         self.log_camera(&first)?;
@@ -58,18 +59,11 @@ impl<W: Write> Session<W> {
                 })?,
                 _ => None,
             };
+            if phase == Phase::Train {
+                self.credit.push(&obs, &proposed);
+            }
             let label = match &feedback {
-                Some(f) => {
-                    let report = self.agent.feedback(
-                        Moment {
-                            obs: &obs,
-                            action: &proposed,
-                        },
-                        f,
-                    )?;
-                    self.updated(report.updates)?;
-                    Some(report.label)
-                }
+                Some(f) => Some(self.label_and_learn(&obs, &proposed, f)?),
                 None => None,
             };
             let executed = label.as_ref().map_or(&proposed, |l| &l.action).clone();
@@ -143,6 +137,34 @@ impl<W: Write> Session<W> {
         };
         self.log.episode(self.now_ns, &summary)?;
         Ok((summary, last))
+    }
+
+    /// The label of `feedback` at the current step (executed), learned at the credited step:
+    /// the current one, or t − d with a credit delay (labelled there too).
+    fn label_and_learn(
+        &mut self,
+        obs: &[f32],
+        proposed: &Action,
+        feedback: &Feedback,
+    ) -> Result<Label, RunError> {
+        let now = Moment {
+            obs,
+            action: proposed,
+        };
+        let label = self.agent.label(now, feedback)?;
+        let updates = match self.credit.credited() {
+            None => self.agent.learn(obs, &label)?,
+            Some((past_obs, past_action)) => {
+                let at = Moment {
+                    obs: past_obs,
+                    action: past_action,
+                };
+                let credited = self.agent.label(at, feedback)?;
+                self.agent.learn(past_obs, &credited)?
+            }
+        };
+        self.updated(updates)?;
+        Ok(label)
     }
 
     fn log_camera(&mut self, obs: &Observation) -> Result<(), RunError> {
