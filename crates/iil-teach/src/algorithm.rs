@@ -68,7 +68,9 @@ impl fmt::Display for AlgorithmName {
     }
 }
 
-/// An algorithm with its full core config (what the `iil.config` record stores).
+/// An algorithm with its full core config (what the `iil.config` record stores). Built once
+/// per run, so the variants' different sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "name", content = "config")]
 pub enum AlgorithmConfig {
