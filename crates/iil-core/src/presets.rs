@@ -124,7 +124,9 @@ impl TipsConfig {
 
     /// Reacher: e 0.008 on the fingertip (x, y), policy 32-32, FDM 64-64, N 32, 500 actions in
     /// [−0.4, 0.4]², 10000 transitions; the model ignores the target's coordinates (obs 4, 5,
-    /// 8, 9, 10 of Gymnasium's Reacher observation), as the thesis code does.
+    /// 8, 9 of Gymnasium's 10-value Reacher-v5 observation: the target and fingertip − target),
+    /// as the thesis code does (its v2 observation had an 11th value, the z of fingertip −
+    /// target, which v5 dropped).
     pub fn reacher() -> Self {
         let c = Candidates::UniformBox {
             n: 500,
@@ -132,7 +134,7 @@ impl TipsConfig {
             high: vec![0.4; 2],
         };
         let mut config = tips(vec![0.008; 2], &[32, 32], &[64, 64], 32, c, 10_000);
-        config.dynamics.ignored_components = vec![4, 5, 8, 9, 10];
+        config.dynamics.ignored_components = vec![4, 5, 8, 9];
         config
     }
 
