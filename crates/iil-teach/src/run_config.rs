@@ -239,7 +239,8 @@ impl RunConfig {
     }
 }
 
-fn preset_name(teacher: &TeacherConfig) -> &'static str {
+/// The config name of the teacher's preset (`oracle`, `person`).
+pub fn preset_name(teacher: &TeacherConfig) -> &'static str {
     match teacher.preset {
         crate::person::Preset::Oracle => "oracle",
         crate::person::Preset::Person => "person",

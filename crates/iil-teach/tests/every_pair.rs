@@ -54,3 +54,22 @@ fn every_algorithm_and_teacher_runs_on_every_env() {
         }
     }
 }
+
+#[test]
+fn image_observations_go_to_the_camera_channel() {
+    let toml = "env = \"KukaReach-v0\"\nepisodes = 1\neval_episodes = 1\ntest_episodes = 0\n";
+    let run = RunConfig::from_toml(toml).unwrap().resolve().unwrap();
+    let path = run.log_path.clone();
+    let (summary, bytes) = Session::scripted(run, Vec::new(), &path)
+        .unwrap()
+        .run()
+        .unwrap();
+    let log = inspect_reader(bytes.as_slice()).unwrap();
+    let steps = log.channels["/iil/transition"];
+    // One image per reset and one per step; the transitions carry no observation vector.
+    assert_eq!(
+        log.channels["/iil/camera"],
+        steps + log.channels["/iil/episode"]
+    );
+    assert!(summary.training[0].feedback_rate > 0.0);
+}

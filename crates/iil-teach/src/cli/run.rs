@@ -7,7 +7,7 @@ use anyhow::Context;
 use clap::Args;
 use iil_teach::algorithm::AlgorithmName;
 use iil_teach::person::Preset;
-use iil_teach::run_config::RunConfig;
+use iil_teach::run_config::{RunConfig, preset_name};
 use iil_teach::session::RunSummary;
 use iil_teach::teacher::TeacherKind;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -126,12 +126,12 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> anyhow::Result<RunSummary> {
     let (episodes, tests) = (run.episodes, run.test_episodes);
     writeln!(
         out,
-        "{}: {} on {} taught by {} ({:?} preset), seed {}",
+        "{}: {} on {} taught by {} ({} preset), seed {}",
         run.name,
         run.algorithm.name(),
         run.env,
         run.teacher_kind,
-        run.teacher.preset,
+        preset_name(&run.teacher),
         run.seed
     )?;
     let mut session = session(run)?;
