@@ -30,6 +30,7 @@ pub mod reacher;
 mod registry;
 mod sample;
 mod space;
+mod world2d;
 
 pub use env::{Env, EnvSpec, Step};
 pub use error::EnvError;

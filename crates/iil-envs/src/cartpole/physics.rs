@@ -11,6 +11,8 @@
 
 use rapier2d::prelude::*;
 
+use crate::world2d::snapshot;
+
 /// Gravitational acceleration (m/s²), pointing down (−y).
 pub(crate) const GRAVITY: f32 = 9.8;
 /// Mass of the cart (kg).
@@ -35,17 +37,7 @@ pub(crate) type CartPoleState = [f32; 4];
 /// its warm-start impulses, the islands, the stagger; only the pipeline's scratch buffers are
 /// made afresh.
 pub(crate) struct CartPolePhysics {
-    integration_parameters: IntegrationParameters,
-    pipeline: PhysicsPipeline,
-    islands: IslandManager,
-    broad_phase: BroadPhaseBvh,
-    narrow_phase: NarrowPhase,
-    bodies: RigidBodySet,
-    colliders: ColliderSet,
-    impulse_joints: ImpulseJointSet,
-    multibody_joints: MultibodyJointSet,
-    soft_bodies: SoftBodySet,
-    ccd_solver: CCDSolver,
+    world: PhysicsWorld,
     cart: RigidBodyHandle,
     pole: RigidBodyHandle,
     /// Whether the positions are h/2 of drift ahead of the state (from the first step on).
@@ -55,17 +47,7 @@ pub(crate) struct CartPolePhysics {
 impl Clone for CartPolePhysics {
     fn clone(&self) -> Self {
         Self {
-            integration_parameters: self.integration_parameters,
-            pipeline: PhysicsPipeline::new(),
-            islands: self.islands.clone(),
-            broad_phase: self.broad_phase.clone(),
-            narrow_phase: self.narrow_phase.clone(),
-            bodies: self.bodies.clone(),
-            colliders: self.colliders.clone(),
-            impulse_joints: self.impulse_joints.clone(),
-            multibody_joints: self.multibody_joints.clone(),
-            soft_bodies: self.soft_bodies.clone(),
-            ccd_solver: self.ccd_solver.clone(),
+            world: snapshot(&self.world),
             cart: self.cart,
             pole: self.pole,
             staggered: self.staggered,
@@ -116,17 +98,13 @@ impl CartPolePhysics {
         };
 
         Self {
-            integration_parameters,
-            pipeline: PhysicsPipeline::new(),
-            islands: IslandManager::new(),
-            broad_phase: BroadPhaseBvh::new(),
-            narrow_phase: NarrowPhase::new(),
-            bodies,
-            colliders: ColliderSet::new(),
-            impulse_joints,
-            multibody_joints: MultibodyJointSet::new(),
-            soft_bodies: SoftBodySet::new(),
-            ccd_solver: CCDSolver::new(),
+            world: PhysicsWorld {
+                gravity: Vector::new(0.0, -GRAVITY),
+                integration_parameters,
+                bodies,
+                impulse_joints,
+                ..PhysicsWorld::default()
+            },
             cart,
             pole,
             staggered: false,
@@ -136,13 +114,13 @@ impl CartPolePhysics {
     /// Puts the cart-pole back in `state`, keeping the world and its buffers: the same as a
     /// fresh [`Self::build`], bit for bit, without the allocations.
     pub(crate) fn restart(&mut self, state: CartPoleState) {
-        place(&mut self.bodies, (self.cart, self.pole), state);
+        place(&mut self.world.bodies, (self.cart, self.pole), state);
         self.staggered = false;
     }
 
     /// The state `[x, x_dot, theta, theta_dot]`.
     pub(crate) fn state(&self) -> CartPoleState {
-        let (cart, pole) = (&self.bodies[self.cart], &self.bodies[self.pole]);
+        let (cart, pole) = (&self.world.bodies[self.cart], &self.world.bodies[self.pole]);
         let [x, x_dot, theta, theta_dot] = [
             cart.translation().x,
             cart.linvel().x,
@@ -162,24 +140,10 @@ impl CartPolePhysics {
         if !self.staggered {
             self.stagger();
         }
-        let cart = &mut self.bodies[self.cart];
+        let cart = &mut self.world.bodies[self.cart];
         cart.reset_forces(false);
         cart.add_force(Vector::new(force, 0.0), true);
-        self.pipeline.step(
-            Vector::new(0.0, -GRAVITY),
-            &self.integration_parameters,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd_solver,
-            &(),
-            &(),
-        );
+        self.world.step();
     }
 
     /// Drifts the positions h/2 ahead at the current velocities: the leapfrog's opening half
@@ -189,7 +153,7 @@ impl CartPolePhysics {
         let ahead = 0.5 * SUBSTEP;
         let (cart, pole) = (self.cart, self.pole);
         place(
-            &mut self.bodies,
+            &mut self.world.bodies,
             (cart, pole),
             [
                 x + ahead * x_dot,
@@ -249,11 +213,14 @@ mod tests {
 
     #[test]
     fn joints_hold_the_pivot_on_the_cart_and_the_cart_on_the_rail() {
-        let mut world = CartPolePhysics::build([0.0, 0.0, 0.05, 0.0]);
+        let mut physics = CartPolePhysics::build([0.0, 0.0, 0.05, 0.0]);
         let mut worst = (0.0f32, 0.0f32);
         for k in 0..500 {
-            world.step(if k % 3 == 0 { FORCE_MAG } else { -FORCE_MAG });
-            let (cart, pole) = (&world.bodies[world.cart], &world.bodies[world.pole]);
+            physics.step(if k % 3 == 0 { FORCE_MAG } else { -FORCE_MAG });
+            let (cart, pole) = (
+                &physics.world.bodies[physics.cart],
+                &physics.world.bodies[physics.pole],
+            );
             // The pole's body origin is its pivot.
             let gap = (pole.translation() - cart.translation()).length();
             let off_rail = cart.translation().y.abs() + cart.rotation().angle().abs();

@@ -6,6 +6,7 @@ use rapier2d::prelude::*;
 
 use super::legs::{LegJoints, leg_anchor, reference_angle};
 use super::terrain::Terrain;
+use crate::world2d::snapshot;
 
 /// Pixels per metre.
 pub(super) const SCALE: f32 = 30.0;
@@ -302,23 +303,8 @@ impl World {
 impl Clone for World {
     /// A full snapshot. Rapier's pipelines hold only scratch memory, so the copy gets new ones.
     fn clone(&self) -> Self {
-        let p = &self.physics;
         World {
-            physics: PhysicsWorld {
-                gravity: p.gravity,
-                integration_parameters: p.integration_parameters,
-                physics_pipeline: PhysicsPipeline::new(),
-                collision_pipeline: CollisionPipeline::new(),
-                islands: p.islands.clone(),
-                broad_phase: p.broad_phase.clone(),
-                narrow_phase: p.narrow_phase.clone(),
-                bodies: p.bodies.clone(),
-                colliders: p.colliders.clone(),
-                impulse_joints: p.impulse_joints.clone(),
-                multibody_joints: p.multibody_joints.clone(),
-                soft_bodies: p.soft_bodies.clone(),
-                ccd_solver: p.ccd_solver.clone(),
-            },
+            physics: snapshot(&self.physics),
             ..*self
         }
     }

@@ -3,6 +3,8 @@
 
 use rapier2d::prelude::*;
 
+use crate::world2d::snapshot;
+
 /// Length of the first link, joint0 to joint1 (m).
 pub const LINK0_LENGTH: f64 = 0.1;
 /// Joint1 to the fingertip (m). The second capsule is 0.1 long; the fingertip sphere sits at 0.11.
@@ -105,17 +107,7 @@ impl Inertia {
 /// so nothing in MuJoCo's reacher collides either. Gravity is along −z there, normal to the
 /// plane of motion, so it is absent here.
 pub struct Arm {
-    bodies: RigidBodySet,
-    colliders: ColliderSet,
-    impulse_joints: ImpulseJointSet,
-    multibody_joints: MultibodyJointSet,
-    islands: IslandManager,
-    broad_phase: BroadPhaseBvh,
-    narrow_phase: NarrowPhase,
-    soft_bodies: SoftBodySet,
-    ccd_solver: CCDSolver,
-    pipeline: PhysicsPipeline,
-    params: IntegrationParameters,
+    world: PhysicsWorld,
     link0: RigidBodyHandle,
     link1: RigidBodyHandle,
     joint1: MultibodyJointHandle,
@@ -162,17 +154,13 @@ impl Arm {
         };
 
         let mut arm = Arm {
-            bodies,
-            colliders: ColliderSet::new(),
-            impulse_joints: ImpulseJointSet::new(),
-            multibody_joints,
-            islands: IslandManager::new(),
-            broad_phase: BroadPhaseBvh::new(),
-            narrow_phase: NarrowPhase::new(),
-            soft_bodies: SoftBodySet::new(),
-            ccd_solver: CCDSolver::new(),
-            pipeline: PhysicsPipeline::new(),
-            params,
+            world: PhysicsWorld {
+                gravity: Vector::ZERO,
+                integration_parameters: params,
+                bodies,
+                multibody_joints,
+                ..PhysicsWorld::default()
+            },
             link0,
             link1,
             joint1,
@@ -184,6 +172,7 @@ impl Arm {
     /// Puts the arm at `q`, `qd` (its generalized coordinates and velocities).
     fn set_state(&mut self, q: [f64; 2], qd: [f64; 2]) {
         let (multibody, _) = self
+            .world
             .multibody_joints
             .get_mut(self.joint1)
             .expect("the arm's joint exists");
@@ -192,8 +181,8 @@ impl Arm {
         let mut v = multibody.generalized_velocity_mut();
         v[0] = qd[0] as f32;
         v[1] = qd[1] as f32;
-        multibody.forward_kinematics(&self.bodies, false);
-        multibody.update_rigid_bodies(&mut self.bodies, true);
+        multibody.forward_kinematics(&self.world.bodies, false);
+        multibody.update_rigid_bodies(&mut self.world.bodies, true);
     }
 
     fn coords(multibody: &Multibody) -> [f64; 2] {
@@ -208,7 +197,8 @@ impl Arm {
     }
 
     fn multibody(&self) -> &Multibody {
-        self.multibody_joints
+        self.world
+            .multibody_joints
             .get(self.joint1)
             .expect("the arm's joint exists")
             .0
@@ -233,25 +223,11 @@ impl Arm {
             (self.link1, torque[1] as f32),
         ];
         for (handle, tau) in body_torques {
-            let body = &mut self.bodies[handle];
+            let body = &mut self.world.bodies[handle];
             body.reset_torques(false);
             body.add_torque(tau, false);
         }
-        self.pipeline.step(
-            Vector::ZERO,
-            &self.params,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd_solver,
-            &(),
-            &(),
-        );
+        self.world.step();
     }
 }
 
@@ -260,17 +236,7 @@ impl Clone for Arm {
     /// starts afresh.
     fn clone(&self) -> Self {
         Arm {
-            bodies: self.bodies.clone(),
-            colliders: self.colliders.clone(),
-            impulse_joints: self.impulse_joints.clone(),
-            multibody_joints: self.multibody_joints.clone(),
-            islands: self.islands.clone(),
-            broad_phase: self.broad_phase.clone(),
-            narrow_phase: self.narrow_phase.clone(),
-            soft_bodies: self.soft_bodies.clone(),
-            ccd_solver: self.ccd_solver.clone(),
-            pipeline: PhysicsPipeline::new(),
-            params: self.params,
+            world: snapshot(&self.world),
             link0: self.link0,
             link1: self.link1,
             joint1: self.joint1,
