@@ -1,10 +1,11 @@
 """The official Python `mcap` reader opens iil's logs, finished or cut: run with pytest.
 
-Builds the sample logs with `cargo run -p iil-teach --example sample_log` and compares what
+Runs the example `sample_log` of the release build to write sample logs and compares what
 Python reads with what `iil-teach inspect --json` reports.
 """
 
 import json
+import os
 import pathlib
 import subprocess
 
@@ -15,21 +16,37 @@ from read_mcap import read, read_indexed
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-def cargo(*args):
-    out = subprocess.run(["cargo", "run", "--release", "-q", "-p", "iil-teach", *args], cwd=ROOT,
-                         check=True, capture_output=True, text=True)
+def release_binary(*parts: str) -> pathlib.Path:
+    """A binary of the workspace's release build (`cargo test --workspace --release`, which
+    scripts/test.sh runs first, builds the examples and binaries too). Running them directly
+    avoids a second build of the dependencies under other feature unification."""
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    path = target / "release" / pathlib.Path(*parts)
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `cargo test --workspace --release` first "
+                    "(scripts/test.sh does)")
+    return path
+
+
+def run(binary: pathlib.Path, *args: str) -> str:
+    out = subprocess.run([str(binary), *args], cwd=ROOT, check=True, capture_output=True,
+                         text=True)
     return out.stdout
+
+
+def iil_teach(*args: str) -> str:
+    return run(release_binary("iil-teach"), *args)
 
 
 @pytest.fixture(scope="module")
 def logs(tmp_path_factory):
     d = tmp_path_factory.mktemp("logs")
-    cargo("--example", "sample_log", "--", str(d))
+    run(release_binary("examples", "sample_log"), str(d))
     return d
 
 
 def inspect(path):
-    return json.loads(cargo("--", "inspect", "--json", str(path)))
+    return json.loads(iil_teach("inspect", "--json", str(path)))
 
 
 def test_complete_log_reads_and_validates(logs):
@@ -57,7 +74,7 @@ def test_cut_log_reads_up_to_the_last_complete_chunk(logs):
 
 def test_recovered_log_is_a_finished_file(logs, tmp_path):
     out = tmp_path / "recovered.mcap"
-    cargo("--", "recover", str(logs / "cut.mcap"), str(out))
+    iil_teach("recover", str(logs / "cut.mcap"), str(out))
     s = read(out)
     assert s["complete"]
     assert s["channels"] == read(logs / "cut.mcap")["channels"]
