@@ -318,10 +318,10 @@ impl Env for Reacher {
                 env: self.spec.id.to_string(),
             });
         }
-        self.spec.action_space.check_action(self.spec.id, action)?;
-        let Action::Continuous(a) = action else {
-            unreachable!("check_action accepts only continuous actions for a Box space")
-        };
+        let a = self
+            .spec
+            .action_space
+            .check_continuous(self.spec.id, action)?;
         let a = [a[0] as f64, a[1] as f64];
         let torque = a.map(|ai| GEAR * ai.clamp(-1.0, 1.0));
         for _ in 0..FRAME_SKIP {

@@ -63,6 +63,25 @@ impl Space {
             (Space::Image { .. }, _) => Err(bad("images are not actions")),
         }
     }
+
+    /// Checks `action` as [`Space::check_action`] does and returns its values: for the envs
+    /// whose action space is a `Box`.
+    pub fn check_continuous<'a>(
+        &self,
+        env: &str,
+        action: &'a Action,
+    ) -> Result<&'a [f32], EnvError> {
+        self.check_action(env, action)?;
+        match action {
+            Action::Continuous(a) => Ok(a),
+            Action::Discrete(_) => Err(EnvError::BadAction {
+                env: env.to_string(),
+                space: self.to_string(),
+                value: action.to_string(),
+                reason: "expected a continuous action".to_string(),
+            }),
+        }
+    }
 }
 
 impl fmt::Display for Space {
@@ -118,5 +137,30 @@ impl Observation {
             Observation::Vector(v) => Some(v),
             Observation::Image(_) => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn check_continuous_returns_the_values_or_the_error() {
+        let space = Space::uniform_box(2, -1.0, 1.0);
+        let action = Action::Continuous(vec![0.5, -0.25]);
+        assert_eq!(
+            space.check_continuous("E-v0", &action).unwrap(),
+            &[0.5, -0.25]
+        );
+        let e = space
+            .check_continuous("E-v0", &Action::Discrete(1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("E-v0") && e.contains("continuous"), "{e}");
+        let e = Space::Discrete { n: 2 }
+            .check_continuous("D-v0", &Action::Discrete(1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("D-v0") && e.contains("Discrete(2)"), "{e}");
     }
 }
