@@ -1,0 +1,35 @@
+"""Offline analysis of iil's MCAP logs (`docs/mcap.md`) with the official `mcap` package.
+
+>>> import iil.log
+>>> log = iil.log.read("runs/CartPole-v0-d-coach-action_corrector-oracle-s0.mcap")
+>>> log.evaluations[["after_episode", "mean", "solved"]]      # the learning curve
+>>> log.episodes.query("phase == 'test'")["return"].describe()
+>>> w = log.weights()                                            # numpy arrays by name
+>>> w["policy.network.0.weight"].shape
+(16, 4)
+
+A log whose writer was killed has no footer: `read` scans it front to back up to its last
+complete record, warns (`TruncatedLogWarning`) and sets `log.complete` to False.
+"""
+
+from iil.log.frames import stack
+from iil.log.run_log import Log, read, weights
+from iil.log.safetensors import SafeTensors, SafeTensorsError
+from iil.log.safetensors import parse as parse_safetensors
+from iil.log.scan import Attachment, Contents, LogError, LogMessage, TruncatedLogWarning, scan
+
+__all__ = [
+    "Attachment",
+    "Contents",
+    "Log",
+    "LogError",
+    "LogMessage",
+    "SafeTensors",
+    "SafeTensorsError",
+    "TruncatedLogWarning",
+    "parse_safetensors",
+    "read",
+    "scan",
+    "stack",
+    "weights",
+]

@@ -1,0 +1,129 @@
+"""One run's MCAP log as pandas DataFrames (`read`) and its weights as numpy arrays
+(`weights`)."""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pandas as pd
+
+from iil.log import frames, safetensors
+from iil.log.scan import Attachment, LogError, attachments, scan
+
+#: The metadata record holding the run's configuration.
+CONFIG_METADATA = "iil.config"
+#: The media type of weights attachments.
+SAFETENSORS = "application/x-safetensors"
+
+
+@dataclass(frozen=True)
+class Log:
+    """A run's log: its configuration and one DataFrame per channel (`iil.log.frames`)."""
+
+    path: pathlib.Path
+    #: False for a file without footer (a writer that died), read up to its last complete
+    #: record; `stopped` then says where the read ended.
+    complete: bool
+    stopped: str | None
+    #: The writer (`iil-teach <version>`).
+    library: str
+    #: The `iil.config` record: the run's name, seed, crate version and resolved
+    #: configuration (`env`, `algorithm`, `teacher`, `episodes`, ...).
+    run: str
+    seed: int
+    crate_version: str
+    config: dict[str, Any]
+    transitions: pd.DataFrame
+    feedback: pd.DataFrame
+    episodes: pd.DataFrame
+    evaluations: pd.DataFrame
+    images: pd.DataFrame
+    attachments: list[Attachment]
+    #: Each channel's JSON schema (as stored in the file) by schema name.
+    schemas: dict[str, dict[str, Any]]
+
+    def weights(self, name: str | None = None) -> dict[str, npt.NDArray[np.generic]]:
+        """The tensors of the safetensors attachment `name` (default: the last one)."""
+        return weights(_pick(self.attachments, name, self.path))
+
+
+def read(
+    path: str | os.PathLike[str],
+    *,
+    linear: bool = False,
+    keep_transition: Callable[[dict[str, Any]], bool] | None = None,
+) -> Log:
+    """The log at `path`.
+
+    A file without footer is read front to back up to its last complete record, with a
+    `TruncatedLogWarning`; `linear` reads a finished file that way too instead of through its
+    index. `keep_transition` keeps only the transitions whose JSON record (`docs/mcap.md`) it
+    accepts, e.g. `lambda t: t["step"] == 0` for the first state of every episode (a long
+    test phase has hundreds of thousands of transitions).
+    """
+    contents = scan(path, linear=linear)
+    record = contents.metadata.get(CONFIG_METADATA)
+    if record is None:
+        raise LogError(f"{os.fspath(path)} has no {CONFIG_METADATA} metadata record "
+                       f"(records: {sorted(contents.metadata)})")
+    try:
+        config = json.loads(record["config"])
+        seed = int(record["seed"])
+        run, crate_version = record["run"], record["crate_version"]
+    except (KeyError, ValueError) as e:
+        raise LogError(f"{os.fspath(path)}: bad {CONFIG_METADATA} record {record}: {e}") from e
+    messages = contents.messages
+    return Log(
+        path=pathlib.Path(path),
+        complete=contents.complete,
+        stopped=contents.stopped,
+        library=contents.library,
+        run=run,
+        seed=seed,
+        crate_version=crate_version,
+        config=config,
+        transitions=frames.frame(messages, frames.TRANSITION, keep_transition),
+        feedback=frames.frame(messages, frames.FEEDBACK),
+        episodes=frames.frame(messages, frames.EPISODE),
+        evaluations=frames.frame(messages, frames.EVALUATION),
+        images=frames.frame(messages, frames.CAMERA),
+        attachments=contents.attachments,
+        schemas={name: json.loads(data) for name, data in contents.schemas.items()},
+    )
+
+
+def weights(
+    source: str | os.PathLike[str] | bytes | Attachment, name: str | None = None
+) -> dict[str, npt.NDArray[np.generic]]:
+    """The tensors of a safetensors file, nested network blobs expanded
+    (`policy.network.0.weight`, ...).
+
+    `source` is the file's bytes, an `Attachment`, a `.safetensors` path, or an MCAP log's
+    path (its attachment `name`, default the last safetensors attachment).
+    """
+    if isinstance(source, Attachment):
+        data = source.data
+    elif isinstance(source, bytes):
+        data = source
+    else:
+        path = pathlib.Path(source)
+        with open(path, "rb") as f:
+            is_mcap = f.read(8) == b"\x89MCAP0\r\n"
+        data = _pick(attachments(path), name, path).data if is_mcap else path.read_bytes()
+    return safetensors.flatten(safetensors.parse(data))
+
+
+def _pick(found: list[Attachment], name: str | None, path: pathlib.Path) -> Attachment:
+    candidates = [a for a in found if (a.name == name if name else a.media_type == SAFETENSORS)]
+    if not candidates:
+        have = [a.name for a in found]
+        wanted = repr(name) if name else "a safetensors attachment"
+        raise LogError(f"{path} has no {wanted} (attachments: {have})")
+    return candidates[-1]

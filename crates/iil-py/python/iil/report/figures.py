@@ -1,0 +1,145 @@
+"""The report's figures (matplotlib's object API on the Agg canvas: no pyplot state, no
+display needed). Each function draws one figure from the runs and saves it as PNG."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import numpy.typing as npt
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
+
+from iil.report import curves, initial_states
+from iil.report.groups import Group
+from iil.report.runs import Run
+
+FloatArray = npt.NDArray[np.float64]
+DPI = 110
+
+
+def learning_curves(groups: Sequence[Group], path: pathlib.Path, window: int) -> None:
+    """Evaluation mean after each training episode: raw (each run thin, mean ± std shaded)
+    and smoothed over `window` episodes, one row per env."""
+    _curves(groups, path, window, lambda r: r.eval_means,
+            "evaluation mean return", "Learning curves")
+
+
+def feedback_rates(groups: Sequence[Group], path: pathlib.Path, window: int) -> None:
+    """Each training episode's feedback rate, laid out as the learning curves."""
+    _curves(groups, path, window, lambda r: r.feedback_rates,
+            "feedback rate (steps with feedback / steps)", "Feedback rate")
+
+
+def test_returns(groups: Sequence[Group], path: pathlib.Path) -> None:
+    """Histograms of the test phase's returns, one panel per group, stacked by seed."""
+    shown = [g for g in groups if any(r.test_returns.size for r in g.runs)]
+    fig, axes = _grid(len(shown), 5.0, 3.2)
+    for ax, group in zip(axes, shown):
+        runs = [r for r in group.runs if r.test_returns.size]
+        ax.hist([r.test_returns for r in runs], bins=30, stacked=True,
+                label=[f"seed {r.seed}" for r in runs])
+        pooled = np.concatenate([r.test_returns for r in runs])
+        ax.set_title(f"{group.label}\n{pooled.size} episodes, mean {pooled.mean():.1f}",
+                     fontsize=8)
+        ax.set_xlabel("test return")
+        ax.set_ylabel("episodes")
+        ax.legend(fontsize=6)
+    _save(fig, path, "Test-phase returns")
+
+
+def initial_state_returns(groups: Sequence[Group], path: pathlib.Path) -> None:
+    """Test returns per start condition (intervals ±w, widest first, then fixed states), one
+    panel per env/algorithm/teacher/preset; the median is written above each box."""
+    series: dict[str, list[Run]] = {}
+    for group in groups:
+        series.setdefault(group.series, []).extend(group.runs)
+    panels = [(label, initial_states.by_condition(runs)) for label, runs in series.items()]
+    panels = [(label, pooled) for label, pooled in panels if pooled]
+    fig, axes = _grid(len(panels), max(4.0, 1.4 * max((len(p) for _, p in panels), default=1)),
+                      3.4)
+    for ax, (label, pooled) in zip(axes, panels):
+        ax.boxplot([p.returns for p in pooled], tick_labels=[p.condition.label for p in pooled])
+        for i, p in enumerate(pooled, start=1):
+            ax.annotate(f"{np.median(p.returns):.1f}\n({p.returns.size})", (i, 1.0),
+                        xycoords=("data", "axes fraction"), ha="center", va="bottom",
+                        fontsize=7)
+        ax.set_title(label, fontsize=8, pad=24)
+        ax.set_xlabel("initial states of the test episodes")
+        ax.set_ylabel("test return")
+        ax.tick_params(axis="x", labelsize=7, rotation=20)
+    _save(fig, path, "Test returns by initial-state interval")
+
+
+def initial_state_scatter(group: Group, path: pathlib.Path) -> None:
+    """Each test episode's return against each component of its initial state, and against
+    its largest |component| (log scale), coloured by return."""
+    runs = [r for r in group.runs if r.test_starts.size]
+    starts = np.concatenate([r.test_starts for r in runs])
+    returns = np.concatenate([r.test_returns for r in runs])
+    components = starts.shape[1]
+    fig, axes = _grid(components + 1, 3.0, 2.6, columns=min(components + 1, 5))
+    for i, ax in enumerate(axes[:components]):
+        ax.scatter(starts[:, i], returns, c=returns, s=4, cmap="viridis")
+        ax.set_xlabel(f"initial state[{i}]")
+        ax.set_ylabel("test return")
+    ax = axes[components]
+    norm = np.max(np.abs(starts), axis=1)
+    ax.scatter(np.where(norm > 0, norm, np.nan), returns, c=returns, s=4, cmap="viridis")
+    if np.any(norm > 0):
+        ax.set_xscale("log")
+    ax.set_xlabel("max |initial state component|")
+    ax.set_ylabel("test return")
+    _save(fig, path, f"Test return vs initial state: {group.label}")
+
+
+def _curves(groups: Sequence[Group], path: pathlib.Path, window: int,
+            values: Callable[[Run], FloatArray], ylabel: str, title: str) -> None:
+    envs = sorted({g.env for g in groups})
+    fig = Figure(figsize=(12.0, 3.8 * len(envs)), layout="constrained")
+    grid = np.asarray(fig.subplots(len(envs), 2, squeeze=False))
+    for row, env in zip(grid, envs):
+        for color, group in zip(_colors(), [g for g in groups if g.env == env]):
+            series = [values(r) for r in group.runs]
+            for s in series:
+                row[0].plot(np.arange(1, len(s) + 1), s, color=color, alpha=0.3, lw=0.8)
+            _band(row[0], curves.band(series), color, f"{group.label} ({len(series)} runs)")
+            _band(row[1], curves.band(series, window), color, group.label)
+        row[0].set_title(f"{env}: raw (thin: each run; band: mean ± std)", fontsize=9)
+        row[1].set_title(f"{env}: smoothed over {window} episodes (mean ± std)", fontsize=9)
+        for ax in row:
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.set_xlabel("training episode")
+            ax.set_ylabel(ylabel)
+        row[0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=DPI)
+
+
+def _band(ax: Axes, b: curves.Band, color: str, label: str) -> None:
+    ax.plot(b.episode, b.mean, color=color, lw=1.8, label=label)
+    ax.fill_between(b.episode, b.mean - b.std, b.mean + b.std, color=color, alpha=0.2)
+
+
+def _colors() -> list[str]:
+    return [f"C{i}" for i in range(10)] * 10
+
+
+def _grid(n: int, width: float, height: float, columns: int = 2) -> tuple[Figure, list[Axes]]:
+    """A figure of `n` panels (at least one), `columns` per row."""
+    n = max(n, 1)
+    cols = min(columns, n)
+    rows = math.ceil(n / cols)
+    fig = Figure(figsize=(width * cols, height * rows + 0.6), layout="constrained")
+    axes = list(np.asarray(fig.subplots(rows, cols, squeeze=False)).ravel())
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    return fig, axes[:n]
+
+
+def _save(fig: Figure, path: pathlib.Path, title: str) -> None:
+    fig.suptitle(title)
+    fig.savefig(path, dpi=DPI)

@@ -1,0 +1,85 @@
+"""Runs grouped by configuration: the runs of one group differ only in their seed (and name and
+log path). A group is labelled `<env> <algorithm> <teacher> <preset>`, and where two groups
+share that label, by the configuration keys that tell them apart."""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+from iil.report.runs import Run
+
+#: Keys of the resolved configuration that vary between the seeds of one configuration.
+PER_RUN_KEYS = ("seed", "name", "log_path")
+
+
+@dataclass(frozen=True)
+class Group:
+    """Runs of one configuration, ordered by seed."""
+
+    label: str
+    runs: list[Run]
+
+    @property
+    def env(self) -> str:
+        """The env id."""
+        return str(self.runs[0].config.get("env", "?"))
+
+    @property
+    def series(self) -> str:
+        """The label without the env options: groups that differ only in how the env starts
+        (scenario 2's intervals and fixed states) form one series."""
+        return re.sub(r" env_options\.\S+", "", self.label)
+
+    @property
+    def slug(self) -> str:
+        """The label as a file name."""
+        return re.sub(r"[^A-Za-z0-9.=_-]+", "_", self.label).strip("_")
+
+
+def group_runs(runs: Iterable[Run]) -> list[Group]:
+    """`runs` grouped by configuration, groups ordered by label."""
+    by_config: dict[str, list[Run]] = {}
+    for run in runs:
+        by_config.setdefault(_shared_config(run.config), []).append(run)
+    configs = {key: _flatten(json.loads(key)) for key in by_config}
+    bases = {key: base_label(runs[0].config) for key, runs in by_config.items()}
+    groups = []
+    for key, members in by_config.items():
+        twins = [k for k in by_config if bases[k] == bases[key] and k != key]
+        label = bases[key] + _difference(configs[key], [configs[k] for k in twins])
+        groups.append(Group(label, sorted(members, key=lambda r: (r.seed, r.name))))
+    return sorted(groups, key=lambda g: g.label)
+
+
+def base_label(config: dict[str, Any]) -> str:
+    """`<env> <algorithm> <teacher> <preset>` of a resolved configuration."""
+    algorithm = config.get("algorithm", {}).get("name", "?")
+    teacher = config.get("teacher_kind", "?")
+    preset = config.get("teacher", {}).get("preset", "?")
+    return f"{config.get('env', '?')} {algorithm} {teacher} {preset}"
+
+
+def _shared_config(config: dict[str, Any]) -> str:
+    return json.dumps({k: v for k, v in config.items() if k not in PER_RUN_KEYS},
+                      sort_keys=True)
+
+
+def _difference(mine: dict[str, str], others: list[dict[str, str]]) -> str:
+    """` key=value ...` for the keys where `mine` differs from any of `others`."""
+    keys = sorted({k for other in others for k in set(mine) | set(other)
+                   if mine.get(k) != other.get(k)})
+    return "".join(f" {k}={mine.get(k, '-')}" for k in keys)
+
+
+def _flatten(value: Any, prefix: str = "") -> dict[str, str]:
+    """A nested JSON value as `a.b.c` → JSON text of the leaf."""
+    if isinstance(value, dict) and value:
+        out: dict[str, str] = {}
+        for k, v in value.items():
+            out.update(_flatten(v, f"{prefix}{k}."))
+        return out
+    return {prefix.rstrip("."): json.dumps(value, separators=(",", ":"))}

@@ -1,0 +1,96 @@
+"""What the report needs of one run, taken from its log: the learning and feedback-rate curves,
+the test phase's returns and initial states, and the figures of the summary table."""
+
+from __future__ import annotations
+
+import os
+import pathlib
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+import iil.log
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run of the report."""
+
+    path: pathlib.Path
+    name: str
+    seed: int
+    #: The resolved configuration (the `iil.config` record).
+    config: dict[str, Any]
+    #: The log had a footer (False: its writer died; the run is cut short).
+    complete: bool
+    #: Evaluation mean after training episode i (index i, from 0).
+    eval_means: FloatArray
+    #: Whether that evaluation reached the env's threshold.
+    eval_solved: npt.NDArray[np.bool_]
+    #: Training episode i's feedback rate and length.
+    feedback_rates: FloatArray
+    train_lengths: npt.NDArray[np.int64]
+    #: The test phase's returns, and each test episode's first state (rows).
+    test_returns: FloatArray
+    test_starts: FloatArray
+
+    @property
+    def solved_at(self) -> int | None:
+        """The first training episode (from 1) whose evaluation reached the threshold."""
+        hits = np.flatnonzero(self.eval_solved)
+        return int(hits[0]) + 1 if hits.size else None
+
+    @property
+    def steps_to_solve(self) -> int | None:
+        """Taught steps up to and including the solving episode."""
+        at = self.solved_at
+        return int(self.train_lengths[:at].sum()) if at is not None else None
+
+    @property
+    def final_eval(self) -> float | None:
+        """The last evaluation's mean."""
+        return float(self.eval_means[-1]) if self.eval_means.size else None
+
+    @property
+    def test_mean(self) -> float | None:
+        """The test phase's mean return."""
+        return float(self.test_returns.mean()) if self.test_returns.size else None
+
+    @property
+    def feedback_rate(self) -> float | None:
+        """The mean feedback rate over the training episodes."""
+        return float(self.feedback_rates.mean()) if self.feedback_rates.size else None
+
+
+def load(path: str | os.PathLike[str]) -> Run:
+    """The run logged at `path` (only the test episodes' first transitions are decoded in
+    full)."""
+    log = iil.log.read(path, keep_transition=_test_start)
+    episodes = log.episodes
+    train = episodes[episodes["phase"] == "train"].sort_values("episode")
+    test = episodes[episodes["phase"] == "test"].sort_values("episode")
+    evaluations = log.evaluations.sort_values("after_episode")
+    starts = log.transitions.sort_values("episode")
+    # A killed run can have a test episode's first transition but not its summary.
+    starts = starts[starts["episode"].isin(test["episode"])]
+    return Run(
+        path=log.path,
+        name=log.run,
+        seed=log.seed,
+        config=log.config,
+        complete=log.complete,
+        eval_means=evaluations["mean"].to_numpy(dtype=np.float64),
+        eval_solved=evaluations["solved"].to_numpy(dtype=np.bool_),
+        feedback_rates=train["feedback_rate"].to_numpy(dtype=np.float64),
+        train_lengths=train["length"].to_numpy(dtype=np.int64),
+        test_returns=test["return"].to_numpy(dtype=np.float64),
+        test_starts=iil.log.stack(starts["state"]) if len(starts) else np.empty((0, 0)),
+    )
+
+
+def _test_start(t: dict[str, Any]) -> bool:
+    return bool(t["phase"] == "test" and t["step"] == 0)

@@ -1,0 +1,54 @@
+"""The report's Markdown table: one row per run group, medians and ranges over its seeds
+(experiments.md: "report median and spread, never a single best seed")."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from iil.report.groups import Group
+
+HEADER = (
+    "| group | seeds | solved | solved at episode: median (range) | taught steps to solve: "
+    "median | final eval mean: median (range) | test mean: median (range) | test episodes "
+    "| feedback rate: mean |\n"
+    "|---|---|---|---|---|---|---|---|---|"
+)
+
+
+def markdown(groups: Sequence[Group]) -> str:
+    """The table of `groups` (solved-at over the solved runs; `-` where nothing was
+    measured)."""
+    return "\n".join([HEADER, *(_row(g) for g in groups)]) + "\n"
+
+
+def median_range(values: Sequence[float | None], spec: str = ".1f") -> str:
+    """`median (min–max)` of the measured values in format `spec`, `-` if none."""
+    got = [v for v in values if v is not None]
+    if not got:
+        return "-"
+    median = format(float(np.median(got)), spec)
+    if len(got) == 1:
+        return median
+    return f"{median} ({format(min(got), spec)}–{format(max(got), spec)})"
+
+
+def _row(group: Group) -> str:
+    runs = group.runs
+    seeds = ", ".join(str(r.seed) + ("" if r.complete else " (cut)") for r in runs)
+    solved = [r.solved_at for r in runs if r.solved_at is not None]
+    steps = [r.steps_to_solve for r in runs if r.steps_to_solve is not None]
+    rates = [r.feedback_rate for r in runs if r.feedback_rate is not None]
+    cells = [
+        group.label,
+        seeds,
+        f"{len(solved)}/{len(runs)}",
+        median_range([float(s) for s in solved], "g"),
+        f"{float(np.median(steps)):.0f}" if steps else "-",
+        median_range([r.final_eval for r in runs]),
+        median_range([r.test_mean for r in runs]),
+        str(sum(r.test_returns.size for r in runs)),
+        f"{float(np.mean(rates)):.3f}" if rates else "-",
+    ]
+    return "| " + " | ".join(cells) + " |"
