@@ -1,41 +1,16 @@
 """The official Python `mcap` reader opens iil's logs, finished or cut: run with pytest.
 
 Runs the example `sample_log` of the release build to write sample logs and compares what
-Python reads with what `iil-teach inspect --json` reports.
+Python reads (through `iil.log`, the package's reader) with what `iil-teach inspect --json`
+reports.
 """
 
 import json
-import os
-import pathlib
-import subprocess
 
 import pytest
 
+from binaries import iil_teach, release_binary, run
 from read_mcap import read, read_indexed
-
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-
-
-def release_binary(*parts: str) -> pathlib.Path:
-    """A binary of the workspace's release build (`cargo test --workspace --release`, which
-    scripts/test.sh runs first, builds the examples and binaries too). Running them directly
-    avoids a second build of the dependencies under other feature unification."""
-    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
-    path = target / "release" / pathlib.Path(*parts)
-    if not path.exists():
-        pytest.fail(f"{path} is missing: run `cargo test --workspace --release` first "
-                    "(scripts/test.sh does)")
-    return path
-
-
-def run(binary: pathlib.Path, *args: str) -> str:
-    out = subprocess.run([str(binary), *args], cwd=ROOT, check=True, capture_output=True,
-                         text=True)
-    return out.stdout
-
-
-def iil_teach(*args: str) -> str:
-    return run(release_binary("iil-teach"), *args)
 
 
 @pytest.fixture(scope="module")

@@ -69,15 +69,15 @@ def _shared_config(config: dict[str, Any]) -> str:
 
 
 def _difference(mine: dict[str, str], others: list[dict[str, str]]) -> str:
-    """` key=value ...` for the keys where `mine` differs from any of `others`."""
-    keys = sorted({k for other in others for k in set(mine) | set(other)
-                   if mine.get(k) != other.get(k)})
-    return "".join(f" {k}={mine.get(k, '-')}" for k in keys)
+    """` key=value ...` for the keys `mine` sets differently from any of `others` (a key
+    only another sets is that one's to name, so the defaults keep the plain label)."""
+    keys = sorted({k for other in others for k in mine if mine[k] != other.get(k)})
+    return "".join(f" {k}={mine[k]}" for k in keys)
 
 
 def _flatten(value: Any, prefix: str = "") -> dict[str, str]:
-    """A nested JSON value as `a.b.c` → JSON text of the leaf."""
-    if isinstance(value, dict) and value:
+    """A nested JSON value as `a.b.c` → JSON text of the leaf (an empty object has none)."""
+    if isinstance(value, dict):
         out: dict[str, str] = {}
         for k, v in value.items():
             out.update(_flatten(v, f"{prefix}{k}."))

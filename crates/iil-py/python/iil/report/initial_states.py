@@ -3,13 +3,15 @@
 The log holds each test episode's first state (the `state` of its step-0 transition) and the
 run's env options (`env_options` of the `iil.config` record). Runs with the same env options
 start their test episodes under one condition: a fixed state when every episode starts in the
-same state (or the options ask for one: `initial_state`, `init_range = 0`), otherwise an interval ±w, w the `init_range` option if the run sets it, else the
-largest |component| seen over the starts (for many uniform draws on ±r, close to r).
+same state (or the options ask for one: `initial_state`, `init_range = 0`), otherwise an interval ±w, w the `init_range` option if the run sets it, else (the env's default
+interval, which the log does not state) the largest |component| seen over the starts rounded
+up to one significant digit (for many uniform draws on ±0.05, 0.05).
 """
 
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -44,9 +46,20 @@ def condition(starts: FloatArray, env_options: dict[str, Any]) -> StartCondition
     if fixed_by_option or (len(starts) > 1 and np.all(starts == starts[0])):
         state = ", ".join(f"{v:.3g}" for v in starts[0])
         return StartCondition(1, 0.0, f"s0 = ({state})")
-    width = float(option) if isinstance(option, (int, float)) else float(np.max(np.abs(starts)))
-    suffix = "" if env_options else " (default)"
-    return StartCondition(0, -width, f"±{width:.2g}{suffix}")
+    if isinstance(option, (int, float)):
+        width = float(option)
+        return StartCondition(0, -width, f"±{width:.2g}")
+    width = _round_up(float(np.max(np.abs(starts))))
+    return StartCondition(0, -width, f"±{width:.2g} (default)")
+
+
+def _round_up(x: float) -> float:
+    """`x` rounded up to one significant digit: the half-width of a default interval from the
+    largest |component| seen (just under it)."""
+    if x <= 0:
+        return 0.0
+    scale = 10.0 ** math.floor(math.log10(x))
+    return float(math.ceil(round(x / scale, 9)) * scale)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,79 @@
+"""One stable-baselines3 run under the experiment protocol: train on `iil/<ID>` until the
+evaluation after a training episode reaches the env's threshold, or `max_steps` env steps."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from iil.baselines import envs
+from iil.baselines.hyperparameters import hyperparameters
+from iil.baselines.progress import Evaluation, EpisodeRecorder, Progress, evaluate
+
+#: Mixed into a run's seed for its evaluation env.
+EVAL_SEED_OFFSET = 1_000_003
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A finished baseline run."""
+
+    algo: str
+    env: str
+    seed: int
+    threshold: float
+    hyperparameters: str
+    env_steps: int
+    episodes: int
+    #: The first evaluation that reached the threshold (`None`: not within the budget).
+    solved: Evaluation | None
+
+    def as_dict(self) -> dict[str, Any]:
+        """The result as a JSON-ready dict."""
+        return {
+            "algo": self.algo, "env": self.env, "seed": self.seed, "threshold": self.threshold,
+            "hyperparameters": self.hyperparameters, "env_steps": self.env_steps,
+            "episodes": self.episodes, "solved": self.solved is not None,
+            "episodes_to_solve": self.solved.episode if self.solved else None,
+            "steps_to_solve": self.solved.env_steps if self.solved else None,
+        }
+
+
+def run(algo: str, env_id: str, seed: int, max_steps: int, eval_episodes: int = 9,
+        on_evaluation: Callable[[Evaluation], None] = lambda e: None) -> RunResult:
+    """Trains `algo` on `env_id` with `seed`; `on_evaluation` sees every evaluation."""
+    from stable_baselines3 import A2C, DQN, PPO, SAC
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from iil.baselines.callback import ProtocolCallback
+
+    classes: dict[str, Any] = {"ppo": PPO, "a2c": A2C, "dqn": DQN, "sac": SAC}
+    hp = hyperparameters(algo, env_id)
+    progress = Progress(envs.threshold(env_id))
+
+    def training_env() -> gym.Env[Any, Any]:
+        return EpisodeRecorder(envs.make(env_id), progress)
+
+    venv = DummyVecEnv([training_env] * hp.n_envs)
+    venv.seed(seed)
+    eval_env = envs.make(env_id)
+    model = classes[algo]("MlpPolicy", venv, seed=seed, verbose=0, **hp.kwargs)
+    discrete = isinstance(eval_env.action_space, gym.spaces.Discrete)
+
+    def policy(obs: Any) -> Any:
+        action, _ = model.predict(obs, deterministic=True)
+        return int(action) if discrete else np.asarray(action, dtype=np.float32)
+
+    eval_env.reset(seed=seed + EVAL_SEED_OFFSET)
+
+    def evaluation() -> list[float]:
+        return evaluate(policy, eval_env, eval_episodes)
+
+    model.learn(total_timesteps=max_steps,
+                callback=ProtocolCallback(progress, evaluation, on_evaluation))
+    return RunResult(algo, env_id, seed, progress.threshold, hp.source, progress.env_steps,
+                     progress.episodes, progress.solved_at)

@@ -1,0 +1,142 @@
+"""`python -m iil.report` turns the logs of `iil-teach run` into figures and a table; the
+pieces (grouping, curves, start conditions, the table) measured on their own."""
+
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import iil.log
+from binaries import ROOT, iil_teach
+from iil.report import curves, groups, initial_states, table
+from iil.report.runs import load
+
+BUDGET = ["--episodes", "3", "--test-episodes", "15"]
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """D-COACH with seeds 0 and 1 (one group), TIPS with seed 0, and D-COACH tested from two
+    narrower starts (scenario 2: an interval ±0.01 and the fixed zero state)."""
+    d = tmp_path_factory.mktemp("runs")
+    for seed in ("0", "1"):
+        iil_teach("run", *BUDGET, "--seed", seed, "--out", str(d))
+    iil_teach("run", *BUDGET, "--algo", "tips", "--seed", "0", "--out", str(d))
+    for name, options in [("narrow", "init_range = 0.01"),
+                          ("zero", "initial_state = [0.0, 0.0, 0.0, 0.0]")]:
+        config = d / f"{name}.toml"
+        config.write_text(f'env = "CartPole-v0"\nname = "{name}"\n[env_options]\n{options}\n')
+        iil_teach("run", "--config", str(config), *BUDGET, "--seed", "0", "--out", str(d))
+    return d
+
+
+def test_report_writes_its_figures_and_table(runs, tmp_path):
+    out = tmp_path / "report"
+    done = subprocess.run([sys.executable, "-m", "iil.report", str(runs), "-o", str(out)],
+                          cwd=ROOT, check=True, capture_output=True, text=True)
+    assert "5 runs in 4 groups" in done.stdout
+    readme = (out / "README.md").read_text()
+    figures = sorted(out.glob("*.png"))
+    names = {f.name for f in figures}
+    assert {"learning_curves.png", "feedback_rate.png", "test_returns.png",
+            "initial_states.png"} <= names
+    assert len([n for n in names if n.startswith("initial_state_scatter_")]) == 4
+    for f in figures:
+        assert f.read_bytes()[:8] == PNG and f.stat().st_size > 10_000, f
+        assert f"]({f.name})" in readme
+    rows = [line for line in readme.splitlines() if line.startswith("| CartPole-v0")]
+    assert len(rows) == 4
+    dcoach = next(r for r in rows if r.startswith("| CartPole-v0 d-coach action_corrector "
+                                                  "oracle |"))
+    cells = [c.strip() for c in dcoach.strip("|").split("|")]
+    assert cells[1] == "0, 1"
+    two = [load(p) for p in sorted(runs.glob("*d-coach*oracle-s*.mcap"))]
+    assert cells[2] == f"{sum(r.solved_at is not None for r in two)}/2"
+    assert cells[7] == "30"  # test episodes over both seeds
+    tests = [np.mean(iil.log.read(r.path).episodes.query("phase == 'test'")["return"])
+             for r in two]
+    assert cells[6] == f"{np.median(tests):.1f} ({min(tests):.1f}–{max(tests):.1f})"
+    labels = {r.split("|")[1].strip() for r in rows}
+    assert "CartPole-v0 d-coach action_corrector oracle env_options.init_range=0.01" in labels
+
+
+def test_report_of_nothing_is_an_error(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "iil.report", str(tmp_path), "-o",
+                           str(tmp_path / "r")], capture_output=True, text=True)
+    assert done.returncode == 2 and "no .mcap files" in done.stderr
+
+
+def test_groups_are_configurations_and_conditions_pool_by_env_options(runs):
+    loaded = [load(p) for p in sorted(runs.glob("*.mcap"))]
+    found = groups.group_runs(loaded)
+    sizes = {g.label: [r.seed for r in g.runs] for g in found}
+    assert sizes["CartPole-v0 d-coach action_corrector oracle"] == [0, 1]
+    assert sizes["CartPole-v0 tips state_corrector oracle"] == [0]
+    series = {g.series for g in found}
+    assert series == {"CartPole-v0 d-coach action_corrector oracle",
+                      "CartPole-v0 tips state_corrector oracle"}
+    dcoach = [r for g in found if g.series.startswith("CartPole-v0 d-coach") for r in g.runs]
+    pooled = initial_states.by_condition(dcoach)
+    assert [p.condition.label for p in pooled] == ["±0.05 (default)", "±0.01",
+                                                   "s0 = (0, 0, 0, 0)"]
+    assert [p.returns.size for p in pooled] == [30, 15, 15]
+    assert [p.runs for p in pooled] == [2, 1, 1]
+    # The fixed start and a frozen policy: one deterministic return.
+    assert np.unique(pooled[2].returns).size == 1
+
+
+def test_start_conditions():
+    rng = np.random.default_rng(0)
+    interval = rng.uniform(-0.05, 0.05, size=(500, 4))
+    assert initial_states.condition(interval, {}).label == "±0.05 (default)"
+    assert initial_states.condition(interval, {"init_range": 0.05}).label == "±0.05"
+    assert initial_states.condition(np.zeros((3, 4)), {}).label == "s0 = (0, 0, 0, 0)"
+    one = initial_states.condition(interval[:1], {"initial_state": [1, 2, 3, 4]})
+    assert one.kind == 1
+    assert initial_states.condition(np.empty((0, 0)), {}) is None
+    order = sorted([initial_states.condition(interval * s, {"init_range": 0.05 * s})
+                    for s in (0.01, 1.0, 0.1)] + [initial_states.condition(np.zeros((2, 4)), {})])
+    assert [c.label for c in order] == ["±0.05", "±0.005", "±0.0005", "s0 = (0, 0, 0, 0)"]
+    assert initial_states.condition(interval * 0.9, {}).label == "±0.05 (default)"
+
+
+def test_smoothing_and_bands():
+    np.testing.assert_allclose(curves.smooth(np.array([1.0, 3.0, 5.0, 7.0]), 2),
+                               [1.0, 2.0, 4.0, 6.0])
+    np.testing.assert_allclose(curves.smooth(np.array([2.0, 4.0]), 5), [2.0, 3.0])
+    with pytest.raises(ValueError, match="window"):
+        curves.smooth(np.ones(3), 0)
+    b = curves.band([np.array([0.0, 10.0, 20.0]), np.array([2.0, 14.0])])
+    np.testing.assert_array_equal(b.episode, [1, 2, 3])
+    np.testing.assert_allclose(b.mean, [1.0, 12.0, 20.0])
+    np.testing.assert_allclose(b.std, [1.0, 2.0, 0.0])
+    np.testing.assert_array_equal(b.runs, [2, 2, 1])
+
+
+def test_labels_name_what_tells_twin_configurations_apart():
+    def run(config):
+        return _FakeRun(config)
+
+    base = {"env": "E", "algorithm": {"name": "a"}, "teacher_kind": "t",
+            "teacher": {"preset": "p"}, "credit_delay": 0, "seed": 0, "name": "x"}
+    other = {**base, "credit_delay": 10, "seed": 1, "name": "y"}
+    labels = sorted(g.label for g in groups.group_runs([run(base), run(other), run(base)]))
+    assert labels == ["E a t p credit_delay=0", "E a t p credit_delay=10"]
+    assert re.fullmatch(r"[A-Za-z0-9.=_-]+",
+                        groups.group_runs([run({**base, "env_options": {"x": [1, 2]}})])[0].slug)
+
+
+class _FakeRun:
+    """The fields of `Run` that grouping reads."""
+
+    def __init__(self, config):
+        self.config, self.seed, self.name = config, config["seed"], config["name"]
+
+
+def test_median_range():
+    assert table.median_range([3.0, None, 1.0, 2.0]) == "2.0 (1.0–3.0)"
+    assert table.median_range([4.0], "g") == "4"
+    assert table.median_range([None]) == "-"
