@@ -7,8 +7,10 @@ reports.
 
 import json
 
+import numpy as np
 import pytest
 
+import iil.log
 from binaries import iil_teach, release_binary, run
 from read_mcap import read, read_indexed
 
@@ -54,3 +56,12 @@ def test_recovered_log_is_a_finished_file(logs, tmp_path):
     assert s["complete"]
     assert s["channels"] == read(logs / "cut.mcap")["channels"]
     assert read_indexed(out) == s["channels"]
+
+
+def test_camera_images_decode_to_rgb_arrays(logs):
+    log = iil.log.read(logs / "complete.mcap")
+    assert len(log.images) == 2
+    image = log.images["image"].iloc[0]
+    assert image.shape == (4, 4, 3) and image.dtype == np.uint8
+    np.testing.assert_array_equal(image.ravel(), np.arange(48))
+    assert list(log.images["sequence"]) == [0, 1]
