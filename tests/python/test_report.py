@@ -56,6 +56,7 @@ def test_report_writes_its_figures_and_table(runs, tmp_path):
     two = [load(p) for p in sorted(runs.glob("*d-coach*oracle-s*.mcap"))]
     assert cells[2] == f"{sum(r.solved_at is not None for r in two)}/2"
     assert cells[7] == "30"  # test episodes over both seeds
+    assert cells[9].startswith("thesis: human trials median 9")
     tests = [np.mean(iil.log.read(r.path).episodes.query("phase == 'test'")["return"])
              for r in two]
     assert cells[6] == f"{np.median(tests):.1f} ({min(tests):.1f}–{max(tests):.1f})"

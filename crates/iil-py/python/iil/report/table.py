@@ -1,5 +1,6 @@
 """The report's Markdown table: one row per run group, medians and ranges over its seeds
-(experiments.md: "report median and spread, never a single best seed")."""
+(experiments.md: "report median and spread, never a single best seed"), beside the thesis'
+numbers and our goal for its env and algorithm."""
 
 from __future__ import annotations
 
@@ -8,12 +9,13 @@ from collections.abc import Sequence
 import numpy as np
 
 from iil.report.groups import Group
+from iil.report.targets import target
 
 HEADER = (
     "| group | seeds | solved | solved at episode: median (range) | taught steps to solve: "
     "median | final eval mean: median (range) | test mean: median (range) | test episodes "
-    "| feedback rate: mean |\n"
-    "|---|---|---|---|---|---|---|---|---|"
+    "| feedback rate: mean | thesis / goal |\n"
+    "|---|---|---|---|---|---|---|---|---|---|"
 )
 
 
@@ -50,5 +52,6 @@ def _row(group: Group) -> str:
         median_range([r.test_mean for r in runs]),
         str(sum(r.test_returns.size for r in runs)),
         f"{float(np.mean(rates)):.3f}" if rates else "-",
+        target(group.env, str(runs[0].config.get("algorithm", {}).get("name", "?"))),
     ]
     return "| " + " | ".join(cells) + " |"
