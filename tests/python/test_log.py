@@ -226,3 +226,11 @@ def test_a_killed_run_reads_by_linear_scan_and_recovers(tmp_path):
     assert fixed.complete
     pd.testing.assert_frame_equal(fixed.transitions, log.transitions)
     pd.testing.assert_frame_equal(fixed.evaluations, log.evaluations)
+
+
+def test_what_is_not_a_log_is_a_clear_error(tmp_path):
+    for name, data in [("empty.mcap", b""), ("text.mcap", b"hello, not an mcap file")]:
+        path = tmp_path / name
+        path.write_bytes(data)
+        with pytest.raises(iil.log.LogError, match="not an MCAP log"):
+            iil.log.read(path)

@@ -116,10 +116,11 @@ def attachments(path: str | os.PathLike[str]) -> list[Attachment]:
 
 
 def _summary(f: IO[bytes]) -> Summary | None:
-    """The file's summary section, or `None` when it has no footer or no summary."""
+    """The file's summary section, or `None` when it has no footer or no summary (or is too
+    short to hold a footer: seeking before its start is an OSError)."""
     try:
         return SeekingReader(f, validate_crcs=True).get_summary()
-    except CUT_OR_DAMAGED:
+    except (*CUT_OR_DAMAGED, OSError):
         return None
     finally:
         f.seek(0, io.SEEK_SET)
