@@ -125,7 +125,8 @@ def safetensors_file(tensors, metadata=None):
     """A safetensors file built by hand: (name, dtype, shape, raw bytes) per tensor."""
     header, data = {}, b""
     for name, dtype, shape, raw in tensors:
-        header[name] = {"dtype": dtype, "shape": shape, "data_offsets": [len(data), len(data) + len(raw)]}
+        offsets = [len(data), len(data) + len(raw)]
+        header[name] = {"dtype": dtype, "shape": shape, "data_offsets": offsets}
         data += raw
     if metadata:
         header["__metadata__"] = metadata

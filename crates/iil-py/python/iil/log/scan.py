@@ -169,7 +169,8 @@ def _linear(f: IO[bytes], path: str | os.PathLike[str]) -> Contents:
             elif isinstance(record, Footer):
                 contents.complete = True
     except CUT_OR_DAMAGED as e:
-        contents.stopped = f"a cut or damaged record in the {section} section: {type(e).__name__} {e}"
+        contents.stopped = (f"a cut or damaged record in the {section} section: "
+                            f"{type(e).__name__} {e}")
     if not contents.library:
         raise LogError(f"{os.fspath(path)}: not an MCAP log ({contents.stopped})")
     return contents

@@ -14,8 +14,8 @@ FloatArray = npt.NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Band:
-    """Mean ± spread at each episode: `episode` from 1, `mean`, `std` (population standard deviation, 0 for one run),
-    and `runs`, how many runs reached that episode."""
+    """Mean ± spread at each episode: `episode` from 1, `mean`, `std` (the population
+    standard deviation, 0 for one run) and `runs`, how many runs reached that episode."""
 
     episode: npt.NDArray[np.int64]
     mean: FloatArray

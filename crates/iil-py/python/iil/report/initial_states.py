@@ -3,9 +3,10 @@
 The log holds each test episode's first state (the `state` of its step-0 transition) and the
 run's env options (`env_options` of the `iil.config` record). Runs with the same env options
 start their test episodes under one condition: a fixed state when every episode starts in the
-same state (or the options ask for one: `initial_state`, `init_range = 0`), otherwise an interval ±w, w the `init_range` option if the run sets it, else (the env's default
-interval, which the log does not state) the largest |component| seen over the starts rounded
-up to one significant digit (for many uniform draws on ±0.05, 0.05).
+same state (or the options ask for one: `initial_state`, `init_range = 0`), otherwise an
+interval ±w, w the `init_range` option if the run sets it, else (the env's default interval,
+which the log does not state) the largest |component| seen over the starts rounded up to one
+significant digit (for many uniform draws on ±0.05, 0.05).
 """
 
 from __future__ import annotations
