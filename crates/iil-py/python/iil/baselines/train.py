@@ -1,5 +1,6 @@
 """One stable-baselines3 run under the experiment protocol: train on `iil/<ID>` until the
-evaluation after a training episode reaches the env's threshold, or `max_steps` env steps."""
+evaluation after a training episode reaches the env's threshold, or `max_steps` env steps.
+Needs the `[baselines]` extra (importing this module without it is an ImportError)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,11 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from stable_baselines3 import A2C, DQN, PPO, SAC
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 from iil.baselines import envs
+from iil.baselines.callback import ProtocolCallback
 from iil.baselines.hyperparameters import hyperparameters
 from iil.baselines.progress import Evaluation, EpisodeRecorder, Progress, evaluate
 
@@ -46,11 +50,6 @@ class RunResult:
 def run(algo: str, env_id: str, seed: int, max_steps: int, eval_episodes: int = 9,
         on_evaluation: Callable[[Evaluation], None] = lambda e: None) -> RunResult:
     """Trains `algo` on `env_id` with `seed`; `on_evaluation` sees every evaluation."""
-    from stable_baselines3 import A2C, DQN, PPO, SAC
-    from stable_baselines3.common.vec_env import DummyVecEnv
-
-    from iil.baselines.callback import ProtocolCallback
-
     classes: dict[str, Any] = {"ppo": PPO, "a2c": A2C, "dqn": DQN, "sac": SAC}
     hp = hyperparameters(algo, env_id)
     progress = Progress(envs.threshold(env_id))
