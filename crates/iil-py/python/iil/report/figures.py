@@ -106,7 +106,8 @@ def _curves(groups: Sequence[Group], path: pathlib.Path, window: int,
             series = [values(r) for r in group.runs]
             for s in series:
                 row[0].plot(np.arange(1, len(s) + 1), s, color=color, alpha=0.3, lw=0.8)
-            _band(row[0], curves.band(series), color, f"{group.label} ({len(series)} runs)")
+            runs = f"{len(series)} run" + ("s" if len(series) > 1 else "")
+            _band(row[0], curves.band(series), color, f"{group.label} ({runs})")
             _band(row[1], curves.band(series, window), color, group.label)
         row[0].set_title(f"{env}: raw (thin: each run; band: mean ± std)", fontsize=9)
         row[1].set_title(f"{env}: smoothed over {window} episodes (mean ± std)", fontsize=9)
