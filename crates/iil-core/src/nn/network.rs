@@ -63,6 +63,11 @@ impl Network {
         self.layers.iter().map(Layer::spec).collect()
     }
 
+    /// The layers, in order.
+    pub(crate) fn layers(&self) -> &[Layer] {
+        &self.layers
+    }
+
     /// Values per input sample (CNN: `height · width · channels`, HWC).
     pub fn input_len(&self) -> usize {
         self.layers[0].spec().input_len()

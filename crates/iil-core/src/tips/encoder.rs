@@ -103,7 +103,12 @@ pub struct SamplingEncoder {
     candidates: Candidates,
     actions: Vec<f32>,
     indices: Vec<usize>,
+    /// The predicted components φ reads, `count × read`.
     next: Vec<f32>,
+    /// Every observation component (what φ reads unless it says otherwise).
+    all: Vec<usize>,
+    /// One candidate's s' as φ sees it: the components φ reads predicted, the others s_t.
+    predicted: Vec<f32>,
     phi: Vec<f32>,
 }
 
@@ -115,6 +120,8 @@ impl SamplingEncoder {
             actions: Vec::new(),
             indices: Vec::new(),
             next: Vec::new(),
+            all: Vec::new(),
+            predicted: Vec::new(),
             phi: Vec::new(),
         }
     }
@@ -165,12 +172,27 @@ impl ActionEncoder for SamplingEncoder {
                 ),
             ));
         }
-        self.next.resize(count * n, 0.0);
+        self.all.clear();
+        self.all.extend(0..n);
+        let read = features.components_read().unwrap_or(&self.all);
+        if let Some(&j) = read.iter().find(|&&j| j >= n) {
+            return Err(CoreError::config(
+                "features",
+                format!("φ reads observation component {j}, the model predicts {n}"),
+            ));
+        }
+        let k = read.len();
+        self.next.resize(count * k, 0.0);
         self.phi.resize(features.dim(), 0.0);
-        dynamics.predict(request.state, &self.actions, count, &mut self.next);
+        dynamics.predict_components(request.state, &self.actions, count, read, &mut self.next);
+        self.predicted.clear();
+        self.predicted.extend_from_slice(request.state);
         let mut best = (0, f32::INFINITY);
-        for (i, next) in self.next.chunks_exact(n).enumerate() {
-            features.eval(next, &mut self.phi);
+        for i in 0..count {
+            for (&j, &v) in read.iter().zip(&self.next[i * k..(i + 1) * k]) {
+                self.predicted[j] = v;
+            }
+            features.eval(&self.predicted, &mut self.phi);
             let cost = internal_cost(&self.phi, request.desired);
             if cost < best.1 {
                 best = (i, cost);
@@ -186,5 +208,121 @@ impl ActionEncoder for SamplingEncoder {
             action,
             cost: best.1,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ExperienceBuffer;
+    use crate::tips::{ObsComponents, TipsConfig};
+    use rand::SeedableRng;
+
+    /// φ(s) = (s0 · s3, sin s_last): reads what it likes, as far as the encoder knows.
+    struct Curved;
+    impl StateFeatures for Curved {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn eval(&self, obs: &[f32], out: &mut [f32]) {
+            out[0] = obs[0] * obs[3];
+            out[1] = obs[obs.len() - 1].sin();
+        }
+    }
+
+    /// A model of the preset's size with trained weights and the normalisation of random data.
+    fn model(n: usize, config: &TipsConfig, rng: &mut Pcg64) -> ForwardDynamics {
+        let mut fdm = ForwardDynamics::new(n, 2, &config.dynamics, rng).unwrap();
+        let mut e = ExperienceBuffer::new(n, 2, 500);
+        for _ in 0..500 {
+            let s: Vec<f32> = (0..n).map(|_| rng.random_range(-3.0..3.0)).collect();
+            let a = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
+            let s1: Vec<f32> = s
+                .iter()
+                .map(|x| x + 0.1 * (x * a[0]).sin() + 0.2 * a[1])
+                .collect();
+            e.push(&s, &a, &s1);
+        }
+        fdm.normalise_from(&e);
+        fdm.train(&e, 100, 32, rng);
+        fdm
+    }
+
+    /// The encoder as Table 4.1 writes it: every candidate's whole s' from `predict`, the
+    /// cheapest one's (index, cost).
+    fn reference(
+        request: EncodeRequest<'_>,
+        fdm: &mut ForwardDynamics,
+        features: &dyn StateFeatures,
+        actions: &[f32],
+    ) -> (usize, f32) {
+        let n = request.state.len();
+        let count = actions.len() / 2;
+        let mut next = vec![0.0; count * n];
+        fdm.predict(request.state, actions, count, &mut next);
+        let mut phi = vec![0.0; features.dim()];
+        let mut best = (0, f32::INFINITY);
+        for (i, s1) in next.chunks_exact(n).enumerate() {
+            features.eval(s1, &mut phi);
+            let cost = internal_cost(&phi, request.desired);
+            if cost < best.1 {
+                best = (i, cost);
+            }
+        }
+        best
+    }
+
+    /// The partial prediction chooses the candidate (and cost) of the full forward pass: to the
+    /// bit on LunarLanderContinuous' model, to rounding on CartPole-sized 16-16 models.
+    #[test]
+    fn encoding_matches_the_full_forward_pass_on_random_models() {
+        let mut rng = Pcg64::seed_from_u64(5);
+        let space = ActionSpace::uniform_box(2, -1.0, 1.0);
+        let candidates = Candidates::UniformBox {
+            n: 500,
+            low: vec![-1.0; 2],
+            high: vec![1.0; 2],
+        };
+        let cases: [(usize, TipsConfig, bool); 2] = [
+            (8, TipsConfig::lunar_lander_continuous(), true),
+            (4, TipsConfig::cartpole(), false),
+        ];
+        for (n, config, exact) in cases {
+            let phis: [&dyn StateFeatures; 2] = [&ObsComponents(vec![3, n - 1]), &Curved];
+            for _ in 0..10 {
+                let mut fdm = model(n, &config, &mut rng);
+                for phi in phis {
+                    let mut encoder = SamplingEncoder::new(candidates.clone());
+                    for _ in 0..20 {
+                        let s: Vec<f32> = (0..n).map(|_| rng.random_range(-3.0..3.0)).collect();
+                        let desired = [
+                            Some(rng.random_range(-3.0..3.0)),
+                            Some(rng.random_range(-1.0..1.0)).filter(|_| rng.random_bool(0.7)),
+                        ];
+                        let request = EncodeRequest {
+                            state: &s,
+                            desired: &desired,
+                            proposed: &Action::Continuous(vec![0.0; 2]),
+                            space: &space,
+                        };
+                        let mut draw = rng.clone();
+                        let got = encoder.encode(request, &mut fdm, phi, &mut rng).unwrap();
+                        let mut drawn = SamplingEncoder::new(candidates.clone());
+                        drawn.draw(&space, &mut draw);
+                        let (i, cost) = reference(request, &mut fdm, phi, &drawn.actions);
+                        let want = Action::Continuous(drawn.actions[2 * i..2 * i + 2].to_vec());
+                        if exact {
+                            assert_eq!(got.action, want);
+                            assert_eq!(got.cost.to_bits(), cost.to_bits());
+                        } else {
+                            assert!(
+                                (got.cost - cost).abs() <= 1e-5 * (1.0 + cost),
+                                "{got:?} vs {cost}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 }

@@ -9,6 +9,13 @@ pub trait StateFeatures: Send + Sync {
     /// Writes φ(obs) to `out` (`out.len() == dim()`); also used on predicted observations.
     fn eval(&self, obs: &[f32], out: &mut [f32]);
 
+    /// The observation components [`eval`](Self::eval) reads, if it reads only some (`None`:
+    /// it may read any). The sampling encoder predicts only these components of each
+    /// candidate's next state.
+    fn components_read(&self) -> Option<&[usize]> {
+        None
+    }
+
     /// Writes ∂φ/∂obs at `obs`, row-major `dim() × obs.len()`. The default uses central
     /// differences with step 1e-3; implementations with a closed form should override it.
     fn jacobian(&self, obs: &[f32], out: &mut [f32]) {
@@ -42,6 +49,10 @@ impl StateFeatures for ObsComponents {
         for (o, &i) in out.iter_mut().zip(&self.0) {
             *o = obs[i];
         }
+    }
+
+    fn components_read(&self) -> Option<&[usize]> {
+        Some(&self.0)
     }
 
     fn jacobian(&self, obs: &[f32], out: &mut [f32]) {

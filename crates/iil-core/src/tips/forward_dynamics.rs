@@ -13,7 +13,7 @@ use crate::buffers::sample_indices;
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::{AdamConfig, NetworkConfig, validate_batch};
 use crate::learner::LossSum;
-use crate::nn::{Activation, Adam, Network, fit_batch};
+use crate::nn::{Activation, Adam, InferenceBuffers, Network, fit_batch};
 use crate::{CoreError, ExperienceBuffer};
 
 /// The forward dynamics model, its buffer and its training schedule (Table 4.1).
@@ -80,6 +80,9 @@ pub struct ForwardDynamics {
     ignored: Vec<usize>,
     /// Per output: 1, or 0 for an ignored component (no change predicted).
     keep: Vec<f32>,
+    /// The normalised state of [`Self::predict_components`].
+    state_input: Vec<f32>,
+    inference: InferenceBuffers,
 }
 
 impl ForwardDynamics {
@@ -128,6 +131,8 @@ impl ForwardDynamics {
                     }
                 })
                 .collect(),
+            state_input: Vec::new(),
+            inference: InferenceBuffers::default(),
         })
     }
 
@@ -224,6 +229,48 @@ impl ForwardDynamics {
             }
         }
         debug_assert_eq!(actions.len(), count * m);
+    }
+
+    /// Predicts the `components` of s' for `state` and each of the `count` action vectors in
+    /// `actions` (`count × action_dim`), into `out` (row-major `count × components.len()`),
+    /// computing only those: the values of [`Self::predict`] (the bits where the network's
+    /// inference pass has them, see [`Network::infer_shared`]), in a fraction of its time.
+    ///
+    /// # Panics
+    /// If a component is not below `state_dim`.
+    pub fn predict_components(
+        &mut self,
+        state: &[f32],
+        actions: &[f32],
+        count: usize,
+        components: &[usize],
+        out: &mut [f32],
+    ) {
+        let (n, m) = (self.state_dim, self.action_dim);
+        let (mean, std) = (&self.norm.in_mean, &self.norm.in_std);
+        self.state_input.clear();
+        self.state_input.extend_from_slice(&state[..n]);
+        zero(&self.ignored, &mut self.state_input);
+        normalise(&mut self.state_input, &mean[..n], &std[..n]);
+        self.inputs.clear();
+        self.inputs.extend_from_slice(&actions[..count * m]);
+        for a in self.inputs.chunks_exact_mut(m) {
+            normalise(a, &mean[n..], &std[n..]);
+        }
+        let y = self.net.infer_shared(
+            &self.state_input,
+            &self.inputs,
+            count,
+            components,
+            &mut self.inference,
+        );
+        let k = components.len();
+        for (i, y) in y.chunks_exact(k.max(1)).enumerate().take(count) {
+            for (r, (&y, &j)) in y.iter().zip(components).enumerate() {
+                let delta = self.norm.out_mean[j] + self.norm.out_std[j] * y;
+                out[i * k + r] = state[j] + self.keep[j] * delta;
+            }
+        }
     }
 
     /// Predicts s' = f(state, action) into `next` from a batch of `copies` identical inputs,
