@@ -2,9 +2,10 @@
 //! share their first inputs (TIPS' candidates: one state, many actions), giving only the
 //! outputs the caller reads.
 //!
-//! An MLP runs one fused pass per linear layer ([`super::panel_gemm`]): the shared inputs join
-//! the first layer's bias once, every hidden layer writes its activations straight into the
-//! panels the next layer reads, and the last layer computes only the requested outputs. Each
+//! An MLP takes a panel of samples at a time through one fused pass per linear layer
+//! ([`super::panel_gemm`]): the shared inputs join the first layer's bias once, every hidden
+//! layer writes its activations straight into the panel the next layer reads, and the last
+//! layer computes only the requested outputs. Each
 //! value is summed in the order of the row blocks of [`Network::forward`]'s small GEMM (bias,
 //! then the inputs in turn), so it has `forward`'s bits wherever that takes them: a batch of
 //! at least 4 rows through layers with at least 8 outputs and at most 4096 weights (every FDM
@@ -15,14 +16,14 @@ use super::activation::Activation;
 use super::layer::Layer;
 use super::linear::Linear;
 use super::network::Network;
-use super::panel_gemm::{FusedLinear, Isa, PanelLayout, fused_layer};
+use super::panel_gemm::{FusedLinear, Isa, fused_layer, panels};
 use super::simd::multiversion;
 
 /// Scratch of [`Network::infer_shared`], kept between calls so that a pass does not allocate
 /// once the buffers have grown to the largest batch.
 #[derive(Clone, Debug, Default)]
 pub struct InferenceBuffers {
-    /// The panelled activations: a layer reads one and writes the other.
+    /// A panel's activations: a layer reads one and writes the other.
     panels: [Vec<f32>; 2],
     /// The first layer's bias with the shared inputs' products.
     base: Vec<f32>,
@@ -118,9 +119,18 @@ struct Query<'a> {
     outputs: &'a [usize],
 }
 
-/// The fused passes of an MLP (checked by [`is_mlp`]) with the kernel copy `isa`.
-fn infer_mlp(mut layers: &[Layer], q: Query<'_>, isa: Isa, buffers: &mut InferenceBuffers) {
-    let layout = PanelLayout::new(q.batch, isa);
+/// The stages of `layers` (an MLP, see [`is_mlp`]).
+fn stages(mut layers: &[Layer]) -> impl Iterator<Item = Stage<'_>> {
+    std::iter::from_fn(move || {
+        let (stage, rest) = split_stage(layers)?;
+        layers = rest;
+        Some(stage)
+    })
+}
+
+/// The fused passes of an MLP (checked by [`is_mlp`]) with the kernel copy `isa`, a panel at
+/// a time.
+fn infer_mlp(layers: &[Layer], q: Query<'_>, isa: Isa, buffers: &mut InferenceBuffers) {
     let InferenceBuffers {
         panels: [x, y],
         base,
@@ -128,34 +138,38 @@ fn infer_mlp(mut layers: &[Layer], q: Query<'_>, isa: Isa, buffers: &mut Inferen
         bias,
         out,
     } = buffers;
-    let width = q.width;
-    layout.scatter(q.rest, width, grown(x, layout.len(width)));
-    let mut first = true;
-    while let Some(((linear, activation), rest)) = split_stage(layers) {
-        let mut layer = FusedLinear {
-            weight: &linear.weight,
-            stride: linear.input,
-            first: 0,
-            inputs: linear.input,
-            bias: &linear.bias,
-            activation,
-        };
-        if first {
-            base.resize(linear.output, 0.0);
-            shared_base(&linear.weight, &linear.bias, linear.input, q.shared, base);
-            (layer.first, layer.inputs, layer.bias) = (q.shared.len(), width, &base[..]);
-        }
-        if rest.is_empty() {
-            gather_rows(layer, q.outputs, weight, bias);
-            (layer.weight, layer.bias) = (&weight[..], &bias[..]);
-        }
-        fused_layer(layout, layer, x, grown(y, layout.len(layer.bias.len())));
-        std::mem::swap(x, y);
-        (layers, first) = (rest, false);
-    }
+    let count = stages(layers).count();
+    let (Some((first, _)), Some((last, _))) = (stages(layers).next(), stages(layers).last()) else {
+        return;
+    };
+    base.resize(first.output, 0.0);
+    shared_base(&first.weight, &first.bias, first.input, q.shared, base);
+    let last_bias = if count == 1 { &base[..] } else { &last.bias };
+    gather_rows(&last.weight, last.input, last_bias, q.outputs, weight, bias);
     let k = q.outputs.len();
     out.resize(q.batch * k, 0.0);
-    layout.gather(x, k, out);
+    for panel in panels(q.batch, isa) {
+        panel.scatter(q.rest, q.width, grown(x, panel.len(q.width)));
+        for (s, (linear, activation)) in stages(layers).enumerate() {
+            let mut layer = FusedLinear {
+                weight: &linear.weight,
+                stride: linear.input,
+                first: 0,
+                inputs: linear.input,
+                bias: &linear.bias,
+                activation,
+            };
+            if s == 0 {
+                (layer.first, layer.inputs, layer.bias) = (q.shared.len(), q.width, &base[..]);
+            }
+            if s + 1 == count {
+                (layer.weight, layer.bias) = (&weight[..], &bias[..]);
+            }
+            fused_layer(panel, layer, x, grown(y, panel.len(layer.bias.len())));
+            std::mem::swap(x, y);
+        }
+        panel.gather(x, k, out);
+    }
 }
 
 /// `v` grown to at least `len` values (never shrunk, so that the layers' buffers are not
@@ -180,9 +194,11 @@ multiversion! {
     }
 }
 
-/// Copies the rows `outputs` of `layer`'s weight (whole rows) and bias.
+/// Copies the rows `outputs` of a weight with rows of `stride` values, and of its bias.
 fn gather_rows(
-    layer: FusedLinear<'_>,
+    from_weight: &[f32],
+    stride: usize,
+    from_bias: &[f32],
     outputs: &[usize],
     weight: &mut Vec<f32>,
     bias: &mut Vec<f32>,
@@ -190,8 +206,8 @@ fn gather_rows(
     weight.clear();
     bias.clear();
     for &j in outputs {
-        weight.extend_from_slice(&layer.weight[j * layer.stride..(j + 1) * layer.stride]);
-        bias.push(layer.bias[j]);
+        weight.extend_from_slice(&from_weight[j * stride..(j + 1) * stride]);
+        bias.push(from_bias[j]);
     }
 }
 

@@ -1,11 +1,13 @@
 //! A linear layer with its activation fused into one pass, on a batch stored feature-major in
 //! panels — the inference kernel of [`super::Network::infer_shared`].
 //!
-//! Layout ([`PanelLayout`]): the batch, padded to a whole number of SIMD vectors, is cut into
-//! panels of [`PANEL_VECTORS`] vectors of samples (the last panel may be narrower); a panel
-//! stores its samples' features one after the other, each as a contiguous run of the panel's
-//! samples. So a kernel reads one feature of a panel with whole-vector loads, and a layer
-//! writes its output in the layout the next layer reads: no transposes or copies in between.
+//! Layout ([`Panel`]): the batch, padded to a whole number of SIMD vectors, is cut into
+//! panels of [`PANEL_VECTORS`] vectors of samples (the last panel may be narrower), and each
+//! panel goes through every layer before the next one starts. A panel stores its samples'
+//! features one after the other, each as a contiguous run of the panel's samples: a kernel
+//! reads one feature with whole-vector loads and writes its output in the layout the next
+//! layer reads, and a panel's activations (64 features × 48 samples: 12 KiB) stay in the L1
+//! cache from one layer to the next.
 //!
 //! Kernel: an output tile of `R` features × `V` vectors of samples stays in registers (AVX-512:
 //! 8 × 3, 24 of the 32 registers). It starts at the bias, gains `w[j][p] · x[p]` for each
@@ -79,67 +81,60 @@ impl Isa {
     }
 }
 
-/// Where each (sample, feature) value of a panelled batch is stored.
+/// A panel: samples `start..start + width` of a batch (those from `batch` on are padding).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct PanelLayout {
+pub(crate) struct Panel {
     isa: Isa,
-    batch: usize,
-    /// The batch rounded up to whole vectors.
-    padded: usize,
+    start: usize,
+    width: usize,
+    /// Samples of the batch in the panel (the rest is padding).
+    real: usize,
 }
 
-impl PanelLayout {
-    /// The layout of `batch` samples for the kernel copy `isa`.
-    pub fn new(batch: usize, isa: Isa) -> Self {
-        let lanes = isa.lanes();
-        PanelLayout {
-            isa,
-            batch,
-            padded: batch.div_ceil(lanes) * lanes,
-        }
-    }
+/// The panels of a batch of `batch` samples for the kernel copy `isa`.
+pub(crate) fn panels(batch: usize, isa: Isa) -> impl Iterator<Item = Panel> {
+    let lanes = isa.lanes();
+    let (padded, full) = (batch.div_ceil(lanes) * lanes, PANEL_VECTORS * lanes);
+    (0..padded).step_by(full).map(move |start| Panel {
+        isa,
+        start,
+        width: full.min(padded - start),
+        real: full.min(batch - start),
+    })
+}
 
-    /// Values of a matrix with `features` per sample (padding included).
+impl Panel {
+    /// Values of the panel with `features` per sample (padding included).
     pub fn len(self, features: usize) -> usize {
-        self.padded * features
+        self.width * features
     }
 
-    /// Writes the row-major `rows` (`batch × features`) into `panels` in this layout, with 0
-    /// for the padding samples.
-    pub fn scatter(self, rows: &[f32], features: usize, panels: &mut [f32]) {
-        let panels = &mut panels[..self.len(features)];
-        for (start, width) in self.panels() {
-            let panel = &mut panels[start * features..(start + width) * features];
-            let real = width.min(self.batch - start);
-            for (p, run) in panel.chunks_exact_mut(width).enumerate() {
-                for (k, v) in run[..real].iter_mut().enumerate() {
-                    *v = rows[(start + k) * features + p];
-                }
-                run[real..].fill(0.0);
+    /// Writes the panel's samples of the row-major `rows` (`batch × features`) into `panel`,
+    /// with 0 for the padding samples.
+    pub fn scatter(self, rows: &[f32], features: usize, panel: &mut [f32]) {
+        let rows = &rows[self.start * features..(self.start + self.real) * features];
+        for (p, run) in panel[..self.len(features)]
+            .chunks_exact_mut(self.width)
+            .enumerate()
+        {
+            for (v, row) in run.iter_mut().zip(rows.chunks_exact(features)) {
+                *v = row[p];
             }
+            run[self.real..].fill(0.0);
         }
     }
 
-    /// Reads `panels` (in this layout) back into the row-major `rows` (`batch × features`).
-    pub fn gather(self, panels: &[f32], features: usize, rows: &mut [f32]) {
-        let rows = &mut rows[..self.batch * features];
-        for (start, width) in self.panels() {
-            let panel = &panels[start * features..(start + width) * features];
-            let real = width.min(self.batch - start);
-            for (p, run) in panel.chunks_exact(width).enumerate() {
-                for (k, &v) in run[..real].iter().enumerate() {
-                    rows[(start + k) * features + p] = v;
-                }
+    /// Writes the panel's samples from `panel` into the row-major `rows` (`batch × features`).
+    pub fn gather(self, panel: &[f32], features: usize, rows: &mut [f32]) {
+        let rows = &mut rows[self.start * features..(self.start + self.real) * features];
+        for (p, run) in panel[..self.len(features)]
+            .chunks_exact(self.width)
+            .enumerate()
+        {
+            for (&v, row) in run.iter().zip(rows.chunks_exact_mut(features)) {
+                row[p] = v;
             }
         }
-    }
-
-    /// `(first sample, samples)` of each panel.
-    fn panels(self) -> impl Iterator<Item = (usize, usize)> {
-        let full = PANEL_VECTORS * self.isa.lanes();
-        (0..self.padded)
-            .step_by(full)
-            .map(move |start| (start, full.min(self.padded - start)))
     }
 }
 
@@ -157,78 +152,61 @@ pub(crate) struct FusedLinear<'a> {
     pub activation: Activation,
 }
 
-/// `output = layer(input)` for matrices in `layout`: `input` has `layer.inputs` features,
-/// `output` `layer.bias.len()`.
+/// `output = layer(input)` on one panel: `input` holds its `layer.inputs` features,
+/// `output` gets `layer.bias.len()`.
 ///
 /// # Panics
 /// If a slice is shorter than its shape says.
-pub(crate) fn fused_layer(
-    layout: PanelLayout,
-    layer: FusedLinear<'_>,
-    input: &[f32],
-    output: &mut [f32],
-) {
+pub(crate) fn fused_layer(panel: Panel, layer: FusedLinear<'_>, input: &[f32], output: &mut [f32]) {
     let out = layer.bias.len();
-    assert!(
-        input.len() >= layout.len(layer.inputs),
-        "fused_layer: input"
-    );
-    assert!(output.len() >= layout.len(out), "fused_layer: output");
+    assert!(input.len() >= panel.len(layer.inputs), "fused_layer: input");
+    assert!(output.len() >= panel.len(out), "fused_layer: output");
     if out > 0 {
         let last_row = (out - 1) * layer.stride + layer.first + layer.inputs;
         assert!(layer.weight.len() >= last_row, "fused_layer: weight");
     }
-    // SAFETY: the slices hold what the layout and the layer's shape address (asserted above),
+    let (x, y) = (input.as_ptr(), output.as_mut_ptr());
+    // SAFETY: the slices hold what the panel and the layer's shape address (asserted above),
     // and each copy runs only on a CPU with its features (`Isa::detect`, `Isa::available`).
     unsafe {
-        match layout.isa {
+        match panel.isa {
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 => layer_avx512(layout, layer, input, output),
+            Isa::Avx512 => panel_avx512(panel.width, layer, x, y),
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => layer_avx2(layout, layer, input, output),
-            Isa::Portable => panels::<f32, 4>(layout, layer, input, output),
+            Isa::Avx2 => panel_avx2(panel.width, layer, x, y),
+            Isa::Portable => by_width::<f32, 4>(panel.width, layer, x, y),
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn layer_avx512(layout: PanelLayout, l: FusedLinear<'_>, x: &[f32], y: &mut [f32]) {
+unsafe fn panel_avx512(width: usize, l: FusedLinear<'_>, x: *const f32, y: *mut f32) {
     // SAFETY: forwarded from `fused_layer`.
-    unsafe { panels::<Zmm, 8>(layout, l, x, y) }
+    unsafe { by_width::<Zmm, 8>(width, l, x, y) }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn layer_avx2(layout: PanelLayout, l: FusedLinear<'_>, x: &[f32], y: &mut [f32]) {
+unsafe fn panel_avx2(width: usize, l: FusedLinear<'_>, x: *const f32, y: *mut f32) {
     // SAFETY: forwarded from `fused_layer`.
-    unsafe { panels::<Ymm, 4>(layout, l, x, y) }
+    unsafe { by_width::<Ymm, 4>(width, l, x, y) }
 }
 
-/// The layer over every panel, in tiles of up to `R` (1, 2, 4 or 8) features.
+/// The panel's copy for its number of vectors, in tiles of up to `R` (1, 2, 4 or 8) features.
 #[inline(always)]
-unsafe fn panels<L: Lanes, const R: usize>(
-    layout: PanelLayout,
+unsafe fn by_width<L: Lanes, const R: usize>(
+    width: usize,
     l: FusedLinear<'_>,
-    x: &[f32],
-    y: &mut [f32],
+    x: *const f32,
+    y: *mut f32,
 ) {
-    let out = l.bias.len();
-    for (start, width) in layout.panels() {
-        // SAFETY: the panel's values lie within the asserted lengths of `x` and `y`.
-        let (x, y) = unsafe {
-            (
-                x.as_ptr().add(start * l.inputs),
-                y.as_mut_ptr().add(start * out),
-            )
-        };
-        // SAFETY: forwarded.
-        unsafe {
-            match width / L::N {
-                3 => panel::<L, R, 3>(l, x, y),
-                2 => panel::<L, R, 2>(l, x, y),
-                _ => panel::<L, R, 1>(l, x, y),
-            }
+    // SAFETY: forwarded.
+    unsafe {
+        match width / L::N {
+            3 => panel::<L, R, 3>(l, x, y),
+            2 => panel::<L, R, 2>(l, x, y),
+            _ => panel::<L, R, 1>(l, x, y),
         }
     }
 }
@@ -370,13 +348,14 @@ mod tests {
             };
             let want = reference(layer, &x, batch);
             for isa in Isa::available() {
-                let layout = PanelLayout::new(batch, isa);
-                let mut panelled = vec![f32::NAN; layout.len(inputs)];
-                layout.scatter(&x, inputs, &mut panelled);
-                let mut y = vec![f32::NAN; layout.len(out)];
-                fused_layer(layout, layer, &panelled, &mut y);
                 let mut rows = vec![f32::NAN; batch * out];
-                layout.gather(&y, out, &mut rows);
+                for panel in panels(batch, isa) {
+                    let mut x_panel = vec![f32::NAN; panel.len(inputs)];
+                    panel.scatter(&x, inputs, &mut x_panel);
+                    let mut y_panel = vec![f32::NAN; panel.len(out)];
+                    fused_layer(panel, layer, &x_panel, &mut y_panel);
+                    panel.gather(&y_panel, out, &mut rows);
+                }
                 for i in 0..batch {
                     for j in 0..out {
                         let (got, want) = (rows[i * out + j], want[i * out + j]);
