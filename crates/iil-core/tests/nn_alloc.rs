@@ -1,5 +1,5 @@
-//! The hot path does not allocate: forward, backward, fit_batch with Adam and SGD, after a
-//! warm-up call with the largest batch. A counting global allocator tracks this thread's
+//! The hot path does not allocate: forward, backward, fit_batch with Adam and SGD, and the
+//! inference pass of TIPS' encoder, after a warm-up call with the largest batch. A counting global allocator tracks this thread's
 //! allocations and live blocks.
 //!
 //! The one exception is not ours: nalgebra hands products with every dimension above 5 to
@@ -9,7 +9,8 @@
 //! steps (the D-COACH feedback step on 4-16-16-2) allocate nothing at all.
 
 use iil_core::nn::{
-    Activation, Adam, CnnConfig, ConvSpec, Init, MlpConfig, Network, Sgd, fit_batch,
+    Activation, Adam, CnnConfig, ConvSpec, InferenceBuffers, Init, MlpConfig, Network, Sgd,
+    fit_batch,
 };
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
@@ -152,6 +153,35 @@ fn mlp_steps_do_not_allocate_at_all() {
             net.backward(&y[..2]);
             fit_batch(&mut net, &mut adam, &x[..4], &y[..2], 1);
             fit_batch(&mut net, &mut adam, &x, &y, 32);
+        }
+    });
+    assert_eq!(used.allocations, 0, "{used:?}");
+}
+
+#[test]
+fn the_inference_pass_does_not_allocate_after_warm_up() {
+    let config = MlpConfig {
+        input: 10,
+        hidden: vec![64, 64],
+        output: 8,
+        activation: Activation::leaky_relu(),
+        output_activation: Activation::Identity,
+        init: Init::Glorot,
+    };
+    let mut net = Network::mlp(&config, &mut Pcg64::seed_from_u64(0));
+    let (state, actions) = (vec![0.3f32; 8], vec![0.1f32; 500 * 2]);
+    let mut buffers = InferenceBuffers::default();
+    net.infer_shared(
+        &state,
+        &actions,
+        500,
+        &[0, 1, 2, 3, 4, 5, 6, 7],
+        &mut buffers,
+    );
+    let used = heap_use(|| {
+        for batch in [500, 1, 37, 500] {
+            let rest = &actions[..batch * 2];
+            std::hint::black_box(net.infer_shared(&state, rest, batch, &[3, 5], &mut buffers));
         }
     });
     assert_eq!(used.allocations, 0, "{used:?}");

@@ -285,11 +285,14 @@ mod tests {
         }
     }
 
+    /// (input, hidden widths, output, shared inputs, output activation, outputs asked).
+    type Case<'a> = (usize, &'a [usize], usize, usize, Activation, &'a [usize]);
+
     #[test]
     fn mlps_agree_with_forward_in_every_kernel_copy() {
         let mut rng = Pcg64::seed_from_u64(1);
         let all: Vec<usize> = (0..8).collect();
-        let cases: [(usize, &[usize], usize, usize, Activation, &[usize]); 6] = [
+        let cases: [Case<'_>; 6] = [
             (10, &[64, 64], 8, 8, Activation::Identity, &[3, 5]),
             (10, &[64, 64], 8, 0, Activation::Identity, &all),
             (4, &[32, 32], 10, 2, Activation::Tanh, &[9, 0, 9]),
