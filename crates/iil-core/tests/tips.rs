@@ -259,6 +259,13 @@ fn ignored_components_do_not_reach_the_model() {
         (p[1] + 0.9).abs() < 1e-6 && (q[1] - 0.7).abs() < 1e-6,
         "{p:?} {q:?}"
     );
+    // The partial prediction gives the same components, the ignored one included.
+    let mut both = [0.0; 4];
+    fdm.predict(&[0.3, -0.9], &[0.5], 1, &mut both[..2]);
+    fdm.predict(&[0.3, -0.9], &[-0.4], 1, &mut both[2..]);
+    let mut partial = [0.0; 4];
+    fdm.predict_components(&[0.3, -0.9], &[0.5, -0.4], 2, &[1, 0], &mut partial);
+    assert_eq!(partial, [both[1], both[0], both[3], both[2]]);
     config.ignored_components = vec![2];
     let err = ForwardDynamics::new(2, 1, &config, &mut rng).unwrap_err();
     assert!(

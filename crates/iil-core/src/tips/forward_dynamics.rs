@@ -9,6 +9,7 @@
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
+use super::standardise::{Normalisation, Stats, normalise, zero};
 use crate::buffers::sample_indices;
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::{AdamConfig, NetworkConfig, validate_batch};
@@ -56,15 +57,6 @@ impl DynamicsConfig {
     }
 }
 
-/// Per-component affine standardisation of the inputs and the target.
-#[derive(Clone, Debug, PartialEq)]
-struct Normalisation {
-    in_mean: Vec<f32>,
-    in_std: Vec<f32>,
-    out_mean: Vec<f32>,
-    out_std: Vec<f32>,
-}
-
 /// f(s, a) → s'.
 #[derive(Clone, Debug)]
 pub struct ForwardDynamics {
@@ -82,6 +74,8 @@ pub struct ForwardDynamics {
     keep: Vec<f32>,
     /// The normalised state of [`Self::predict_components`].
     state_input: Vec<f32>,
+    /// Per predicted component of [`Self::predict_components`]: s_j, keep, mean, std.
+    affine: Vec<[f32; 4]>,
     inference: InferenceBuffers,
 }
 
@@ -132,6 +126,7 @@ impl ForwardDynamics {
                 })
                 .collect(),
             state_input: Vec::new(),
+            affine: Vec::new(),
             inference: InferenceBuffers::default(),
         })
     }
@@ -265,10 +260,21 @@ impl ForwardDynamics {
             &mut self.inference,
         );
         let k = components.len();
-        for (i, y) in y.chunks_exact(k.max(1)).enumerate().take(count) {
-            for (r, (&y, &j)) in y.iter().zip(components).enumerate() {
-                let delta = self.norm.out_mean[j] + self.norm.out_std[j] * y;
-                out[i * k + r] = state[j] + self.keep[j] * delta;
+        self.affine.clear();
+        self.affine.extend(components.iter().map(|&j| {
+            [
+                state[j],
+                self.keep[j],
+                self.norm.out_mean[j],
+                self.norm.out_std[j],
+            ]
+        }));
+        for (out, y) in out[..count * k]
+            .chunks_exact_mut(k.max(1))
+            .zip(y.chunks_exact(k.max(1)))
+        {
+            for ((o, &y), &[s, keep, mean, std]) in out.iter_mut().zip(y).zip(&self.affine) {
+                *o = s + keep * (mean + std * y);
             }
         }
     }
@@ -382,59 +388,5 @@ impl ForwardDynamics {
             out_std: d.to_vec(),
         };
         Ok(())
-    }
-}
-
-/// Sets the `ignored` components of `x` to 0.
-fn zero(ignored: &[usize], x: &mut [f32]) {
-    for &i in ignored {
-        x[i] = 0.0;
-    }
-}
-
-fn normalise(x: &mut [f32], mean: &[f32], std: &[f32]) {
-    for ((v, m), s) in x.iter_mut().zip(mean).zip(std) {
-        *v = (*v - m) / s;
-    }
-}
-
-/// Running mean and deviation per component (in f64).
-struct Stats {
-    n: usize,
-    sum: Vec<f64>,
-    sum_sq: Vec<f64>,
-}
-
-impl Stats {
-    fn new(dim: usize) -> Self {
-        Stats {
-            n: 0,
-            sum: vec![0.0; dim],
-            sum_sq: vec![0.0; dim],
-        }
-    }
-
-    fn add(&mut self, x: &[f32]) {
-        self.n += 1;
-        for ((s, q), &v) in self.sum.iter_mut().zip(&mut self.sum_sq).zip(x) {
-            *s += v as f64;
-            *q += (v as f64) * (v as f64);
-        }
-    }
-
-    /// (mean, std) with std < 1e-6 replaced by 1.
-    fn finish(&self) -> (Vec<f32>, Vec<f32>) {
-        let n = self.n.max(1) as f64;
-        let mean: Vec<f64> = self.sum.iter().map(|s| s / n).collect();
-        let std = self
-            .sum_sq
-            .iter()
-            .zip(&mean)
-            .map(|(q, m)| {
-                let sd = (q / n - m * m).max(0.0).sqrt();
-                if sd < 1e-6 { 1.0 } else { sd as f32 }
-            })
-            .collect();
-        (mean.into_iter().map(|m| m as f32).collect(), std)
     }
 }

@@ -26,6 +26,7 @@ mod features;
 mod forward_dynamics;
 mod internal_cost;
 mod qp_encoder;
+mod standardise;
 mod state_correction;
 
 pub use config::{EncoderConfig, TipsConfig};
