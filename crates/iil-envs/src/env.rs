@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::{Action, EnvError, Observation, Options, Space, feedback::FeedbackMap};
+use crate::{Action, EnvError, Image, Observation, Options, Space, feedback::FeedbackMap};
 
 /// What an environment is: its id, spaces, episode limit, solved threshold and control period.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -68,6 +68,12 @@ pub trait Env: Send + Sync {
 
     /// A snapshot of the whole env, PRNG included.
     fn boxed_clone(&self) -> Box<dyn Env>;
+
+    /// A picture of the current state for a person watching (Gymnasium's
+    /// `render_mode="rgb_array"`); `None` for an env that draws no pictures (the default).
+    fn render(&mut self) -> Option<Image> {
+        None
+    }
 }
 
 impl Clone for Box<dyn Env> {

@@ -1,10 +1,11 @@
 //! `iil._iil.Env`: an iil env with Gymnasium's calling conventions.
 
-use iil_envs::{Action, Env, Observation, Options, Space};
-use numpy::{PyArray1, PyArrayMethods};
+use iil_envs::Env;
+use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 
+use crate::convert::{action_to_py, image_to_py, obs_to_py, space_dict, to_action, to_options};
 use crate::error::Error;
 
 /// An environment: `reset(seed, options) -> (obs, info)`, `step(action) -> (obs, reward,
@@ -28,6 +29,18 @@ pub fn make(id: &str, options: Option<&Bound<'_, PyDict>>) -> Result<PyEnv, Erro
 #[pyfunction]
 pub fn ids() -> Vec<&'static str> {
     iil_envs::ids().collect()
+}
+
+/// The info dict of a step: the env's extra figures.
+pub fn info_dict<'py>(
+    py: Python<'py>,
+    info: &[(&'static str, f64)],
+) -> Result<Bound<'py, PyDict>, Error> {
+    let dict = PyDict::new(py);
+    for (key, value) in info {
+        dict.set_item(key, value).map_err(crate::convert::py_value)?;
+    }
+    Ok(dict)
 }
 
 #[pymethods]
@@ -80,7 +93,7 @@ impl PyEnv {
     ) -> Result<(Bound<'py, PyAny>, Bound<'py, PyDict>), Error> {
         let options = options.map(to_options).transpose()?;
         let obs = self.inner.reset(seed, options.as_ref())?;
-        Ok((obs_to_py(py, obs)?, PyDict::new(py)))
+        Ok((obs_to_py(py, &obs)?, PyDict::new(py)))
     }
 
     #[allow(clippy::type_complexity)]
@@ -89,19 +102,24 @@ impl PyEnv {
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
     ) -> Result<(Bound<'py, PyAny>, f64, bool, bool, Bound<'py, PyDict>), Error> {
-        let action = self.to_action(action)?;
+        let action = to_action(self.inner.spec(), action)?;
         let step = self.inner.step(&action)?;
-        let info = PyDict::new(py);
-        for (key, value) in &step.info {
-            info.set_item(key, value).map_err(py_value)?;
-        }
         Ok((
-            obs_to_py(py, step.obs)?,
+            obs_to_py(py, &step.obs)?,
             step.reward,
             step.terminated,
             step.truncated,
-            info,
+            info_dict(py, &step.info)?,
         ))
+    }
+
+    /// The env's picture of its current state (uint8, height × width × 3), or None for an env
+    /// that draws none.
+    fn render<'py>(&mut self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>, Error> {
+        self.inner
+            .render()
+            .map(|image| image_to_py(py, &image))
+            .transpose()
     }
 
     /// The privileged physical state (names in `state_names`).
@@ -111,7 +129,7 @@ impl PyEnv {
 
     /// The expert's action for the current state: an int or a float32 array.
     fn expert<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        action_to_py(py, self.inner.expert())
+        action_to_py(py, &self.inner.expert())
     }
 
     /// A snapshot of the whole env (PRNG included).
@@ -124,78 +142,4 @@ impl PyEnv {
     fn __repr__(&self) -> String {
         format!("<iil Env {}>", self.inner.spec().id)
     }
-}
-
-impl PyEnv {
-    /// An action of this env's action space from an int or a sequence of floats.
-    fn to_action(&self, value: &Bound<'_, PyAny>) -> Result<Action, Error> {
-        let spec = self.inner.spec();
-        let unreadable = || {
-            Error::Value(format!(
-                "{}: action {value} is not in the action space {}",
-                spec.id, spec.action_space
-            ))
-        };
-        match spec.action_space {
-            Space::Discrete { .. } => value
-                .extract::<usize>()
-                .map(Action::Discrete)
-                .map_err(|_| unreadable()),
-            _ => value
-                .extract::<Vec<f32>>()
-                .map(Action::Continuous)
-                .map_err(|_| unreadable()),
-        }
-    }
-}
-
-fn py_value(e: PyErr) -> Error {
-    Error::Value(e.to_string())
-}
-
-/// A Python dict of options as the JSON object the envs take.
-fn to_options(dict: &Bound<'_, PyDict>) -> Result<Options, Error> {
-    let json = dict
-        .py()
-        .import("json")
-        .and_then(|m| m.call_method1("dumps", (dict,)));
-    let text: String = json.and_then(|s| s.extract()).map_err(py_value)?;
-    serde_json::from_str(&text).map_err(|e| Error::Value(format!("options: {e}")))
-}
-
-fn obs_to_py(py: Python<'_>, obs: Observation) -> Result<Bound<'_, PyAny>, Error> {
-    match obs {
-        Observation::Vector(v) => Ok(PyArray1::from_vec(py, v).into_any()),
-        Observation::Image(image) => PyArray1::from_vec(py, image.rgb)
-            .reshape([image.height, image.width, 3])
-            .map(Bound::into_any)
-            .map_err(py_value),
-    }
-}
-
-fn action_to_py(py: Python<'_>, action: Action) -> PyResult<Bound<'_, PyAny>> {
-    match action {
-        Action::Discrete(i) => Ok(i.into_pyobject(py)?.into_any()),
-        Action::Continuous(a) => Ok(PyArray1::from_vec(py, a).into_any()),
-    }
-}
-
-fn space_dict<'py>(py: Python<'py>, space: &Space) -> PyResult<Bound<'py, PyDict>> {
-    let dict = PyDict::new(py);
-    match space {
-        Space::Discrete { n } => {
-            dict.set_item("kind", "discrete")?;
-            dict.set_item("n", n)?;
-        }
-        Space::Box { low, high } => {
-            dict.set_item("kind", "box")?;
-            dict.set_item("low", PyList::new(py, low)?)?;
-            dict.set_item("high", PyList::new(py, high)?)?;
-        }
-        Space::Image { height, width } => {
-            dict.set_item("kind", "image")?;
-            dict.set_item("shape", (height, width, 3))?;
-        }
-    }
-    Ok(dict)
 }

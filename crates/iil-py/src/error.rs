@@ -1,28 +1,53 @@
 //! The one mapping from Rust errors to Python exceptions.
 
+use iil_envs::EnvError;
+use iil_teach::run_config::ConfigError;
+use iil_teach::session::RunError;
 use pyo3::PyErr;
-use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyError, PyOSError, PyRuntimeError, PyValueError};
 
 /// Every error the bindings can raise.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// An env refused (unknown id, bad action or option, step before reset).
     #[error(transparent)]
-    Env(#[from] iil_envs::EnvError),
+    Env(#[from] EnvError),
+    /// A run's configuration is wrong (the message names the key).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A teaching run stopped.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A file could not be written.
+    #[error("{0}")]
+    Io(String),
+    /// The object is in use by a call still running (a teacher calling back into its own
+    /// session) or was used up (a finished session).
+    #[error("{0}")]
+    State(String),
+    /// A Python value that does not convert.
     #[error("{0}")]
     Value(String),
 }
 
 impl From<Error> for PyErr {
     fn from(error: Error) -> PyErr {
-        use iil_envs::EnvError;
         let message = error.to_string();
         match error {
-            Error::Env(EnvError::UnknownId { .. }) => PyKeyError::new_err(message),
-            Error::Env(EnvError::NeedsReset { .. } | EnvError::Model { .. }) => {
-                PyRuntimeError::new_err(message)
+            Error::Env(e) | Error::Run(RunError::Env(e)) => env_error(e, message),
+            Error::Config(_) | Error::Run(RunError::Config(_)) | Error::Value(_) => {
+                PyValueError::new_err(message)
             }
-            Error::Env(EnvError::BadAction { .. } | EnvError::BadOption { .. })
-            | Error::Value(_) => PyValueError::new_err(message),
+            Error::Run(_) | Error::State(_) => PyRuntimeError::new_err(message),
+            Error::Io(_) => PyOSError::new_err(message),
         }
+    }
+}
+
+fn env_error(error: EnvError, message: String) -> PyErr {
+    match error {
+        EnvError::UnknownId { .. } => PyKeyError::new_err(message),
+        EnvError::NeedsReset { .. } | EnvError::Model { .. } => PyRuntimeError::new_err(message),
+        EnvError::BadAction { .. } | EnvError::BadOption { .. } => PyValueError::new_err(message),
     }
 }

@@ -1,11 +1,16 @@
 //! Python bindings of iil: the module `iil._iil`, wrapped by the `iil` package.
 //!
 //! Thin by design: every behaviour lives in the Rust crates; this crate converts values
-//! (observations to numpy arrays, option dicts to JSON objects) and maps errors to Python
-//! exceptions in one place ([`error::Error`]).
+//! (observations to numpy arrays, option dicts to JSON objects, records to JSON), releases
+//! the GIL around Rust's work, calls back into Python for a Python teacher and maps errors
+//! to Python exceptions in one place ([`error::Error`]).
 
+mod convert;
 mod env;
 mod error;
+mod py_teacher;
+mod teach;
+mod vector;
 
 use pyo3::prelude::*;
 
@@ -13,7 +18,13 @@ use pyo3::prelude::*;
 fn _iil(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<env::PyEnv>()?;
+    m.add_class::<vector::PyVecEnv>()?;
+    m.add_class::<teach::PyRunConfig>()?;
+    m.add_class::<teach::PySession>()?;
+    m.add_class::<py_teacher::PyIntervention>()?;
     m.add_function(wrap_pyfunction!(env::make, m)?)?;
     m.add_function(wrap_pyfunction!(env::ids, m)?)?;
+    m.add_function(wrap_pyfunction!(vector::make_vec, m)?)?;
+    m.add_function(wrap_pyfunction!(teach::experiment, m)?)?;
     Ok(())
 }

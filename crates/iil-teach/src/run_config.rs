@@ -172,6 +172,21 @@ impl RunConfig {
         })
     }
 
+    /// The runs of an experiment over `n` seeds: this config with the seeds `seed`,
+    /// `seed + 1`, ...; a given name gets the suffix `-s<seed>`, so each run has its own log.
+    pub fn seeds(&self, n: u64) -> Vec<RunConfig> {
+        (0..n)
+            .map(|i| {
+                let mut c = self.clone();
+                c.seed = self.seed + i;
+                if let Some(name) = &self.name {
+                    c.name = Some(format!("{name}-s{}", c.seed));
+                }
+                c
+            })
+            .collect()
+    }
+
     /// Fills in the defaults (preset, teacher kind, name) and checks every value.
     pub fn resolve(&self) -> Result<ResolvedRun, ConfigError> {
         iil_envs::make(&self.env, &self.env_options)
@@ -299,6 +314,24 @@ mod tests {
         )
         .unwrap();
         assert_eq!(c.resolve().unwrap_err().key, "teacher.kind");
+    }
+
+    #[test]
+    fn seeds_count_up_and_suffix_a_given_name() {
+        let base = RunConfig {
+            seed: 5,
+            ..RunConfig::default()
+        };
+        let runs = base.seeds(3);
+        let seeds: Vec<u64> = runs.iter().map(|c| c.seed).collect();
+        assert_eq!(seeds, [5, 6, 7]);
+        assert!(runs.iter().all(|c| c.name.is_none()));
+        let named = RunConfig {
+            name: Some("exp".into()),
+            ..base
+        };
+        let names: Vec<String> = named.seeds(2).into_iter().filter_map(|c| c.name).collect();
+        assert_eq!(names, ["exp-s5", "exp-s6"]);
     }
 
     #[test]

@@ -390,4 +390,9 @@ impl Env for KukaReach {
     fn boxed_clone(&self) -> Box<dyn Env> {
         Box::new(self.clone())
     }
+
+    /// The camera image, whatever the observation mode.
+    fn render(&mut self) -> Option<crate::Image> {
+        Some(KukaReach::render(self))
+    }
 }

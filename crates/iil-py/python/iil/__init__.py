@@ -1,14 +1,32 @@
 """iil: an interactive imitation learning workbench.
 
 The envs, agents, teachers and daemon are written in Rust (``iil._iil``); this package is
-their Python front.
+their Python front. Importing it registers every env with Gymnasium as ``iil/<id>``.
 
->>> import iil
->>> env = iil.make("CartPole-v0")
+>>> import gymnasium, iil
+>>> env = gymnasium.make("iil/CartPole-v0")
 >>> obs, info = env.reset(seed=0)
->>> obs, reward, terminated, truncated, info = env.step(env.expert())
+>>> envs = gymnasium.make_vec("iil/CartPole-v1", num_envs=8)   # stepped in Rust
+>>> raw = iil.make("CartPole-v0")                              # the Rust env itself
+>>> obs, info = raw.reset(seed=0)
+>>> obs, reward, terminated, truncated, info = raw.step(raw.expert())
+>>> summary = iil.teach.run(episodes=10, test_episodes=0, log=False)
 """
 
-from iil._iil import Env, __version__, ids, make
+from iil import envs, teach, vector
+from iil._iil import Env, Intervention, VecEnv, __version__, ids, make, make_vec
 
-__all__ = ["Env", "__version__", "ids", "make"]
+envs.register()
+
+__all__ = [
+    "Env",
+    "Intervention",
+    "VecEnv",
+    "__version__",
+    "envs",
+    "ids",
+    "make",
+    "make_vec",
+    "teach",
+    "vector",
+]

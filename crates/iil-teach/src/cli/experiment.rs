@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, bail};
 use clap::Args;
-use iil_teach::run_config::ResolvedRun;
+use iil_teach::run_config::{ResolvedRun, RunConfig};
 use iil_teach::session::RunSummary;
 
 use super::{RunArgs, opt, session, shown};
@@ -45,15 +45,10 @@ pub fn experiment(
         ..args.run.clone()
     }
     .config()?;
-    let runs: Vec<ResolvedRun> = (0..args.seeds)
-        .map(|i| {
-            let mut c = base.clone();
-            c.seed = base.seed + i;
-            if let Some(name) = &base.name {
-                c.name = Some(format!("{name}-s{}", c.seed));
-            }
-            c.resolve()
-        })
+    let runs: Vec<ResolvedRun> = base
+        .seeds(args.seeds)
+        .iter()
+        .map(RunConfig::resolve)
         .collect::<Result<_, _>>()?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = args.jobs.unwrap_or(cores).clamp(1, runs.len());

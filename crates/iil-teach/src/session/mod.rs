@@ -128,10 +128,34 @@ impl<W: Write> Session<W> {
     /// person with a seed derived from it.
     pub fn scripted(run: ResolvedRun, out: W, path: &Path) -> Result<Self, RunError> {
         let env = iil_envs::make(&run.env, &run.env_options)?;
-        let agent = run.algorithm.build(env.as_ref(), run.seed)?;
         let teacher =
             run.teacher
                 .build(run.teacher_kind, env.as_ref(), run.seed ^ PERSON_SEED_MIX)?;
+        Self::logged(run, env, teacher, out, path)
+    }
+
+    /// A session of `run` taught by `teacher` instead of the run's scripted one (a teacher
+    /// written in another language, behind a binding), logging to `out` as
+    /// [`Session::scripted`] does.
+    pub fn with_teacher(
+        run: ResolvedRun,
+        teacher: Box<dyn Teacher>,
+        out: W,
+        path: &Path,
+    ) -> Result<Self, RunError> {
+        let env = iil_envs::make(&run.env, &run.env_options)?;
+        Self::logged(run, env, teacher, out, path)
+    }
+
+    /// The agent of `run` for `env`, and the log with the run's config record.
+    fn logged(
+        run: ResolvedRun,
+        env: Box<dyn Env>,
+        teacher: Box<dyn Teacher>,
+        out: W,
+        path: &Path,
+    ) -> Result<Self, RunError> {
+        let agent = run.algorithm.build(env.as_ref(), run.seed)?;
         let info = RunInfo {
             run: run.name.clone(),
             config: serde_json::to_value(&run)

@@ -66,6 +66,14 @@ pub enum TeacherError {
         /// Why not.
         reason: String,
     },
+    /// A teacher outside this crate (a Python callable behind the bindings) failed.
+    #[error("teacher {teacher}: {reason}")]
+    External {
+        /// Which teacher.
+        teacher: String,
+        /// What went wrong.
+        reason: String,
+    },
 }
 
 /// Who gives feedback in the teaching loop.

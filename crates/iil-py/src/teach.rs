@@ -1,0 +1,269 @@
+//! Teaching from Python: run configs, sessions (scripted or Python teachers) and experiments,
+//! all on iil-teach's one `Session` loop. Results cross as JSON of the Rust records' serde
+//! forms, which the `iil.teach` module turns into dataclasses.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use iil_teach::run_config::{ResolvedRun, RunConfig};
+use iil_teach::session::{RunError, Session};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{from_json, to_json};
+use crate::error::Error;
+use crate::py_teacher::{Failure, PyTeacher};
+
+/// A run's configuration (iil-teach's `RunConfig`: a TOML file's keys).
+#[pyclass(name = "RunConfig", module = "iil._iil", frozen, from_py_object)]
+#[derive(Clone)]
+pub struct PyRunConfig {
+    inner: RunConfig,
+}
+
+fn json_text<T: serde::Serialize>(value: &T) -> Result<String, Error> {
+    serde_json::to_string(value).map_err(|e| Error::Value(e.to_string()))
+}
+
+#[pymethods]
+impl PyRunConfig {
+    /// The TOML file at `path` (or the defaults) with `overrides` replacing its top-level keys.
+    #[new]
+    #[pyo3(signature = (path = None, overrides = None))]
+    fn new(path: Option<PathBuf>, overrides: Option<&Bound<'_, PyDict>>) -> Result<Self, Error> {
+        let base = match path {
+            Some(path) => RunConfig::load(&path)?,
+            None => RunConfig::default(),
+        };
+        let Some(overrides) = overrides else {
+            return Ok(PyRunConfig { inner: base });
+        };
+        let mut value = serde_json::to_value(&base).map_err(|e| Error::Value(e.to_string()))?;
+        if let (Some(map), serde_json::Value::Object(o)) = (value.as_object_mut(), to_json(overrides.as_any())?) {
+            map.extend(o);
+        }
+        let inner = serde_json::from_value(value)
+            .map_err(|e| Error::Value(format!("run config: {e}")))?;
+        Ok(PyRunConfig { inner })
+    }
+
+    /// The config's keys as a dict (the TOML file's form).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        from_json(py, &json_text(&self.inner)?)
+    }
+
+    /// The run with every default filled in and checked (what the log's config record holds).
+    fn resolve<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        from_json(py, &json_text(&self.inner.resolve().map_err(Error::from)?)?)
+    }
+
+    /// The configs of an experiment over `n` seeds (`seed`, `seed + 1`, ...).
+    fn seeds(&self, n: u64) -> Vec<PyRunConfig> {
+        self.inner
+            .seeds(n)
+            .into_iter()
+            .map(|inner| PyRunConfig { inner })
+            .collect()
+    }
+
+    fn __repr__(&self) -> Result<String, Error> {
+        Ok(format!("RunConfig({})", json_text(&self.inner)?))
+    }
+}
+
+/// Where a session's log goes: the run's log file (its directory created), or nowhere.
+type LogOut = Box<dyn Write + Send>;
+
+fn log_out(run: &ResolvedRun, log: bool) -> Result<LogOut, Error> {
+    if !log {
+        return Ok(Box::new(std::io::sink()));
+    }
+    let path = &run.log_path;
+    let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    Ok(Box::new(BufWriter::new(File::create(path).map_err(io)?)))
+}
+
+/// A scripted session, or one taught by `teacher` (a Python callable).
+fn start(
+    config: &RunConfig,
+    teacher: Option<Py<PyAny>>,
+    log: bool,
+    failure: &Failure,
+) -> Result<Session<LogOut>, Error> {
+    let run = config.resolve()?;
+    let out = log_out(&run, log)?;
+    let path = run.log_path.clone();
+    Ok(match teacher {
+        None => Session::scripted(run, out, &path)?,
+        Some(callback) => {
+            let teacher = PyTeacher::new(
+                callback,
+                run.teacher_kind,
+                run.algorithm.name(),
+                failure.clone(),
+            );
+            Session::with_teacher(run, Box::new(teacher), out, &path)?
+        }
+    })
+}
+
+/// One teaching run in progress, phase by phase, without the GIL while Rust works.
+#[pyclass(name = "Session", module = "iil._iil")]
+pub struct PySession {
+    inner: Mutex<Option<Session<LogOut>>>,
+    failure: Failure,
+}
+
+impl PySession {
+    /// Runs `f` on the session without the GIL; a Python teacher's exception is re-raised.
+    fn with<T: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut Session<LogOut>) -> Result<T, RunError> + Send,
+    ) -> PyResult<T> {
+        let mut guard = self
+            .inner
+            .try_lock()
+            .map_err(|_| Error::State("the session is busy: a teacher may not call back into its own session".into()))?;
+        let session = guard
+            .as_mut()
+            .ok_or_else(|| Error::State("the session is finished".into()))?;
+        let result = py.detach(|| f(session));
+        result.map_err(|e| self.raised(e))
+    }
+
+    /// The Python teacher's own exception if it caused `error`, else `error`.
+    fn raised(&self, error: RunError) -> PyErr {
+        match self.failure.lock().ok().and_then(|mut f| f.take()) {
+            Some(e) => e,
+            None => Error::Run(error).into(),
+        }
+    }
+}
+
+#[pymethods]
+impl PySession {
+    /// A session of `config`; `teacher` (a callable) replaces the run's scripted teacher;
+    /// `log=False` writes no log file.
+    #[new]
+    #[pyo3(signature = (config, teacher = None, log = true))]
+    fn new(config: &PyRunConfig, teacher: Option<Py<PyAny>>, log: bool) -> Result<Self, Error> {
+        let failure = Failure::default();
+        let session = start(&config.inner, teacher, log, &failure)?;
+        Ok(PySession {
+            inner: Mutex::new(Some(session)),
+            failure,
+        })
+    }
+
+    /// The resolved run (a dict).
+    fn run_config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let guard = self.inner.try_lock().map_err(|_| Error::State("the session is busy".into()))?;
+        let session = guard.as_ref().ok_or_else(|| Error::State("the session is finished".into()))?;
+        from_json(py, &json_text(session.run_config())?)
+    }
+
+    /// The random-policy pre-training (TIPS; nothing for the others).
+    fn pretrain(&self, py: Python<'_>) -> PyResult<()> {
+        self.with(py, |s| s.pretrain().map(|_| ()))
+    }
+
+    /// One taught episode and its evaluation: the training record as JSON.
+    fn train_episode(&self, py: Python<'_>) -> PyResult<String> {
+        let record = self.with(py, |s| s.train_episode())?;
+        Ok(json_text(&record)?)
+    }
+
+    /// One test episode (frozen policy): its summary as JSON.
+    fn test_episode(&self, py: Python<'_>) -> PyResult<String> {
+        let summary = self.with(py, |s| s.test_episode())?;
+        Ok(json_text(&summary)?)
+    }
+
+    /// The whole protocol from where the session is: the rest of the training episodes, the
+    /// test phase; closes the log and returns the run's summary as JSON.
+    fn run(&self, py: Python<'_>) -> PyResult<String> {
+        let summary = self.with(py, |s| {
+            let run = s.run_config().clone();
+            if s.summary().training.is_empty() {
+                s.pretrain()?;
+            }
+            for _ in s.summary().training.len()..run.episodes {
+                s.train_episode()?;
+            }
+            for _ in s.summary().test_returns.len()..run.test_episodes {
+                s.test_episode()?;
+            }
+            Ok(())
+        });
+        summary?;
+        self.finish(py)
+    }
+
+    /// Attaches the agent's final state, closes the log: the run's summary as JSON.
+    fn finish(&self, py: Python<'_>) -> PyResult<String> {
+        let session = self
+            .inner
+            .try_lock()
+            .map_err(|_| Error::State("the session is busy".into()))?
+            .take()
+            .ok_or_else(|| Error::State("the session is finished".into()))?;
+        let (summary, _) = py.detach(|| session.finish()).map_err(|e| self.raised(e))?;
+        Ok(json_text(&summary)?)
+    }
+}
+
+/// The runs of `configs` with their scripted teachers, `jobs` at a time on Rust threads
+/// (the GIL released): each run's summary as JSON, in order.
+#[pyfunction]
+#[pyo3(signature = (configs, jobs = None, log = true))]
+pub fn experiment(
+    py: Python<'_>,
+    configs: Vec<PyRunConfig>,
+    jobs: Option<usize>,
+    log: bool,
+) -> PyResult<Vec<String>> {
+    let configs: Vec<RunConfig> = configs.into_iter().map(|c| c.inner).collect();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = jobs.unwrap_or(cores).clamp(1, configs.len().max(1));
+    let results: Vec<Result<String, Error>> = py.detach(|| {
+        let next = AtomicUsize::new(0);
+        let slots: Vec<Mutex<Option<Result<String, Error>>>> =
+            configs.iter().map(|_| Mutex::new(None)).collect();
+        std::thread::scope(|scope| {
+            for _ in 0..jobs {
+                scope.spawn(|| {
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(config) = configs.get(i) else { break };
+                        let result = start(config, None, log, &Failure::default())
+                            .and_then(|s| s.run().map_err(Error::from))
+                            .and_then(|(summary, _)| json_text(&summary));
+                        if let Ok(mut slot) = slots[i].lock() {
+                            *slot = Some(result);
+                        }
+                    }
+                });
+            }
+        });
+        slots
+            .into_iter()
+            .map(|slot| {
+                slot.into_inner()
+                    .ok()
+                    .flatten()
+                    .unwrap_or_else(|| Err(Error::State("a run panicked".into())))
+            })
+            .collect()
+    });
+    results
+        .into_iter()
+        .map(|r| r.map_err(PyErr::from))
+        .collect()
+}

@@ -1,0 +1,116 @@
+"""The envs through Gymnasium's API: registration, spaces, check_env, bit-for-bit rollouts."""
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import iil
+
+IDS = iil.ids()
+
+
+def rust_action(space: gymnasium.Space, value):
+    """The same action as the Rust env takes it."""
+    return int(value) if isinstance(space, gymnasium.spaces.Discrete) else value
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_every_id_is_registered_under_iil(env_id):
+    spec = gymnasium.spec(f"iil/{env_id}")
+    raw = iil.make(env_id)
+    assert spec.max_episode_steps == raw.max_episode_steps
+    assert spec.reward_threshold == raw.solved_threshold
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_check_env_passes(env_id):
+    env = gymnasium.make(f"iil/{env_id}")
+    check_env(env.unwrapped, skip_render_check=False)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_spaces_are_gymnasiums(env_id):
+    env = gymnasium.make(f"iil/{env_id}")
+    raw = iil.make(env_id)
+    obs_space, act_space = raw.observation_space, raw.action_space
+    if obs_space["kind"] == "image":
+        assert env.observation_space == gymnasium.spaces.Box(
+            0, 255, tuple(obs_space["shape"]), np.uint8
+        )
+    else:
+        assert isinstance(env.observation_space, gymnasium.spaces.Box)
+        assert env.observation_space.dtype == np.float32
+        np.testing.assert_array_equal(env.observation_space.low, np.float32(obs_space["low"]))
+        np.testing.assert_array_equal(env.observation_space.high, np.float32(obs_space["high"]))
+    if act_space["kind"] == "discrete":
+        assert env.action_space == gymnasium.spaces.Discrete(act_space["n"])
+    else:
+        assert env.action_space.shape == (len(act_space["low"]),)
+    obs, _ = env.reset(seed=0)
+    assert obs in env.observation_space
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_gymnasium_loop_matches_the_rust_env_bit_for_bit(env_id):
+    env = gymnasium.make(f"iil/{env_id}")
+    raw = iil.make(env_id)
+    env.action_space.seed(5)
+    obs, _ = env.reset(seed=11)
+    raw_obs, _ = raw.reset(seed=11)
+    assert obs.tobytes() == raw_obs.tobytes()
+    episodes = 0
+    for _ in range(300):
+        action = env.action_space.sample()
+        obs, reward, terminated, truncated, info = env.step(action)
+        raw_obs, raw_reward, raw_terminated, raw_truncated, raw_info = raw.step(
+            rust_action(env.action_space, action)
+        )
+        assert obs.tobytes() == raw_obs.tobytes()
+        assert (reward, terminated, truncated, info) == (
+            raw_reward,
+            raw_terminated,
+            raw_truncated,
+            raw_info,
+        )
+        if terminated or truncated:
+            episodes += 1
+            obs, _ = env.reset()
+            raw_obs, _ = raw.reset()
+            assert obs.tobytes() == raw_obs.tobytes()
+    assert episodes >= 1
+
+
+def test_make_passes_options_and_reset_options():
+    env = gymnasium.make("iil/KukaReach-v0", observation="vector", target=2)
+    assert env.observation_space.shape == (13,)
+    obs, _ = env.reset(seed=0)
+    with pytest.raises(ValueError, match="observation"):
+        env.reset(options={"observation": "image"})
+    with pytest.raises(ValueError, match="no_such_option"):
+        gymnasium.make("iil/CartPole-v0", no_such_option=1)
+
+
+def test_kuka_renders_its_camera_and_the_2d_envs_say_they_do_not():
+    env = gymnasium.make("iil/KukaReach-v0", render_mode="rgb_array", observation="vector")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.shape == (64, 64, 3)
+    image_env = gymnasium.make("iil/KukaReach-v0")
+    obs, _ = image_env.reset(seed=0)
+    assert np.array_equal(image_env.unwrapped.iil.render(), obs)
+    assert gymnasium.make("iil/CartPole-v0").unwrapped.metadata["render_modes"] == []
+    with pytest.raises(ValueError, match="render_mode"):
+        gymnasium.make("iil/CartPole-v0", render_mode="rgb_array")
+
+
+def test_time_limit_and_the_rust_limit_agree():
+    env = gymnasium.make("iil/CartPole-v0")
+    raw = env.unwrapped.iil
+    env.reset(seed=0)
+    steps, done = 0, False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(raw.expert())
+        steps += 1
+        done = terminated or truncated
+    assert (steps, truncated, terminated) == (200, True, False)

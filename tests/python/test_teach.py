@@ -1,0 +1,155 @@
+"""Teaching from Python: configs, scripted sessions, experiments and Python teachers, all on
+the Rust Session loop."""
+
+import pathlib
+import threading
+
+import numpy as np
+import pytest
+
+import iil
+from iil.teach import Intervention, RunSummary, Session, TrainingRecord
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def balancer(obs, proposed, episode, step):
+    """A Python teacher of CartPole from the observation alone: push towards where the pole
+    falls (angle and angular velocity), correcting only a wrong proposal."""
+    right = int(obs[2] + 0.5 * obs[3] > 0)
+    return None if proposed == right else right
+
+
+def test_config_mirrors_run_config_and_names_bad_keys():
+    c = iil.teach.make_config(env="CartPole-v1", credit_delay=3, seed=4)
+    d = c.to_dict()
+    assert (d["env"], d["credit_delay"], d["seed"], d["episodes"]) == ("CartPole-v1", 3, 4, 50)
+    resolved = c.resolve()
+    assert resolved["name"] == "CartPole-v1-d-coach-action_corrector-oracle-s4"
+    assert resolved["credit_delay"] == 3
+    with pytest.raises(ValueError, match="episodse"):
+        iil.teach.make_config(episodse=3)
+    with pytest.raises(ValueError, match="teacher.kind"):
+        iil.teach.make_config(algorithm={"name": "tips"}, teacher={"kind": "action_corrector"}).resolve()
+
+
+def test_a_toml_file_with_overrides():
+    path = ROOT / "data" / "experiments" / "cartpole_tips.toml"
+    c = iil.teach.make_config(path, episodes=2)
+    assert c.to_dict()["algorithm"]["name"] == "tips" and c.to_dict()["episodes"] == 2
+    with pytest.raises(ValueError, match="no_such.toml"):
+        iil.teach.make_config(ROOT / "no_such.toml")
+
+
+def test_scripted_session_phase_by_phase_and_its_log(tmp_path):
+    session = Session(episodes=3, test_episodes=2, out_dir=str(tmp_path), name="py-run")
+    session.pretrain()
+    records = [session.train_episode() for _ in range(3)]
+    assert all(isinstance(r, TrainingRecord) for r in records)
+    assert [r.episode for r in records] == [1, 2, 3]
+    assert all(r.length > 0 and 0.0 <= r.feedback_rate <= 1.0 for r in records)
+    test = session.test_episode()
+    assert test.phase == "test" and test.feedback_count == 0
+    summary = session.finish()
+    assert isinstance(summary, RunSummary)
+    assert summary.log_path == tmp_path / "py-run.mcap" and summary.log_path.stat().st_size > 0
+    assert summary.test_returns == [test.episode_return]
+    with pytest.raises(RuntimeError, match="finished"):
+        session.train_episode()
+
+
+def test_run_matches_the_rust_cli_defaults_for_a_seed():
+    """The same config taught twice gives the same records: the loop is deterministic."""
+    a = iil.teach.run(episodes=4, test_episodes=0, seed=1, log=False)
+    b = iil.teach.run(episodes=4, test_episodes=0, seed=1, log=False)
+    assert a.training == b.training and a.log_path is None
+    assert len(a.training) == 4
+
+
+def test_a_python_teacher_teaches_cartpole_to_the_threshold():
+    calls = []
+
+    def teacher(obs, proposed, episode, step):
+        calls.append((episode, step))
+        assert isinstance(obs, np.ndarray) and obs.dtype == np.float32 and obs.shape == (4,)
+        assert proposed in (0, 1)
+        return balancer(obs, proposed, episode, step)
+
+    summary = iil.teach.run(episodes=10, test_episodes=20, teacher=teacher, log=False)
+    assert summary.solved_at is not None and summary.solved_at <= 10, summary.training
+    assert summary.test_mean >= 195.0
+    # The callable saw every taught step, episode by episode, counted from 0.
+    lengths = [r.length for r in summary.training]
+    assert len(calls) == sum(lengths)
+    assert calls[0] == (0, 0) and calls[lengths[0]] == (1, 0)
+
+
+def test_no_feedback_teaches_nothing():
+    summary = iil.teach.run(episodes=3, test_episodes=0, teacher=lambda *a: None, log=False)
+    assert all(r.feedback_rate == 0.0 and r.policy_updates == 0 for r in summary.training)
+    assert summary.solved_at is None
+
+
+def test_an_intervening_python_teacher_drives_hg_dagger():
+    def teacher(obs, proposed, episode, step):
+        right = int(obs[2] + 0.5 * obs[3] > 0)
+        return None if proposed == right else Intervention(right)
+
+    summary = iil.teach.run(
+        algorithm={"name": "hg-dagger"}, episodes=3, test_episodes=0, teacher=teacher, log=False
+    )
+    # Every executed action is the balancer's, so the taught episodes last.
+    assert all(r.feedback_rate > 0.0 and r.episode_return >= 195.0 for r in summary.training)
+
+
+def test_a_teachers_exception_reaches_the_caller():
+    def teacher(obs, proposed, episode, step):
+        if step == 5:
+            raise KeyError("the teacher broke")
+        return None
+
+    with pytest.raises(KeyError, match="the teacher broke"):
+        iil.teach.run(episodes=2, test_episodes=0, teacher=teacher, log=False)
+    with pytest.raises(TypeError, match="expected None"):
+        iil.teach.run(episodes=1, test_episodes=0, teacher=lambda *a: "left", log=False)
+
+
+def test_a_teacher_calling_back_into_its_session_is_refused():
+    holder = {}
+
+    def teacher(obs, proposed, episode, step):
+        holder["session"].train_episode()
+
+    holder["session"] = Session(episodes=1, test_episodes=0, teacher=teacher, log=False)
+    with pytest.raises(RuntimeError, match="busy"):
+        holder["session"].train_episode()
+
+
+def test_the_gil_is_released_while_rust_teaches():
+    """A Python thread keeps running while a scripted session teaches."""
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(1)
+            stop.wait(0.001)
+
+    thread = threading.Thread(target=count)
+    thread.start()
+    session = Session(episodes=3, test_episodes=0, log=False)
+    before = len(ticks)
+    session.run()
+    during = len(ticks) - before
+    stop.set()
+    thread.join()
+    # Holding the GIL, the thread could tick at most once (a switch before the call).
+    assert during >= 2
+
+
+def test_experiment_runs_every_seed_in_order():
+    runs = iil.teach.experiment(episodes=2, test_episodes=0, seeds=3, jobs=2, log=False)
+    names = [r.name for r in runs]
+    assert names == [f"CartPole-v0-d-coach-action_corrector-oracle-s{s}" for s in range(3)]
+    single = iil.teach.run(episodes=2, test_episodes=0, seed=2, log=False)
+    assert runs[2].training == single.training
