@@ -76,7 +76,9 @@ pub fn to_action(spec: &EnvSpec, value: &Bound<'_, PyAny>) -> Result<Action, Err
             .extract::<usize>()
             .map(Action::Discrete)
             .map_err(|_| unreadable()),
-        _ => continuous(value).ok_or_else(unreadable).map(Action::Continuous),
+        _ => continuous(value)
+            .ok_or_else(unreadable)
+            .map(Action::Continuous),
     }
 }
 

@@ -38,7 +38,8 @@ pub fn info_dict<'py>(
 ) -> Result<Bound<'py, PyDict>, Error> {
     let dict = PyDict::new(py);
     for (key, value) in info {
-        dict.set_item(key, value).map_err(crate::convert::py_value)?;
+        dict.set_item(key, value)
+            .map_err(crate::convert::py_value)?;
     }
     Ok(dict)
 }

@@ -95,7 +95,9 @@ impl PyTeacher {
         let discrete = matches!(spec.action_space, Space::Discrete { .. });
         if discrete && self.algorithm == AlgorithmName::DCoach {
             if let Ok(action) = answer.extract::<usize>() {
-                return Ok(Some(Feedback::Action(ActionCorrection::Discrete { action })));
+                return Ok(Some(Feedback::Action(ActionCorrection::Discrete {
+                    action,
+                })));
             }
         }
         let h: Vec<Option<f32>> = match continuous(&answer) {

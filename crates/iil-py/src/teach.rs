@@ -5,8 +5,8 @@
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use iil_teach::run_config::{ResolvedRun, RunConfig};
 use iil_teach::session::{RunError, Session};
@@ -42,11 +42,13 @@ impl PyRunConfig {
             return Ok(PyRunConfig { inner: base });
         };
         let mut value = serde_json::to_value(&base).map_err(|e| Error::Value(e.to_string()))?;
-        if let (Some(map), serde_json::Value::Object(o)) = (value.as_object_mut(), to_json(overrides.as_any())?) {
+        if let (Some(map), serde_json::Value::Object(o)) =
+            (value.as_object_mut(), to_json(overrides.as_any())?)
+        {
             map.extend(o);
         }
-        let inner = serde_json::from_value(value)
-            .map_err(|e| Error::Value(format!("run config: {e}")))?;
+        let inner =
+            serde_json::from_value(value).map_err(|e| Error::Value(format!("run config: {e}")))?;
         Ok(PyRunConfig { inner })
     }
 
@@ -127,10 +129,11 @@ impl PySession {
         py: Python<'_>,
         f: impl FnOnce(&mut Session<LogOut>) -> Result<T, RunError> + Send,
     ) -> PyResult<T> {
-        let mut guard = self
-            .inner
-            .try_lock()
-            .map_err(|_| Error::State("the session is busy: a teacher may not call back into its own session".into()))?;
+        let mut guard = self.inner.try_lock().map_err(|_| {
+            Error::State(
+                "the session is busy: a teacher may not call back into its own session".into(),
+            )
+        })?;
         let session = guard
             .as_mut()
             .ok_or_else(|| Error::State("the session is finished".into()))?;
@@ -164,8 +167,13 @@ impl PySession {
 
     /// The resolved run (a dict).
     fn run_config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let guard = self.inner.try_lock().map_err(|_| Error::State("the session is busy".into()))?;
-        let session = guard.as_ref().ok_or_else(|| Error::State("the session is finished".into()))?;
+        let guard = self
+            .inner
+            .try_lock()
+            .map_err(|_| Error::State("the session is busy".into()))?;
+        let session = guard
+            .as_ref()
+            .ok_or_else(|| Error::State("the session is finished".into()))?;
         from_json(py, &json_text(session.run_config())?)
     }
 

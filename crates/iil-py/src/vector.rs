@@ -144,11 +144,7 @@ impl PyVecEnv {
         rows.iter().map(|row| to_action(spec, row)).collect()
     }
 
-    fn batch_to_py<'py>(
-        &self,
-        py: Python<'py>,
-        batch: Batch,
-    ) -> Result<Bound<'py, PyAny>, Error> {
+    fn batch_to_py<'py>(&self, py: Python<'py>, batch: Batch) -> Result<Bound<'py, PyAny>, Error> {
         let shape = batch_shape(&self.spec().observation_space, self.envs.len());
         let obs = batch.obs.to_py(py, &shape);
         let n = [self.envs.len()];
@@ -314,7 +310,10 @@ impl PyVecEnv {
         let images: Vec<_> = self.envs.iter_mut().map(|e| e.render()).collect();
         images
             .into_iter()
-            .map(|i| i.map(|image| crate::convert::image_to_py(py, &image)).transpose())
+            .map(|i| {
+                i.map(|image| crate::convert::image_to_py(py, &image))
+                    .transpose()
+            })
             .collect::<Result<Option<Vec<_>>, _>>()
     }
 

@@ -7,8 +7,8 @@ keyword arguments with the keys of ``RunConfig`` (``env``, ``env_options``, ``al
 
 >>> import iil.teach
 >>> summary = iil.teach.run(episodes=10, test_episodes=0, log=False)   # D-COACH, oracle
->>> summary.solved_at
-3
+>>> summary.solved_at   # the first training episode whose evaluation reached 195
+6
 
 A teacher written in Python is a callable ``teacher(obs, proposed, episode, step)``, called
 at every step of a taught episode (``episode`` counts training episodes from 0, ``step`` the
