@@ -102,6 +102,32 @@ def test_an_intervening_python_teacher_drives_hg_dagger():
     assert all(r.feedback_rate > 0.0 and r.episode_return >= 195.0 for r in summary.training)
 
 
+def test_h_lists_are_state_corrections_for_tips_and_action_corrections_for_d_coach():
+    seen = []
+
+    def state_teacher(obs, proposed, episode, step):
+        # φ of CartPole is the pole tip's velocity: ask it to move where the pole leans.
+        return [1.0 if obs[2] > 0 else -1.0] if step % 2 == 0 else [None]
+
+    tips = iil.teach.run(
+        algorithm={"name": "tips"}, episodes=2, test_episodes=0, teacher=state_teacher, log=False
+    )
+    assert tips.pretraining_steps > 0
+    # Feedback at the even steps only: [None] corrects nothing and is no feedback.
+    for r in tips.training:
+        assert r.feedback_rate == ((r.length + 1) // 2) / r.length and r.policy_updates > 0
+
+    def action_teacher(obs, proposed, episode, step):
+        seen.append(proposed)
+        return np.array([1.0, 0.0], dtype=np.float32)
+
+    reacher = iil.teach.run(
+        env="Reacher-v5", episodes=1, test_episodes=0, teacher=action_teacher, log=False
+    )
+    assert reacher.training[0].feedback_rate == 1.0
+    assert all(p.dtype == np.float32 and p.shape == (2,) for p in seen)
+
+
 def test_a_teachers_exception_reaches_the_caller():
     def teacher(obs, proposed, episode, step):
         if step == 5:

@@ -39,8 +39,8 @@ pub type Failure = Arc<Mutex<Option<PyErr>>>;
 
 /// `callback(obs, proposed, episode, step)` answering None, a correction h (a sequence of
 /// floats: in action space for D-COACH, in state space for TIPS, 0 or None leaving a
-/// component alone), an int (D-COACH in a discrete action space: the corrected action) or an
-/// [`PyIntervention`].
+/// component alone; one that corrects nothing is no feedback), an int (D-COACH in a
+/// discrete action space: the corrected action) or a [`PyIntervention`].
 pub struct PyTeacher {
     callback: Py<PyAny>,
     kind: TeacherKind,
@@ -110,6 +110,10 @@ impl PyTeacher {
                 ))
             })?,
         };
+        if h.iter().all(Option::is_none) {
+            // h = 0 everywhere corrects nothing: no feedback, as COACH defines h = 0.
+            return Ok(None);
+        }
         Ok(Some(match self.algorithm {
             AlgorithmName::Tips => Feedback::State(h),
             _ => Feedback::Action(ActionCorrection::Shift {
