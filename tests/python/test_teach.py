@@ -58,6 +58,19 @@ def test_scripted_session_phase_by_phase_and_its_log(tmp_path):
         session.train_episode()
 
 
+def test_phases_by_hand_equal_run_and_pretraining_runs_once():
+    tips = {"algorithm": {"name": "tips"}, "episodes": 2, "test_episodes": 1, "log": False}
+    whole = iil.teach.run(**tips)
+    session = Session(**tips)
+    records = [session.train_episode(), session.train_episode()]  # pre-trains first
+    session.pretrain()  # already done: nothing more
+    session.test_episode()
+    by_hand = session.finish()
+    assert by_hand.training == records == whole.training
+    assert by_hand.test_returns == whole.test_returns
+    assert by_hand.pretraining_steps == whole.pretraining_steps > 0
+
+
 def test_run_matches_the_rust_cli_defaults_for_a_seed():
     """The same config taught twice gives the same records: the loop is deterministic."""
     a = iil.teach.run(episodes=4, test_episodes=0, seed=1, log=False)

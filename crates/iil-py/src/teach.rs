@@ -115,10 +115,27 @@ fn start(
     })
 }
 
+/// A session and whether its pre-training has run.
+struct Running {
+    session: Session<LogOut>,
+    pretrained: bool,
+}
+
+impl Running {
+    /// The session, pre-trained (once) so that a taught or test episode may start.
+    fn ready(&mut self) -> Result<&mut Session<LogOut>, RunError> {
+        if !self.pretrained {
+            self.session.pretrain()?;
+            self.pretrained = true;
+        }
+        Ok(&mut self.session)
+    }
+}
+
 /// One teaching run in progress, phase by phase, without the GIL while Rust works.
 #[pyclass(name = "Session", module = "iil._iil")]
 pub struct PySession {
-    inner: Mutex<Option<Session<LogOut>>>,
+    inner: Mutex<Option<Running>>,
     failure: Failure,
 }
 
@@ -127,17 +144,17 @@ impl PySession {
     fn with<T: Send>(
         &self,
         py: Python<'_>,
-        f: impl FnOnce(&mut Session<LogOut>) -> Result<T, RunError> + Send,
+        f: impl FnOnce(&mut Running) -> Result<T, RunError> + Send,
     ) -> PyResult<T> {
         let mut guard = self.inner.try_lock().map_err(|_| {
             Error::State(
                 "the session is busy: a teacher may not call back into its own session".into(),
             )
         })?;
-        let session = guard
+        let running = guard
             .as_mut()
             .ok_or_else(|| Error::State("the session is finished".into()))?;
-        let result = py.detach(|| f(session));
+        let result = py.detach(|| f(running));
         result.map_err(|e| self.raised(e))
     }
 
@@ -160,7 +177,10 @@ impl PySession {
         let failure = Failure::default();
         let session = start(&config.inner, teacher, log, &failure)?;
         Ok(PySession {
-            inner: Mutex::new(Some(session)),
+            inner: Mutex::new(Some(Running {
+                session,
+                pretrained: false,
+            })),
             failure,
         })
     }
@@ -171,37 +191,37 @@ impl PySession {
             .inner
             .try_lock()
             .map_err(|_| Error::State("the session is busy".into()))?;
-        let session = guard
+        let running = guard
             .as_ref()
             .ok_or_else(|| Error::State("the session is finished".into()))?;
-        from_json(py, &json_text(session.run_config())?)
+        from_json(py, &json_text(running.session.run_config())?)
     }
 
-    /// The random-policy pre-training (TIPS; nothing for the others).
+    /// The random-policy pre-training (TIPS; nothing for the others). Runs once; the first
+    /// taught or test episode runs it if it has not run.
     fn pretrain(&self, py: Python<'_>) -> PyResult<()> {
-        self.with(py, |s| s.pretrain().map(|_| ()))
+        self.with(py, |r| r.ready().map(|_| ()))
     }
 
     /// One taught episode and its evaluation: the training record as JSON.
     fn train_episode(&self, py: Python<'_>) -> PyResult<String> {
-        let record = self.with(py, |s| s.train_episode())?;
+        let record = self.with(py, |r| r.ready()?.train_episode())?;
         Ok(json_text(&record)?)
     }
 
     /// One test episode (frozen policy): its summary as JSON.
     fn test_episode(&self, py: Python<'_>) -> PyResult<String> {
-        let summary = self.with(py, |s| s.test_episode())?;
+        let summary = self.with(py, |r| r.ready()?.test_episode())?;
         Ok(json_text(&summary)?)
     }
 
-    /// The whole protocol from where the session is: the rest of the training episodes, the
-    /// test phase; closes the log and returns the run's summary as JSON.
+    /// The whole protocol from where the session is: the pre-training if it has not run, the
+    /// rest of the training episodes, the test phase; closes the log and returns the run's
+    /// summary as JSON.
     fn run(&self, py: Python<'_>) -> PyResult<String> {
-        let summary = self.with(py, |s| {
+        self.with(py, |r| {
+            let s = r.ready()?;
             let run = s.run_config().clone();
-            if s.summary().training.is_empty() {
-                s.pretrain()?;
-            }
             for _ in s.summary().training.len()..run.episodes {
                 s.train_episode()?;
             }
@@ -209,20 +229,21 @@ impl PySession {
                 s.test_episode()?;
             }
             Ok(())
-        });
-        summary?;
+        })?;
         self.finish(py)
     }
 
     /// Attaches the agent's final state, closes the log: the run's summary as JSON.
     fn finish(&self, py: Python<'_>) -> PyResult<String> {
-        let session = self
+        let running = self
             .inner
             .try_lock()
             .map_err(|_| Error::State("the session is busy".into()))?
             .take()
             .ok_or_else(|| Error::State("the session is finished".into()))?;
-        let (summary, _) = py.detach(|| session.finish()).map_err(|e| self.raised(e))?;
+        let (summary, _) = py
+            .detach(|| running.session.finish())
+            .map_err(|e| self.raised(e))?;
         Ok(json_text(&summary)?)
     }
 }

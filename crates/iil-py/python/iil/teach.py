@@ -150,8 +150,8 @@ def make_config(config: ConfigLike = None, **overrides: Any) -> RunConfig:
 
 
 class Session:
-    """One run in progress, phase by phase: ``pretrain()``, ``train_episode()`` per taught
-    episode, ``test_episode()``, ``finish()``; or ``run()`` for the rest of the protocol.
+    """One run in progress, phase by phase: ``pretrain()`` (optional), ``train_episode()``
+    per taught episode, ``test_episode()``, ``finish()``; or ``run()`` for the rest.
     ``teacher`` (a callable) replaces the run's scripted teacher; ``log=False`` writes no
     MCAP file."""
 
@@ -172,7 +172,8 @@ class Session:
         return self._session.run_config()
 
     def pretrain(self) -> None:
-        """The random-policy pre-training of TIPS (nothing for the other algorithms)."""
+        """The random-policy pre-training of TIPS (nothing for the other algorithms). It runs
+        once: the first taught or test episode runs it if it has not run."""
         self._session.pretrain()
 
     def train_episode(self) -> TrainingRecord:
