@@ -1,5 +1,5 @@
 //! The `Env` contract, checked for every registered env: determinism, seeding, snapshots,
-//! refusal of bad input, observations inside their space, a consistent spec.
+//! refusal of bad input, observations inside their space, a consistent spec, pictures.
 
 use iil_envs::{Action, Env, EnvError, Observation, Options, REGISTRY, Space, Step, sample_action};
 use proptest::prelude::*;
@@ -206,6 +206,27 @@ fn no_episode_outlasts_its_limit() {
         let limit = env.spec().max_episode_steps;
         if !(0..limit).any(|_| env.step(&env.expert()).unwrap().done()) {
             panic!("{}: no end after {limit} steps", r.id);
+        }
+    }
+}
+
+#[test]
+fn render_draws_the_image_observation_or_nothing() {
+    for r in REGISTRY {
+        let mut env = make(r.id);
+        let obs = env.reset(Some(1), None).unwrap();
+        match (env.render(), obs) {
+            (Some(frame), Observation::Image(image)) => assert_eq!(frame, image, "{}", r.id),
+            (None, Observation::Vector(_)) => {}
+            (frame, obs) => panic!(
+                "{}: render {:?} for a {} observation",
+                r.id,
+                frame.map(|f| (f.height, f.width)),
+                match obs {
+                    Observation::Vector(_) => "vector",
+                    Observation::Image(_) => "image",
+                }
+            ),
         }
     }
 }

@@ -93,12 +93,13 @@ impl PyTeacher {
             )));
         }
         let discrete = matches!(spec.action_space, Space::Discrete { .. });
-        if discrete && self.algorithm == AlgorithmName::DCoach {
-            if let Ok(action) = answer.extract::<usize>() {
-                return Ok(Some(Feedback::Action(ActionCorrection::Discrete {
-                    action,
-                })));
-            }
+        if discrete
+            && self.algorithm == AlgorithmName::DCoach
+            && let Ok(action) = answer.extract::<usize>()
+        {
+            return Ok(Some(Feedback::Action(ActionCorrection::Discrete {
+                action,
+            })));
         }
         let h: Vec<Option<f32>> = match continuous(&answer) {
             Some(h) => h.into_iter().map(|x| (x != 0.0).then_some(x)).collect(),
