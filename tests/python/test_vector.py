@@ -69,6 +69,16 @@ def test_seeds_may_be_a_list_and_bad_input_names_the_problem():
         iil.make_vec("CartPole-v0", 0)
 
 
+def test_a_bad_action_steps_no_env():
+    envs = iil.make_vec("CartPole-v0", 2)
+    twin = iil.make_vec("CartPole-v0", 2)
+    envs.reset(seed=0)
+    twin.reset(seed=0)
+    with pytest.raises(ValueError, match="index out of range"):
+        envs.step(np.array([1, 7]))
+    assert envs.step(np.array([0, 1]))[0].tobytes() == twin.step(np.array([0, 1]))[0].tobytes()
+
+
 def test_image_batches_are_uint8():
     envs = gymnasium.make_vec("iil/KukaReach-v0", num_envs=2, width=16, height=16)
     obs, _ = envs.reset(seed=0)

@@ -109,9 +109,20 @@ impl PyVecEnv {
         self.envs[0].spec()
     }
 
+    /// The actions of every env from a batch, each checked against the action space before
+    /// any env steps (a bad one leaves every env as it was).
+    fn actions(&self, value: &Bound<'_, PyAny>) -> Result<Vec<Action>, Error> {
+        let actions = self.read_actions(value)?;
+        let spec = self.spec();
+        for action in &actions {
+            spec.action_space.check_action(spec.id, action)?;
+        }
+        Ok(actions)
+    }
+
     /// The actions of every env from a batch: an integer array (Discrete) or a 2-d float
     /// array / sequence of rows (Box).
-    fn actions(&self, value: &Bound<'_, PyAny>) -> Result<Vec<Action>, Error> {
+    fn read_actions(&self, value: &Bound<'_, PyAny>) -> Result<Vec<Action>, Error> {
         let spec = self.spec();
         let n = self.envs.len();
         let bad = || {
