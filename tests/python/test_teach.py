@@ -33,6 +33,12 @@ def test_config_mirrors_run_config_and_names_bad_keys():
         iil.teach.make_config(algorithm={"name": "tips"}, teacher={"kind": "action_corrector"}).resolve()
 
 
+def test_a_teacher_dict_is_the_scripted_teachers_table():
+    session = Session(teacher={"preset": "person", "person": {"delay": 3}}, log=False)
+    assert session.run_config["teacher"]["preset"] == "person"
+    assert session.run_config["person"]["delay"] == 3
+
+
 def test_a_toml_file_with_overrides():
     path = ROOT / "data" / "experiments" / "cartpole_tips.toml"
     c = iil.teach.make_config(path, episodes=2)

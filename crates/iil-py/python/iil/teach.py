@@ -3,7 +3,8 @@
 A run is configured as ``iil-teach run`` is: a TOML file (``data/experiments/*.toml``) and/or
 keyword arguments with the keys of ``RunConfig`` (``env``, ``env_options``, ``algorithm``,
 ``teacher``, ``episodes``, ``eval_episodes``, ``test_episodes``, ``credit_delay``, ``seed``,
-``out_dir``, ``name``); a keyword replaces the file's key as a whole.
+``out_dir``, ``name``); a keyword replaces the file's key as a whole. ``teacher=`` takes the
+``[teacher]`` table as a dict, or a Python teacher (a callable, below).
 
 >>> import iil.teach
 >>> summary = iil.teach.run(episodes=10, test_episodes=0, log=False)   # D-COACH, oracle
@@ -152,17 +153,20 @@ def make_config(config: ConfigLike = None, **overrides: Any) -> RunConfig:
 class Session:
     """One run in progress, phase by phase: ``pretrain()`` (optional), ``train_episode()``
     per taught episode, ``test_episode()``, ``finish()``; or ``run()`` for the rest.
-    ``teacher`` (a callable) replaces the run's scripted teacher; ``log=False`` writes no
-    MCAP file."""
+    ``teacher`` is a callable replacing the run's scripted teacher, or a dict: the config's
+    ``[teacher]`` table of the scripted one; ``log=False`` writes no MCAP file."""
 
     def __init__(
         self,
         config: ConfigLike = None,
         *,
-        teacher: Teacher | None = None,
+        teacher: Teacher | Mapping[str, Any] | None = None,
         log: bool = True,
         **overrides: Any,
     ) -> None:
+        if isinstance(teacher, Mapping):
+            # The config's `[teacher]` table (kind, preset, person, ...), not a callable.
+            overrides["teacher"], teacher = teacher, None
         self._log = log
         self._session = _iil.Session(make_config(config, **overrides), teacher, log)
 
@@ -197,7 +201,7 @@ class Session:
 def run(
     config: ConfigLike = None,
     *,
-    teacher: Teacher | None = None,
+    teacher: Teacher | Mapping[str, Any] | None = None,
     log: bool = True,
     **overrides: Any,
 ) -> RunSummary:
