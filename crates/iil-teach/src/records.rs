@@ -103,6 +103,17 @@ pub struct Transition {
     /// The desired features s_des the feedback produced, per feature of φ (state-space
     /// algorithms; `null` for a feature the correction left alone).
     pub desired_state: Option<Vec<Option<f32>>>,
+    /// The steps of this episode the feedback's label was learned at, oldest first: this step
+    /// without a credit delay, t − d (or the episode's first step) with one, the window's steps
+    /// with a credit window (`session::CreditKernel`); `None` without feedback. Each credited
+    /// step is labelled from its own observation and proposed action; `label` is the one
+    /// executed now.
+    #[serde(default)]
+    pub credited_steps: Option<Vec<u64>>,
+    /// The env's expert action at this step (training episodes; `None` in the other phases):
+    /// the reference of the teacher-delay estimate (`log::delay`).
+    #[serde(default)]
+    pub expert: Option<Action>,
     /// The action the env was stepped with (the proposed one unless a teacher intervened).
     pub executed: Action,
     /// The reward of the step.

@@ -14,6 +14,10 @@
 //! preset = "oracle"           # oracle | person
 //! person = { error_rate = 0.2 }
 //! ```
+//!
+//! Late feedback (`algorithms.md`): `credit_delay = 10` learns each correction at the step
+//! 10 steps before it arrived; `credit_window = 2` and `credit_kernel = "triangular"` spread
+//! it over the 5 steps around that one (`session::CreditKernel`).
 
 use std::path::{Path, PathBuf};
 
@@ -22,6 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::algorithm::{AlgorithmConfig, AlgorithmName};
 use crate::person::PersonModel;
+use crate::session::CreditKernel;
 use crate::teacher::{TeacherConfig, TeacherKind};
 
 /// A configuration value that is wrong; the message names its key.
@@ -96,6 +101,11 @@ pub struct RunConfig {
     /// Late-feedback credit: learn a correction at the step this many steps before it arrived
     /// (0: the thesis' behaviour; `algorithms.md`, "Late feedback").
     pub credit_delay: usize,
+    /// Late-feedback credit window: also learn the correction at the steps up to this many
+    /// steps either side of the credited one (0: that step only).
+    pub credit_window: usize,
+    /// How the credit window weights its steps (`uniform` or `triangular`).
+    pub credit_kernel: CreditKernel,
     /// The run's seed (agent, env, person).
     pub seed: u64,
     /// The directory of the run's log, `<out_dir>/<name>.mcap`.
@@ -114,6 +124,8 @@ impl Default for RunConfig {
             eval_episodes: 9,
             test_episodes: 100,
             credit_delay: 0,
+            credit_window: 0,
+            credit_kernel: CreditKernel::Uniform,
             seed: 0,
             out_dir: PathBuf::from("runs"),
         }
@@ -145,6 +157,10 @@ pub struct ResolvedRun {
     pub test_episodes: usize,
     /// Late-feedback credit, in steps.
     pub credit_delay: usize,
+    /// The half-width of the credit window, in steps.
+    pub credit_window: usize,
+    /// The credit window's kernel.
+    pub credit_kernel: CreditKernel,
     /// The seed.
     pub seed: u64,
     /// The log's path.
@@ -174,8 +190,23 @@ impl RunConfig {
 
     /// Fills in the defaults (preset, teacher kind, name) and checks every value.
     pub fn resolve(&self) -> Result<ResolvedRun, ConfigError> {
-        iil_envs::make(&self.env, &self.env_options)
+        let env = iil_envs::make(&self.env, &self.env_options)
             .map_err(|e| ConfigError::new("env", e.to_string()))?;
+        let limit = env.spec().max_episode_steps;
+        for (key, value) in [
+            ("credit_delay", self.credit_delay),
+            ("credit_window", self.credit_window),
+        ] {
+            if value >= limit {
+                return Err(ConfigError::new(
+                    key,
+                    format!(
+                        "{value} steps is not shorter than {}'s episodes ({limit} steps)",
+                        self.env
+                    ),
+                ));
+            }
+        }
         let algorithm =
             AlgorithmConfig::resolve(self.algorithm.name, &self.env, &self.algorithm.config)?;
         let allowed = self.algorithm.name.teachers();
@@ -234,6 +265,8 @@ impl RunConfig {
             eval_episodes: self.eval_episodes,
             test_episodes: self.test_episodes,
             credit_delay: self.credit_delay,
+            credit_window: self.credit_window,
+            credit_kernel: self.credit_kernel,
             seed: self.seed,
         })
     }
@@ -285,6 +318,34 @@ mod tests {
             .resolve()
             .unwrap_err();
         assert!(e.key == "env" && e.reason.contains("Pong-v5"), "{e}");
+    }
+
+    #[test]
+    fn the_credit_keys_parse_and_are_checked() {
+        let c = RunConfig::from_toml(
+            "credit_delay = 10\ncredit_window = 2\ncredit_kernel = \"triangular\"",
+        )
+        .unwrap()
+        .resolve()
+        .unwrap();
+        assert_eq!(
+            (c.credit_delay, c.credit_window, c.credit_kernel),
+            (10, 2, CreditKernel::Triangular)
+        );
+        let e = RunConfig::from_toml("credit_kernel = \"gaussian\"").unwrap_err();
+        assert!(
+            e.to_string().contains("credit_kernel") && e.to_string().contains("gaussian"),
+            "{e}"
+        );
+        let e = RunConfig::from_toml("credit_window = -1").unwrap_err();
+        assert!(e.to_string().contains("-1"), "{e}");
+        for key in ["credit_delay", "credit_window"] {
+            let e = RunConfig::from_toml(&format!("{key} = 200"))
+                .unwrap()
+                .resolve()
+                .unwrap_err();
+            assert!(e.key == key && e.reason.contains("200"), "{e}");
+        }
     }
 
     #[test]

@@ -8,7 +8,7 @@ use clap::Args;
 use iil_teach::algorithm::AlgorithmName;
 use iil_teach::person::Preset;
 use iil_teach::run_config::{RunConfig, preset_name};
-use iil_teach::session::RunSummary;
+use iil_teach::session::{CreditKernel, RunSummary};
 use iil_teach::teacher::TeacherKind;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -46,6 +46,14 @@ pub struct RunArgs {
     /// arrived (default 0; the `person` preset reacts 10 steps late).
     #[arg(long, value_name = "STEPS")]
     pub credit_delay: Option<usize>,
+    /// Late-feedback credit window: also learn each correction at the steps up to this many
+    /// steps either side of the credited one (default 0).
+    #[arg(long, value_name = "STEPS")]
+    pub credit_window: Option<usize>,
+    /// How the credit window weights its steps: uniform (each learned once) or triangular
+    /// (the centre w + 1 times, one fewer per step away; default uniform).
+    #[arg(long, value_parser = parse_kernel)]
+    pub credit_kernel: Option<CreditKernel>,
     /// The run's seed (default 0).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -70,6 +78,10 @@ fn parse_teacher(s: &str) -> Result<TeacherKind, String> {
         .into_iter()
         .find(|k| k.name() == s)
         .ok_or_else(|| format!("unknown teacher {s:?}; one of {}", names.join(", ")))
+}
+
+fn parse_kernel(s: &str) -> Result<CreditKernel, String> {
+    CreditKernel::try_from(s.to_string())
 }
 
 fn parse_preset(s: &str) -> Result<Preset, String> {
@@ -110,6 +122,8 @@ impl RunArgs {
         c.test_episodes = self.test_episodes.unwrap_or(c.test_episodes);
         c.seed = self.seed.unwrap_or(c.seed);
         c.credit_delay = self.credit_delay.unwrap_or(c.credit_delay);
+        c.credit_window = self.credit_window.unwrap_or(c.credit_window);
+        c.credit_kernel = self.credit_kernel.unwrap_or(c.credit_kernel);
         if let Some(out) = &self.out {
             c.out_dir.clone_from(out);
         }

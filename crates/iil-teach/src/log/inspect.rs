@@ -1,5 +1,6 @@
-//! A summary of a log: runs, episodes, evaluations, feedback, per-channel message counts.
-//! Works on a file without footer too (it reads linearly, see [`scan`]).
+//! A summary of a log: runs, episodes, evaluations, feedback, per-channel message counts, and
+//! the teacher's estimated reaction delay ([`super::delay`]). Works on a file without footer
+//! too (it reads linearly, see [`scan`]).
 
 use std::{
     collections::BTreeMap,
@@ -12,8 +13,11 @@ use std::{
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+use super::delay::{DelayEstimate, TaughtEpisodes};
+use super::final_agent::{final_agent, policy_action};
 use super::{CONFIG_METADATA, Item, LogError, Topic, scan};
 use crate::records::{EpisodeSummary, EvaluationSummary, FeedbackEvent, Phase, Transition};
+use crate::session::AGENT_ATTACHMENT;
 
 /// Figures of one run in a log.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -36,6 +40,11 @@ pub struct RunStats {
     pub best_evaluation_mean: Option<f64>,
     /// The first training episode (counted from 1) whose evaluation was solved.
     pub solved_at: Option<u64>,
+    /// The teacher's reaction delay estimated from the action corrections, against the
+    /// logged expert actions and against the final policy (`log::delay`).
+    pub delay_estimates: Vec<DelayEstimate>,
+    /// Why an estimate is missing (no corrections, no expert actions, no agent attachment).
+    pub delay_notes: Vec<String>,
 }
 
 /// The summary of a log file.
@@ -70,13 +79,13 @@ pub fn inspect(path: &Path) -> Result<Inspection, LogError> {
 /// Inspects a log read from `input`.
 pub fn inspect_reader(input: impl Read) -> Result<Inspection, LogError> {
     let mut out = Inspection::default();
-    let mut rates: BTreeMap<String, (f64, u64)> = BTreeMap::new();
+    let mut seen = Seen::default();
     let end = scan(input, |item| {
         match item {
             Item::Message(m) => {
                 *out.channels.entry(m.channel.topic.clone()).or_default() += 1;
                 if let Some(topic) = Topic::from_name(&m.channel.topic) {
-                    out.record(topic, &m.data, &mut rates);
+                    out.record(topic, &m.data, &mut seen);
                 }
             }
             Item::Metadata(m) => {
@@ -84,32 +93,99 @@ pub fn inspect_reader(input: impl Read) -> Result<Inspection, LogError> {
                     && let Some(run) = m.metadata.get("run")
                 {
                     out.runs.entry(run.clone()).or_default();
+                    if let Some(config) = m.metadata.get("config") {
+                        seen.configs.insert(run.clone(), config.clone());
+                    }
                 }
                 out.metadata.push(m.name);
             }
-            Item::Attachment(a) => out.attachments.push((a.name, a.data.len())),
+            Item::Attachment(a) => {
+                out.attachments.push((a.name.clone(), a.data.len()));
+                if a.name == AGENT_ATTACHMENT {
+                    seen.agent = Some(a.data.into_owned());
+                }
+            }
             Item::ChunkEnd => {}
         }
         Ok(())
     })?;
-    for (run, (sum, n)) in rates {
+    for (run, (sum, n)) in std::mem::take(&mut seen.rates) {
         out.runs.entry(run).or_default().train_feedback_rate = Some(sum / n as f64);
     }
+    seen.estimate_delays(&mut out.runs);
     out.complete = end.complete;
     out.stopped = end.stopped;
     out.chunks = end.chunks;
     Ok(out)
 }
 
+/// What the summary gathers besides its counts.
+#[derive(Default)]
+struct Seen {
+    /// (sum, count) of the training episodes' feedback rates per run.
+    rates: BTreeMap<String, (f64, u64)>,
+    /// The training steps per run.
+    taught: BTreeMap<String, TaughtEpisodes>,
+    /// The `iil.config` record per run.
+    configs: BTreeMap<String, String>,
+    /// The last agent attachment.
+    agent: Option<Vec<u8>>,
+}
+
+impl Seen {
+    /// Each run's delay estimates against the expert and against the final policy (the agent
+    /// attachment, when the log holds one run).
+    fn estimate_delays(self, runs: &mut BTreeMap<String, RunStats>) {
+        let single = self.configs.len() == 1;
+        for (name, taught) in &self.taught {
+            let stats = runs.entry(name.clone()).or_default();
+            if !taught.has_corrections() {
+                stats
+                    .delay_notes
+                    .push("no action corrections to estimate a delay from".into());
+                continue;
+            }
+            match taught.against_expert() {
+                Some(e) => stats.delay_estimates.push(e),
+                None => stats
+                    .delay_notes
+                    .push("expert: the training steps do not all record the expert's action, or too few corrections".into()),
+            }
+            let policy = match (self.configs.get(name), &self.agent) {
+                (Some(config), Some(state)) if single => {
+                    final_agent(config, state).and_then(|mut agent| {
+                        taught
+                            .against_policy(|obs| policy_action(agent.as_mut(), obs))
+                            .map_err(|e| e.to_string())
+                    })
+                }
+                _ => Err(format!(
+                    "no iil.config record and {AGENT_ATTACHMENT} attachment of this run alone"
+                )),
+            };
+            match policy {
+                Ok(Some(e)) => stats.delay_estimates.push(e),
+                Ok(None) => stats
+                    .delay_notes
+                    .push("final policy: image observations or too few corrections".into()),
+                Err(e) => stats.delay_notes.push(format!("final policy: {e}")),
+            }
+        }
+    }
+}
+
 impl Inspection {
-    fn record(&mut self, topic: Topic, data: &[u8], rates: &mut BTreeMap<String, (f64, u64)>) {
+    fn record(&mut self, topic: Topic, data: &[u8], seen: &mut Seen) {
         match topic {
             Topic::Transition => {
                 if let Some(t) = self.parse::<Transition>(data) {
-                    let run = self.runs.entry(t.run).or_default();
+                    let run = self.runs.entry(t.run.clone()).or_default();
                     *run.steps.entry(t.phase).or_default() += 1;
                     if t.feedback.is_some() {
                         *run.steps_with_feedback.entry(t.phase).or_default() += 1;
+                    }
+                    if t.phase == Phase::Train {
+                        seen.taught.entry(t.run.clone()).or_default().push(t);
                     }
                 }
             }
@@ -121,7 +197,7 @@ impl Inspection {
             Topic::Episode => {
                 if let Some(s) = self.parse::<EpisodeSummary>(data) {
                     if s.phase == Phase::Train {
-                        let rate = rates.entry(s.run.clone()).or_default();
+                        let rate = seen.rates.entry(s.run.clone()).or_default();
                         *rate = (rate.0 + s.feedback_rate, rate.1 + 1);
                     }
                     let run = self.runs.entry(s.run).or_default();
@@ -220,6 +296,20 @@ impl fmt::Display for Inspection {
                 opt(run.best_evaluation_mean),
                 run.solved_at.map_or("-".into(), |e| format!("episode {e}"))
             )?;
+            for e in &run.delay_estimates {
+                writeln!(
+                    f,
+                    "  teacher delay:  {} steps against {} (agreement {:.2}, {} at lag 0; {} corrections)",
+                    e.lag,
+                    e.reference.describe(),
+                    e.agreement,
+                    opt(e.agreement_at_zero),
+                    e.corrections
+                )?;
+            }
+            for note in &run.delay_notes {
+                writeln!(f, "  teacher delay:  not estimated ({note})")?;
+            }
         }
         if let Some(e) = &self.first_unreadable {
             writeln!(f, "unreadable:   {} messages (first: {e})", self.unreadable)?;

@@ -5,7 +5,8 @@
 //!   `/iil/camera`, the `iil.config` metadata record and safetensors attachments, in zstd
 //!   chunks closed by a [`ChunkPolicy`].
 //! - [`scan`] reads any log linearly, a finished one or one whose writer died.
-//! - [`recover`] rebuilds a clean file from what [`scan`] can read; [`inspect`] summarises it.
+//! - [`recover`] rebuilds a clean file from what [`scan`] can read; [`inspect`] summarises it,
+//!   with the teacher's reaction delay estimated by [`delay`].
 //!
 //! ```
 //! use std::path::Path;
@@ -25,6 +26,8 @@
 //! ```
 
 mod chunks;
+pub mod delay;
+mod final_agent;
 mod image;
 mod inspect;
 mod recover;
@@ -35,6 +38,7 @@ mod writer;
 use std::path::{Path, PathBuf};
 
 pub use chunks::ChunkPolicy;
+pub use final_agent::{final_agent, policy_action};
 pub use image::{RawImage, Time, base64};
 pub use inspect::{Inspection, RunStats, inspect, inspect_reader};
 pub use recover::{Recovery, recover, recover_to};

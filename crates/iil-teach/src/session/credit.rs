@@ -1,22 +1,111 @@
 //! Late-feedback credit (`algorithms.md`, "Late feedback"): a correction that arrives at step t
-//! is about step t − d, so it is learned there; the executed label still acts now.
+//! is about step t − d, so it is labelled from and learned at that step (optionally at the
+//! steps of a window around it); the label of step t still acts now.
+//!
+//! The credited steps of a correction at step t, with delay d and window w, are
+//! c − w … c + w, where the centre c = max(t − d, first step of the episode), clipped to the
+//! episode (never before its first step, so never into the previous episode) and to the
+//! present (never after t). The kernel weights a step s by how many times its label is
+//! learned — each time the pair joins the algorithm's buffer and its immediate and batch
+//! updates run (`Agent::learn`):
+//!
+//! | kernel | learn calls at s |
+//! |---|---|
+//! | `uniform` | 1 |
+//! | `triangular` | w + 1 − abs(s − c) (the centre w + 1 times, the window's ends once) |
+//!
+//! With w = 0 both kernels learn the centre once.
 
 use std::collections::VecDeque;
+use std::fmt;
 
 use iil_core::Action;
+use serde::{Deserialize, Serialize};
 
-/// The last `delay + 1` (observation, proposed action) pairs of the episode.
+/// How a credit window weights its steps (see the module's table).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", try_from = "String")]
+pub enum CreditKernel {
+    /// Every step of the window learned once.
+    #[default]
+    Uniform,
+    /// The centre learned w + 1 times, one time fewer per step away from it.
+    Triangular,
+}
+
+impl CreditKernel {
+    /// Every kernel.
+    pub const ALL: [CreditKernel; 2] = [CreditKernel::Uniform, CreditKernel::Triangular];
+
+    /// The config / CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            CreditKernel::Uniform => "uniform",
+            CreditKernel::Triangular => "triangular",
+        }
+    }
+
+    /// How many times the step `offset` steps from the centre of a window of half-width
+    /// `window` is learned (0 outside the window).
+    pub fn learn_calls(self, offset: usize, window: usize) -> usize {
+        match (self, offset <= window) {
+            (_, false) => 0,
+            (CreditKernel::Uniform, true) => 1,
+            (CreditKernel::Triangular, true) => window + 1 - offset,
+        }
+    }
+}
+
+impl TryFrom<String> for CreditKernel {
+    type Error = String;
+
+    fn try_from(name: String) -> Result<Self, String> {
+        CreditKernel::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| {
+                format!("credit_kernel: unknown kernel {name:?}; one of uniform, triangular")
+            })
+    }
+}
+
+impl fmt::Display for CreditKernel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One step a correction is credited to: labelled from its observation and proposed action,
+/// learned `learn_calls` times.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Credited {
+    /// The step's index in the episode.
+    pub step: u64,
+    /// Its observation.
+    pub obs: Vec<f32>,
+    /// The action the agent proposed there.
+    pub proposed: Action,
+    /// The kernel's weight: how many times its label is learned.
+    pub learn_calls: usize,
+}
+
+/// The last `delay + window + 1` (step, observation, proposed action) of the episode.
 pub(super) struct CreditHistory {
     delay: usize,
-    past: VecDeque<(Vec<f32>, Action)>,
+    window: usize,
+    kernel: CreditKernel,
+    past: VecDeque<(u64, Vec<f32>, Action)>,
 }
 
 impl CreditHistory {
-    /// Credit `delay` steps back (0: the thesis' behaviour, nothing kept).
-    pub(super) fn new(delay: usize) -> Self {
+    /// Credit `delay` steps back over ± `window` steps weighted by `kernel` (0 and 0: the
+    /// thesis' behaviour, nothing kept).
+    pub(super) fn new(delay: usize, window: usize, kernel: CreditKernel) -> Self {
         CreditHistory {
             delay,
-            past: VecDeque::with_capacity(delay + 1),
+            window,
+            kernel,
+            past: VecDeque::with_capacity(delay + window + 1),
         }
     }
 
@@ -25,21 +114,48 @@ impl CreditHistory {
         self.past.clear();
     }
 
-    /// Notes the current step's observation and proposed action.
-    pub(super) fn push(&mut self, obs: &[f32], proposed: &Action) {
-        if self.delay == 0 {
-            return;
-        }
-        if self.past.len() > self.delay {
-            self.past.pop_front();
-        }
-        self.past.push_back((obs.to_vec(), proposed.clone()));
+    fn keeps_history(&self) -> bool {
+        self.delay + self.window > 0
     }
 
-    /// The step feedback given now is credited to: t − d, or the episode's first step when
-    /// fewer than d steps were taken; `None` with no delay (the current step).
-    pub(super) fn credited(&self) -> Option<(&[f32], &Action)> {
-        self.past.front().map(|(o, a)| (o.as_slice(), a))
+    /// Notes the current step (`step`, its index in the episode), its observation and proposed
+    /// action.
+    pub(super) fn push(&mut self, step: u64, obs: &[f32], proposed: &Action) {
+        if !self.keeps_history() {
+            return;
+        }
+        if self.past.len() > self.delay + self.window {
+            self.past.pop_front();
+        }
+        self.past.push_back((step, obs.to_vec(), proposed.clone()));
+    }
+
+    /// The steps a correction given at the last pushed step is credited to, oldest first;
+    /// `None` with no delay and no window (the current step, once).
+    pub(super) fn credited(&self) -> Option<Vec<Credited>> {
+        if !self.keeps_history() {
+            return None;
+        }
+        let (Some(&(first, ..)), Some(&(now, ..))) = (self.past.front(), self.past.back()) else {
+            return Some(Vec::new());
+        };
+        let centre = now.saturating_sub(self.delay as u64).max(first);
+        let w = self.window as u64;
+        let (lo, hi) = (centre.saturating_sub(w).max(first), (centre + w).min(now));
+        let credited = self
+            .past
+            .iter()
+            .filter(|(s, ..)| (lo..=hi).contains(s))
+            .map(|(s, obs, proposed)| Credited {
+                step: *s,
+                obs: obs.clone(),
+                proposed: proposed.clone(),
+                learn_calls: self
+                    .kernel
+                    .learn_calls(s.abs_diff(centre) as usize, self.window),
+            })
+            .collect();
+        Some(credited)
     }
 }
 
@@ -47,18 +163,63 @@ impl CreditHistory {
 mod tests {
     use super::*;
 
+    /// (step, learn calls) of a correction at the last of `steps` pushed steps.
+    fn credit(h: &mut CreditHistory, steps: u64) -> Vec<(u64, usize)> {
+        h.clear();
+        for t in 0..steps {
+            h.push(t, &[t as f32], &Action::Discrete(t as usize));
+        }
+        let credited = h.credited().unwrap();
+        for c in &credited {
+            assert_eq!(
+                (c.obs[0], &c.proposed),
+                (c.step as f32, &Action::Discrete(c.step as usize))
+            );
+        }
+        credited.iter().map(|c| (c.step, c.learn_calls)).collect()
+    }
+
     #[test]
-    fn credit_goes_d_steps_back() {
-        let mut h = CreditHistory::new(2);
-        for t in 0..5 {
-            h.push(&[t as f32], &Action::Discrete(t));
-            let want = t.saturating_sub(2);
-            assert_eq!(h.credited().unwrap().1, &Action::Discrete(want), "t = {t}");
+    fn credit_goes_d_steps_back_or_to_the_first_step() {
+        let mut h = CreditHistory::new(2, 0, CreditKernel::Uniform);
+        for t in 1..=6 {
+            assert_eq!(
+                credit(&mut h, t),
+                vec![(t.saturating_sub(3), 1)],
+                "t = {}",
+                t - 1
+            );
         }
         h.clear();
-        assert!(h.credited().is_none());
-        let mut none = CreditHistory::new(0);
-        none.push(&[1.0], &Action::Discrete(0));
-        assert!(none.credited().is_none());
+        assert_eq!(h.credited(), Some(Vec::new()));
+        assert!(
+            CreditHistory::new(0, 0, CreditKernel::Triangular)
+                .credited()
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn a_window_is_clipped_to_the_episode_and_the_present() {
+        let mut h = CreditHistory::new(3, 2, CreditKernel::Triangular);
+        // t = 9: centre 6, steps 4..=8 weighted 1 2 3 2 1.
+        assert_eq!(credit(&mut h, 10), [(4, 1), (5, 2), (6, 3), (7, 2), (8, 1)]);
+        // t = 4: centre 1, steps 0..=3 (the episode starts at 0).
+        assert_eq!(credit(&mut h, 5), [(0, 2), (1, 3), (2, 2), (3, 1)]);
+        // t = 1: centre 0 (fewer than d steps), steps 0..=1 (the present is 1).
+        assert_eq!(credit(&mut h, 2), [(0, 3), (1, 2)]);
+        let mut h = CreditHistory::new(0, 1, CreditKernel::Uniform);
+        assert_eq!(credit(&mut h, 5), [(3, 1), (4, 1)]);
+    }
+
+    #[test]
+    fn kernels_parse_by_name_and_weigh_as_documented() {
+        let k: CreditKernel = serde_json::from_str("\"triangular\"").unwrap();
+        assert_eq!(k, CreditKernel::Triangular);
+        let e = serde_json::from_str::<CreditKernel>("\"gauss\"").unwrap_err();
+        assert!(e.to_string().contains("credit_kernel") && e.to_string().contains("gauss"));
+        assert_eq!(CreditKernel::Uniform.learn_calls(3, 3), 1);
+        assert_eq!(CreditKernel::Triangular.learn_calls(0, 3), 4);
+        assert_eq!(CreditKernel::Triangular.learn_calls(4, 3), 0);
     }
 }

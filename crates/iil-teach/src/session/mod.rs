@@ -23,7 +23,8 @@
 //! [`Session::run`] runs the whole protocol.
 //!
 //! Late feedback: with `credit_delay = d` a correction given at step t is labelled and learned
-//! at step t − d (the moment a person with that reaction delay reacted to) and executed now.
+//! at step t − d (the moment a person with that reaction delay reacted to) and executed now;
+//! `credit_window = w` spreads it over t − d − w … t − d + w with a kernel (`credit`).
 //!
 //! Numerical trouble: an update whose loss is not finite is undone by restoring the agent's
 //! state from the start of the training episode (the last good weights); the episode's
@@ -37,6 +38,7 @@ mod step;
 use std::io::Write;
 use std::path::Path;
 
+pub use credit::CreditKernel;
 pub use error::RunError;
 pub use report::{RunSummary, TrainingRecord, mean};
 
@@ -104,7 +106,11 @@ impl<W: Write> Session<W> {
             test_returns: Vec::new(),
         };
         Session {
-            credit: credit::CreditHistory::new(run.credit_delay),
+            credit: credit::CreditHistory::new(
+                run.credit_delay,
+                run.credit_window,
+                run.credit_kernel,
+            ),
             dt_ns: (spec.control_dt * 1e9).round() as u64,
             run,
             env,

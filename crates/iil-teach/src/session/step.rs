@@ -60,12 +60,16 @@ impl<W: Write> Session<W> {
                 _ => None,
             };
             if phase == Phase::Train {
-                self.credit.push(&obs, &proposed);
+                self.credit.push(step_index, &obs, &proposed);
             }
-            let label = match &feedback {
-                Some(f) => Some(self.label_and_learn(&obs, &proposed, f)?),
-                None => None,
+            let (label, credited_steps) = match &feedback {
+                Some(f) => {
+                    let (label, steps) = self.label_and_learn(step_index, &obs, &proposed, f)?;
+                    (Some(label), Some(steps))
+                }
+                None => (None, None),
             };
+            let expert = (phase == Phase::Train).then(|| self.env.expert());
             let executed = label.as_ref().map_or(&proposed, |l| &l.action).clone();
             let state = self.env.state();
             let step = self.env.step(&to_env_action(&executed))?;
@@ -104,6 +108,8 @@ impl<W: Write> Session<W> {
                 feedback: feedback.as_ref().map(|f| applied(f, &executed)),
                 label: label.as_ref().map(|l| action_values(&l.action)),
                 desired_state: label.and_then(|l: Label| l.desired_state),
+                credited_steps,
+                expert,
                 executed: to_env_action(&executed),
                 reward: step.reward,
                 terminated: step.terminated,
@@ -139,32 +145,39 @@ impl<W: Write> Session<W> {
         Ok((summary, last))
     }
 
-    /// The label of `feedback` at the current step (executed), learned at the credited step:
-    /// the current one, or t − d with a credit delay (labelled there too).
+    /// The label of `feedback` at the current step `step` (executed), learned at the credited
+    /// steps (`credit`): the current one, or t − d and its window with a credit delay, each
+    /// labelled from its own observation and proposed action. Returns the label and the
+    /// credited steps.
     fn label_and_learn(
         &mut self,
+        step: u64,
         obs: &[f32],
         proposed: &Action,
         feedback: &Feedback,
-    ) -> Result<Label, RunError> {
+    ) -> Result<(Label, Vec<u64>), RunError> {
         let now = Moment {
             obs,
             action: proposed,
         };
         let label = self.agent.label(now, feedback)?;
-        let updates = match self.credit.credited() {
-            None => self.agent.learn(obs, &label)?,
-            Some((past_obs, past_action)) => {
-                let at = Moment {
-                    obs: past_obs,
-                    action: past_action,
-                };
-                let credited = self.agent.label(at, feedback)?;
-                self.agent.learn(past_obs, &credited)?
-            }
+        let Some(credited) = self.credit.credited() else {
+            let updates = self.agent.learn(obs, &label)?;
+            self.updated(updates)?;
+            return Ok((label, vec![step]));
         };
-        self.updated(updates)?;
-        Ok(label)
+        for past in &credited {
+            let at = Moment {
+                obs: &past.obs,
+                action: &past.proposed,
+            };
+            let past_label = self.agent.label(at, feedback)?;
+            for _ in 0..past.learn_calls {
+                let updates = self.agent.learn(&past.obs, &past_label)?;
+                self.updated(updates)?;
+            }
+        }
+        Ok((label, credited.iter().map(|c| c.step).collect()))
     }
 
     fn log_camera(&mut self, obs: &Observation) -> Result<(), RunError> {

@@ -74,6 +74,7 @@ pub fn transition(
         },
     });
     let label = feedback.as_ref().map(|_| vec![(1 - proposed) as f32]);
+    let credited_steps = feedback.as_ref().map(|_| vec![step.saturating_sub(2)]);
     Transition {
         run: RUN.to_string(),
         episode,
@@ -85,6 +86,8 @@ pub fn transition(
         feedback,
         label,
         desired_state: None,
+        credited_steps,
+        expert: Some(Action::Discrete(1 - proposed)),
         executed: Action::Discrete(proposed),
         reward: 1.0,
         terminated: last,
