@@ -43,8 +43,9 @@ pub enum Signal {
 pub struct Person {
     model: PersonModel,
     rng: Pcg64Mcg,
-    /// The last `delay + 1` views of this episode, oldest first.
-    shown: VecDeque<View>,
+    /// The last `delay + 1` views of this episode, oldest first (`None`: a tick after the
+    /// episode ended, nothing new shown).
+    shown: VecDeque<Option<View>>,
     /// The signal being held and how many more steps it is held.
     held: Option<(Signal, usize)>,
 }
@@ -80,10 +81,24 @@ impl Person {
     /// nothing is outside it), each component flipped (discrete: another action) with
     /// probability `error_rate`, and holds it for `press_steps` steps.
     pub fn decide(&mut self, t: u64, view: View) -> Option<Signal> {
+        self.decide_on(t, Some(view))
+    }
+
+    /// The person's feedback at global step `t` in one of the `delay` ticks after the episode
+    /// ended: nothing new is shown, but a late person is still reacting to the episode's last
+    /// steps (the view of `delay` ticks ago), as [`Person::decide`] does.
+    pub fn decide_after_end(&mut self, t: u64) -> Option<Signal> {
+        self.decide_on(t, None)
+    }
+
+    fn decide_on(&mut self, t: u64, view: Option<View>) -> Option<Signal> {
         if self.shown.len() > self.model.delay {
             self.shown.pop_front();
         }
         self.shown.push_back(view);
+        if self.shown[0].is_none() {
+            return None;
+        }
         if let Some((signal, remaining)) = self.held.take() {
             if remaining > 1 {
                 self.held = Some((signal.clone(), remaining - 1));
@@ -96,7 +111,7 @@ impl Person {
         if !self.rng.random_bool(self.model.feedback_probability(t)) {
             return None;
         }
-        let ideal = ideal_signal(&self.shown[0], self.model.dead_zone)?;
+        let ideal = ideal_signal(self.shown[0].as_ref()?, self.model.dead_zone)?;
         let signal = self.with_errors(ideal);
         if self.model.press_steps > 1 {
             self.held = Some((signal.clone(), self.model.press_steps - 1));
@@ -116,7 +131,7 @@ impl Person {
                 Signal::Signs(h)
             }
             Signal::Discrete(desired) => match &self.shown[0] {
-                View::Discrete { n, .. } if *n > 1 && self.rng.random_bool(e) => {
+                Some(View::Discrete { n, .. }) if *n > 1 && self.rng.random_bool(e) => {
                     let other = self.rng.random_range(0..n - 1);
                     Signal::Discrete(if other >= desired { other + 1 } else { other })
                 }

@@ -133,15 +133,25 @@ impl CreditHistory {
     /// The steps a correction given at the last pushed step is credited to, oldest first;
     /// `None` with no delay and no window (the current step, once).
     pub(super) fn credited(&self) -> Option<Vec<Credited>> {
+        self.credited_after(0)
+    }
+
+    /// The steps a correction given `ticks` ticks after the last pushed step is credited to
+    /// (a late teacher still reacting after the episode ended): centred on now − d, clipped to
+    /// the episode's steps; none once now − d is past the last step.
+    pub(super) fn credited_after(&self, ticks: u64) -> Option<Vec<Credited>> {
         if !self.keeps_history() {
             return None;
         }
-        let (Some(&(first, ..)), Some(&(now, ..))) = (self.past.front(), self.past.back()) else {
+        let (Some(&(first, ..)), Some(&(last, ..))) = (self.past.front(), self.past.back()) else {
             return Some(Vec::new());
         };
-        let centre = now.saturating_sub(self.delay as u64).max(first);
+        let centre = (last + ticks).saturating_sub(self.delay as u64).max(first);
+        if centre > last {
+            return Some(Vec::new());
+        }
         let w = self.window as u64;
-        let (lo, hi) = (centre.saturating_sub(w).max(first), (centre + w).min(now));
+        let (lo, hi) = (centre.saturating_sub(w).max(first), (centre + w).min(last));
         let credited = self
             .past
             .iter()
@@ -210,6 +220,23 @@ mod tests {
         assert_eq!(credit(&mut h, 2), [(0, 3), (1, 2)]);
         let mut h = CreditHistory::new(0, 1, CreditKernel::Uniform);
         assert_eq!(credit(&mut h, 5), [(3, 1), (4, 1)]);
+    }
+
+    #[test]
+    fn after_the_end_credit_stays_in_the_episode() {
+        let mut h = CreditHistory::new(3, 1, CreditKernel::Uniform);
+        credit(&mut h, 10);
+        let after = |k| -> Vec<u64> {
+            h.credited_after(k)
+                .unwrap()
+                .iter()
+                .map(|c| c.step)
+                .collect()
+        };
+        // The last step is 9: one tick later the centre is 7, three ticks later it is 9.
+        assert_eq!(after(1), [6, 7, 8]);
+        assert_eq!(after(3), [8, 9]);
+        assert!(after(4).is_empty());
     }
 
     #[test]

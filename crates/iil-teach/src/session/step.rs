@@ -9,6 +9,7 @@ use iil_core::{
 };
 use iil_envs::Observation;
 
+use super::credit::Credited;
 use super::{RunError, Session};
 use crate::convert::{action_values, observation_vector, to_env_action};
 use crate::records::{
@@ -95,7 +96,7 @@ impl<W: Write> Session<W> {
             }
             if let Some(f) = &feedback {
                 summary.feedback_count += 1;
-                self.log_feedback(step_index, f, &executed)?;
+                self.log_feedback(step_index, f)?;
             }
             let record = Transition {
                 run: self.run.name.clone(),
@@ -134,6 +135,7 @@ impl<W: Write> Session<W> {
             }
         }
         if phase == Phase::Train {
+            self.feedback_after_end(summary.length)?;
             last = self.agent.end_episode()?;
             self.updated(last)?;
         }
@@ -166,18 +168,48 @@ impl<W: Write> Session<W> {
             self.updated(updates)?;
             return Ok((label, vec![step]));
         };
-        for past in &credited {
+        self.learn_credited(&credited, feedback)?;
+        Ok((label, credited.iter().map(|c| c.step).collect()))
+    }
+
+    /// Labels `feedback` at each credited step from its own observation and proposed action
+    /// and learns it as often as the kernel says.
+    fn learn_credited(
+        &mut self,
+        credited: &[Credited],
+        feedback: &Feedback,
+    ) -> Result<(), RunError> {
+        for past in credited {
             let at = Moment {
                 obs: &past.obs,
                 action: &past.proposed,
             };
-            let past_label = self.agent.label(at, feedback)?;
+            let label = self.agent.label(at, feedback)?;
             for _ in 0..past.learn_calls {
-                let updates = self.agent.learn(&past.obs, &past_label)?;
+                let updates = self.agent.learn(&past.obs, &label)?;
                 self.updated(updates)?;
             }
         }
-        Ok((label, credited.iter().map(|c| c.step).collect()))
+        Ok(())
+    }
+
+    /// The `credit_delay` ticks after a training episode of `length` steps ended: a late
+    /// teacher is still reacting to its last steps. Each answer is credited into the episode
+    /// (to step length − 1 + k − d at the k-th tick, with its window) and logged as a feedback
+    /// event for step length − 1 + k; nothing is executed.
+    fn feedback_after_end(&mut self, length: u64) -> Result<(), RunError> {
+        if length == 0 {
+            return Ok(());
+        }
+        for k in 1..=self.run.credit_delay as u64 {
+            let Some(feedback) = self.teacher.feedback_after_end(self.taught_steps)? else {
+                continue;
+            };
+            let credited = self.credit.credited_after(k).unwrap_or_default();
+            self.learn_credited(&credited, &feedback)?;
+            self.log_feedback(length - 1 + k, &feedback)?;
+        }
+        Ok(())
     }
 
     fn log_camera(&mut self, obs: &Observation) -> Result<(), RunError> {
@@ -187,12 +219,8 @@ impl<W: Write> Session<W> {
         Ok(())
     }
 
-    fn log_feedback(
-        &mut self,
-        step: u64,
-        feedback: &Feedback,
-        executed: &Action,
-    ) -> Result<(), RunError> {
+    fn log_feedback(&mut self, step: u64, feedback: &Feedback) -> Result<(), RunError> {
+        let dim = self.env.spec().action_space.flat_dim();
         let signal = match feedback {
             Feedback::Intervention(action) => FeedbackSignal::Intervention {
                 step,
@@ -200,7 +228,7 @@ impl<W: Write> Session<W> {
             },
             Feedback::Action(correction) => FeedbackSignal::Correction {
                 step,
-                h: action_h(correction, action_values(executed).len()),
+                h: action_h(correction, dim),
             },
             Feedback::State(h) => FeedbackSignal::Correction { step, h: h.clone() },
         };

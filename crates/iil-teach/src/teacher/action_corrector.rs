@@ -37,15 +37,21 @@ impl Teacher for ActionCorrector {
             },
             _ => View::Difference(difference(&expert, view.proposed)),
         };
-        Ok(self.person.decide(view.t, shown).map(|signal| {
-            let correction = match signal {
-                Signal::Discrete(action) => ActionCorrection::Discrete { action },
-                Signal::Signs(h) => ActionCorrection::Shift {
-                    h,
-                    zero_uncorrected: false,
-                },
-            };
-            Feedback::Action(correction)
-        }))
+        Ok(self.person.decide(view.t, shown).map(correction))
     }
+
+    fn feedback_after_end(&mut self, t: u64) -> Result<Option<Feedback>, TeacherError> {
+        Ok(self.person.decide_after_end(t).map(correction))
+    }
+}
+
+/// The action correction the person's `signal` means.
+fn correction(signal: Signal) -> Feedback {
+    Feedback::Action(match signal {
+        Signal::Discrete(action) => ActionCorrection::Discrete { action },
+        Signal::Signs(h) => ActionCorrection::Shift {
+            h,
+            zero_uncorrected: false,
+        },
+    })
 }

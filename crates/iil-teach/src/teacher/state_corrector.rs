@@ -91,9 +91,18 @@ impl Teacher for StateCorrector {
 
     fn feedback(&mut self, view: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError> {
         let shown = View::Difference(self.difference(view)?);
-        Ok(match self.person.decide(view.t, shown) {
-            Some(Signal::Signs(h)) => Some(Feedback::State(corrected(&h))),
-            _ => None,
-        })
+        Ok(state_correction(self.person.decide(view.t, shown)))
+    }
+
+    fn feedback_after_end(&mut self, t: u64) -> Result<Option<Feedback>, TeacherError> {
+        Ok(state_correction(self.person.decide_after_end(t)))
+    }
+}
+
+/// The state correction the person's `signal` means.
+fn state_correction(signal: Option<Signal>) -> Option<Feedback> {
+    match signal {
+        Some(Signal::Signs(h)) => Some(Feedback::State(corrected(&h))),
+        _ => None,
     }
 }
