@@ -18,7 +18,7 @@ use iil_envs::{
 use iil_teach::algorithm::AlgorithmConfig;
 use iil_teach::log::{ChunkPolicy, Item, RunInfo, RunLog, Topic, inspect_reader, scan};
 use iil_teach::person::{PersonModel, Preset};
-use iil_teach::records::{Phase, Transition};
+use iil_teach::records::{FeedbackEvent, FeedbackSignal, Phase, Transition};
 use iil_teach::run_config::ResolvedRun;
 use iil_teach::session::{CreditKernel, RunSummary, Session};
 use iil_teach::teacher::{Teacher, TeacherConfig, TeacherError, TeacherKind, TeacherView};
@@ -203,7 +203,7 @@ fn transitions(log: &[u8]) -> Vec<Transition> {
     out
 }
 
-/// A teacher that corrects every step with h = +1.
+/// A teacher that corrects every step with h = +1, and every tick after an episode's end.
 struct EveryStep;
 
 impl Teacher for EveryStep {
@@ -212,11 +212,18 @@ impl Teacher for EveryStep {
     }
     fn new_episode(&mut self) {}
     fn feedback(&mut self, _: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError> {
-        Ok(Some(Feedback::Action(ActionCorrection::Shift {
-            h: vec![1.0],
-            zero_uncorrected: false,
-        })))
+        Ok(Some(plus_one()))
     }
+    fn feedback_after_end(&mut self, _: u64) -> Result<Option<Feedback>, TeacherError> {
+        Ok(Some(plus_one()))
+    }
+}
+
+fn plus_one() -> Feedback {
+    Feedback::Action(ActionCorrection::Shift {
+        h: vec![1.0],
+        zero_uncorrected: false,
+    })
 }
 
 /// What [`Spy`] saw: per training episode the observations acted on, and every learn call as
@@ -293,8 +300,9 @@ impl Agent for Spy {
     }
 }
 
-/// Every learn call of 3 episodes taught by [`EveryStep`], and the log.
-fn spied(delay: usize, window: usize, kernel: CreditKernel) -> (Seen, Vec<Transition>) {
+/// Every learn call of 3 episodes taught by [`EveryStep`], the logged transitions and the
+/// steps of the logged feedback events.
+fn spied(delay: usize, window: usize, kernel: CreditKernel) -> (Seen, Vec<Transition>, Vec<u64>) {
     let seen = Arc::new(Mutex::new(Seen::default()));
     let spy = Spy {
         inner: fresh_dcoach(5),
@@ -307,22 +315,44 @@ fn spied(delay: usize, window: usize, kernel: CreditKernel) -> (Seen, Vec<Transi
         Box::new(EveryStep),
     );
     let seen = Arc::try_unwrap(seen).ok().unwrap().into_inner().unwrap();
-    (seen, transitions(&log))
+    let mut events = Vec::new();
+    scan(log.as_slice(), |item| {
+        if let Item::Message(m) = item
+            && m.channel.topic == Topic::Feedback.name()
+        {
+            let e: FeedbackEvent = serde_json::from_slice(&m.data).unwrap();
+            let FeedbackSignal::Correction { step, .. } = e.signal else {
+                panic!("{e:?}")
+            };
+            events.push(step);
+        }
+        Ok(())
+    })
+    .unwrap();
+    (seen, transitions(&log), events)
 }
 
 #[test]
 fn labels_land_d_steps_back_and_at_the_first_step_of_the_episode() {
     for d in [0usize, 1, 10] {
-        let (seen, log) = spied(d, 0, CreditKernel::Uniform);
-        // One learn call per step of the 3 episodes, each at max(t − d, 0) of its episode.
-        assert_eq!(seen.learned.len(), 3 * STEPS, "d = {d}");
-        for &(episode, t, at, _) in &seen.learned {
-            assert_eq!(
-                at,
-                t.saturating_sub(d),
-                "d = {d}, episode {episode}, step {t}"
-            );
+        let (seen, log, events) = spied(d, 0, CreditKernel::Uniform);
+        // One learn call per step of the 3 episodes, each at max(t − d, 0) of its episode,
+        // then one per tick of the d ticks after the episode's end, at its last d steps.
+        assert_eq!(seen.learned.len(), 3 * (STEPS + d), "d = {d}");
+        for episode in 0..3 {
+            let at: Vec<usize> = seen
+                .learned
+                .iter()
+                .filter(|l| l.0 == episode)
+                .map(|l| l.2)
+                .collect();
+            let during = (0..STEPS).map(|t| t.saturating_sub(d));
+            let after = STEPS - d..STEPS;
+            assert_eq!(at, during.chain(after).collect::<Vec<_>>(), "d = {d}");
         }
+        // The feedback events: one per step, and the ticks after the end as steps 100, 101, ...
+        let per_episode: Vec<u64> = (0..(STEPS + d) as u64).collect();
+        assert_eq!(events, per_episode.repeat(3), "d = {d}");
         let taught: Vec<&Transition> = log.iter().filter(|t| t.phase == Phase::Train).collect();
         assert_eq!(taught.len(), 3 * STEPS);
         for t in taught {
@@ -344,13 +374,22 @@ fn labels_land_d_steps_back_and_at_the_first_step_of_the_episode() {
 }
 
 #[test]
-fn a_window_spreads_the_label_with_its_kernel_inside_the_episode() {
-    let (seen, log) = spied(4, 2, CreditKernel::Triangular);
-    for t in 0..STEPS {
-        let centre = t.saturating_sub(4);
+fn a_window_spreads_the_label_with_its_kernel_inside_the_episode_and_the_present() {
+    let (seen, log, _) = spied(4, 2, CreditKernel::Triangular);
+    // The learn calls of a correction at `now` (past the last step 99: after the end).
+    let window = |now: usize| {
+        let centre = now.saturating_sub(4);
         let mut want = Vec::new();
-        for s in centre.saturating_sub(2)..=(centre + 2).min(t) {
+        for s in centre.saturating_sub(2)..=(centre + 2).min(now).min(STEPS - 1) {
             want.extend(std::iter::repeat_n(s, 3 - s.abs_diff(centre)));
+        }
+        want
+    };
+    for t in 0..STEPS {
+        let mut want = window(t);
+        if t == STEPS - 1 {
+            // The 4 ticks after the end, credited to steps 96..=99 and their windows.
+            want.extend((STEPS..STEPS + 4).flat_map(window));
         }
         for episode in 0..3 {
             let got: Vec<usize> = seen
@@ -367,7 +406,7 @@ fn a_window_spreads_the_label_with_its_kernel_inside_the_episode() {
         .find(|t| t.phase == Phase::Train && t.step == 9)
         .unwrap();
     assert_eq!(first.credited_steps, Some(vec![3, 4, 5, 6, 7]));
-    let (uniform, _) = spied(0, 3, CreditKernel::Uniform);
+    let (uniform, _, _) = spied(0, 3, CreditKernel::Uniform);
     let at_50: Vec<usize> = uniform
         .learned
         .iter()

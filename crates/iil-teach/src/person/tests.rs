@@ -248,3 +248,22 @@ fn invalid_models_are_refused() {
     };
     assert_eq!(Person::new(model, 0).unwrap_err().key, "error_rate");
 }
+
+#[test]
+fn a_late_person_still_reacts_to_the_last_steps_after_the_episode_ended() {
+    let model = PersonModel {
+        delay: 2,
+        ..PersonModel::default()
+    };
+    let mut p = person(model.clone(), 4);
+    assert_eq!(p.decide(0, View::Difference(vec![1.0])), None);
+    assert_eq!(p.decide(1, View::Difference(vec![-1.0])), None);
+    // The episode ended after step 1; the next two ticks answer about steps 0 and 1.
+    assert_eq!(p.decide_after_end(2), Some(Signal::Signs(vec![1.0])));
+    assert_eq!(p.decide_after_end(3), Some(Signal::Signs(vec![-1.0])));
+    assert_eq!(p.decide_after_end(4), None);
+    // A person without delay has nothing left to say.
+    let mut now = person(PersonModel::default(), 4);
+    assert!(now.decide(0, View::Difference(vec![1.0])).is_some());
+    assert_eq!(now.decide_after_end(1), None);
+}
