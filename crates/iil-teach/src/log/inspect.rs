@@ -142,7 +142,7 @@ impl Seen {
             if !taught.has_corrections() {
                 stats
                     .delay_notes
-                    .push("no action corrections to estimate a delay from".into());
+                    .push("no action corrections (state corrections and interventions are not compared)".into());
                 continue;
             }
             match taught.against_expert() {
