@@ -96,9 +96,8 @@ impl Person {
             self.shown.pop_front();
         }
         self.shown.push_back(view);
-        if self.shown[0].is_none() {
-            return None;
-        }
+        // A tick after the episode's end whose view of `delay` ticks ago is past the end.
+        self.shown[0].as_ref()?;
         if let Some((signal, remaining)) = self.held.take() {
             if remaining > 1 {
                 self.held = Some((signal.clone(), remaining - 1));
