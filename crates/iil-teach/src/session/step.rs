@@ -9,6 +9,7 @@ use iil_core::{
 };
 use iil_envs::Observation;
 
+use super::credit::Credited;
 use super::{RunError, Session};
 use crate::convert::{action_values, observation_vector, to_env_action};
 use crate::records::{
@@ -60,12 +61,16 @@ impl<W: Write> Session<W> {
                 _ => None,
             };
             if phase == Phase::Train {
-                self.credit.push(&obs, &proposed);
+                self.credit.push(step_index, &obs, &proposed);
             }
-            let label = match &feedback {
-                Some(f) => Some(self.label_and_learn(&obs, &proposed, f)?),
-                None => None,
+            let (label, credited_steps) = match &feedback {
+                Some(f) => {
+                    let (label, steps) = self.label_and_learn(step_index, &obs, &proposed, f)?;
+                    (Some(label), Some(steps))
+                }
+                None => (None, None),
             };
+            let expert = (phase == Phase::Train).then(|| self.env.expert());
             let executed = label.as_ref().map_or(&proposed, |l| &l.action).clone();
             let state = self.env.state();
             let step = self.env.step(&to_env_action(&executed))?;
@@ -91,7 +96,7 @@ impl<W: Write> Session<W> {
             }
             if let Some(f) = &feedback {
                 summary.feedback_count += 1;
-                self.log_feedback(step_index, f, &executed)?;
+                self.log_feedback(step_index, f)?;
             }
             let record = Transition {
                 run: self.run.name.clone(),
@@ -104,6 +109,8 @@ impl<W: Write> Session<W> {
                 feedback: feedback.as_ref().map(|f| applied(f, &executed)),
                 label: label.as_ref().map(|l| action_values(&l.action)),
                 desired_state: label.and_then(|l: Label| l.desired_state),
+                credited_steps,
+                expert,
                 executed: to_env_action(&executed),
                 reward: step.reward,
                 terminated: step.terminated,
@@ -128,6 +135,7 @@ impl<W: Write> Session<W> {
             }
         }
         if phase == Phase::Train {
+            self.feedback_after_end(summary.length)?;
             last = self.agent.end_episode()?;
             self.updated(last)?;
         }
@@ -139,32 +147,69 @@ impl<W: Write> Session<W> {
         Ok((summary, last))
     }
 
-    /// The label of `feedback` at the current step (executed), learned at the credited step:
-    /// the current one, or t − d with a credit delay (labelled there too).
+    /// The label of `feedback` at the current step `step` (executed), learned at the credited
+    /// steps (`credit`): the current one, or t − d and its window with a credit delay, each
+    /// labelled from its own observation and proposed action. Returns the label and the
+    /// credited steps.
     fn label_and_learn(
         &mut self,
+        step: u64,
         obs: &[f32],
         proposed: &Action,
         feedback: &Feedback,
-    ) -> Result<Label, RunError> {
+    ) -> Result<(Label, Vec<u64>), RunError> {
         let now = Moment {
             obs,
             action: proposed,
         };
         let label = self.agent.label(now, feedback)?;
-        let updates = match self.credit.credited() {
-            None => self.agent.learn(obs, &label)?,
-            Some((past_obs, past_action)) => {
-                let at = Moment {
-                    obs: past_obs,
-                    action: past_action,
-                };
-                let credited = self.agent.label(at, feedback)?;
-                self.agent.learn(past_obs, &credited)?
-            }
+        let Some(credited) = self.credit.credited() else {
+            let updates = self.agent.learn(obs, &label)?;
+            self.updated(updates)?;
+            return Ok((label, vec![step]));
         };
-        self.updated(updates)?;
-        Ok(label)
+        self.learn_credited(&credited, feedback)?;
+        Ok((label, credited.iter().map(|c| c.step).collect()))
+    }
+
+    /// Labels `feedback` at each credited step from its own observation and proposed action
+    /// and learns it as often as the kernel says.
+    fn learn_credited(
+        &mut self,
+        credited: &[Credited],
+        feedback: &Feedback,
+    ) -> Result<(), RunError> {
+        for past in credited {
+            let at = Moment {
+                obs: &past.obs,
+                action: &past.proposed,
+            };
+            let label = self.agent.label(at, feedback)?;
+            for _ in 0..past.learn_calls {
+                let updates = self.agent.learn(&past.obs, &label)?;
+                self.updated(updates)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The `credit_delay` ticks after a training episode of `length` steps ended: a late
+    /// teacher is still reacting to its last steps. Each answer is credited into the episode
+    /// (to step length − 1 + k − d at the k-th tick, with its window) and logged as a feedback
+    /// event for step length − 1 + k; nothing is executed.
+    fn feedback_after_end(&mut self, length: u64) -> Result<(), RunError> {
+        if length == 0 {
+            return Ok(());
+        }
+        for k in 1..=self.run.credit_delay as u64 {
+            let Some(feedback) = self.teacher.feedback_after_end(self.taught_steps)? else {
+                continue;
+            };
+            let credited = self.credit.credited_after(k).unwrap_or_default();
+            self.learn_credited(&credited, &feedback)?;
+            self.log_feedback(length - 1 + k, &feedback)?;
+        }
+        Ok(())
     }
 
     fn log_camera(&mut self, obs: &Observation) -> Result<(), RunError> {
@@ -174,12 +219,8 @@ impl<W: Write> Session<W> {
         Ok(())
     }
 
-    fn log_feedback(
-        &mut self,
-        step: u64,
-        feedback: &Feedback,
-        executed: &Action,
-    ) -> Result<(), RunError> {
+    fn log_feedback(&mut self, step: u64, feedback: &Feedback) -> Result<(), RunError> {
+        let dim = self.env.spec().action_space.flat_dim();
         let signal = match feedback {
             Feedback::Intervention(action) => FeedbackSignal::Intervention {
                 step,
@@ -187,7 +228,7 @@ impl<W: Write> Session<W> {
             },
             Feedback::Action(correction) => FeedbackSignal::Correction {
                 step,
-                h: action_h(correction, action_values(executed).len()),
+                h: action_h(correction, dim),
             },
             Feedback::State(h) => FeedbackSignal::Correction { step, h: h.clone() },
         };
