@@ -27,6 +27,7 @@ pub mod log;
 pub mod person;
 pub mod protocol;
 pub mod records;
+pub mod results;
 pub mod run_config;
 pub mod session;
 pub mod teacher;

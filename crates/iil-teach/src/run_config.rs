@@ -83,6 +83,9 @@ pub struct RunConfig {
     pub env: String,
     /// The env's construction options.
     pub env_options: Options,
+    /// Options that replace `env_options`' keys in the test phase only (a narrower
+    /// initial-state interval, a fixed start: the analyses of thesis 5.2.4).
+    pub test_env_options: Options,
     /// The algorithm.
     pub algorithm: AlgorithmChoice,
     /// The scripted teacher.
@@ -108,6 +111,7 @@ impl Default for RunConfig {
             name: None,
             env: "CartPole-v0".into(),
             env_options: Options::new(),
+            test_env_options: Options::new(),
             algorithm: AlgorithmChoice::default(),
             teacher: TeacherConfig::default(),
             episodes: 50,
@@ -129,6 +133,8 @@ pub struct ResolvedRun {
     pub env: String,
     /// The env's options.
     pub env_options: Options,
+    /// The test phase's replacements of `env_options`' keys (empty: the same env).
+    pub test_env_options: Options,
     /// The algorithm and its full core config.
     pub algorithm: AlgorithmConfig,
     /// The teacher's kind.
@@ -176,6 +182,13 @@ impl RunConfig {
     pub fn resolve(&self) -> Result<ResolvedRun, ConfigError> {
         iil_envs::make(&self.env, &self.env_options)
             .map_err(|e| ConfigError::new("env", e.to_string()))?;
+        if !self.test_env_options.is_empty() {
+            iil_envs::make(
+                &self.env,
+                &test_options(&self.env_options, &self.test_env_options),
+            )
+            .map_err(|e| ConfigError::new("test_env_options", e.to_string()))?;
+        }
         let algorithm =
             AlgorithmConfig::resolve(self.algorithm.name, &self.env, &self.algorithm.config)?;
         let allowed = self.algorithm.name.teachers();
@@ -223,6 +236,7 @@ impl RunConfig {
             name,
             env: self.env.clone(),
             env_options: self.env_options.clone(),
+            test_env_options: self.test_env_options.clone(),
             algorithm,
             teacher_kind,
             teacher: TeacherConfig {
@@ -237,6 +251,19 @@ impl RunConfig {
             seed: self.seed,
         })
     }
+}
+
+impl ResolvedRun {
+    /// The env options of the test phase: `env_options` with `test_env_options`' keys replaced.
+    pub fn test_options(&self) -> Options {
+        test_options(&self.env_options, &self.test_env_options)
+    }
+}
+
+fn test_options(base: &Options, replaced: &Options) -> Options {
+    let mut options = base.clone();
+    options.extend(replaced.clone());
+    options
 }
 
 /// The config name of the teacher's preset (`oracle`, `person`).

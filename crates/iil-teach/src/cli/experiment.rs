@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, bail};
 use clap::Args;
+use iil_teach::results::{ExperimentSummary, Spread};
 use iil_teach::run_config::ResolvedRun;
 use iil_teach::session::RunSummary;
 
@@ -24,6 +25,10 @@ pub struct ExperimentArgs {
     /// Runs at once (default: the machine's cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Also write the experiment's summary (per run: learning curve, feedback rates, test
+    /// distribution; over the runs: median and range) to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    pub summary: Option<PathBuf>,
     /// Overrides of the config's keys, as for `run`.
     #[command(flatten)]
     pub run: RunArgs,
@@ -104,40 +109,52 @@ pub fn experiment(
     let out = out
         .into_inner()
         .map_err(|_| anyhow::anyhow!("a run panicked"))?;
-    write_summary(&summaries, out)?;
+    let summary = ExperimentSummary::new(&shown(&args.config), &summaries);
+    write_summary(&summary, out)?;
+    if let Some(path) = &args.summary {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        let file =
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        serde_json::to_writer_pretty(std::io::BufWriter::new(file), &summary)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     Ok(summaries)
 }
 
-/// The median of sorted `values`.
-fn median(values: &[f64]) -> Option<f64> {
-    let n = values.len();
-    (n > 0).then(|| (values[(n - 1) / 2] + values[n / 2]) / 2.0)
-}
-
-fn write_summary(runs: &[RunSummary], out: &mut dyn Write) -> std::io::Result<()> {
-    let mut solved: Vec<f64> = runs
-        .iter()
-        .filter_map(|r| r.solved_at)
-        .map(|e| e as f64)
-        .collect();
-    solved.sort_by(f64::total_cmp);
+fn write_summary(s: &ExperimentSummary, out: &mut dyn Write) -> std::io::Result<()> {
+    let num = |v: f64| match v.fract() {
+        0.0 => format!("{v}"),
+        _ => format!("{v:.1}"),
+    };
+    let range = |x: &Spread| match (x.min, x.max) {
+        (Some(lo), Some(hi)) => format!("{}–{}", num(lo), num(hi)),
+        _ => "-".into(),
+    };
     writeln!(out)?;
     writeln!(
         out,
         "solved            {} of {} runs",
-        solved.len(),
-        runs.len()
+        s.solved_at.n,
+        s.runs.len()
     )?;
-    let spread = match (solved.first(), solved.last()) {
-        (Some(lo), Some(hi)) => format!("{lo}–{hi}"),
-        _ => "-".into(),
-    };
     writeln!(
         out,
-        "solved at median  {} (range {spread})",
-        opt(median(&solved))
+        "solved at median  {} (range {})",
+        opt(s.solved_at.median),
+        range(&s.solved_at)
     )?;
-    let mut tests: Vec<f64> = runs.iter().filter_map(RunSummary::test_mean).collect();
-    tests.sort_by(f64::total_cmp);
-    writeln!(out, "test mean median  {}", opt(median(&tests)))
+    writeln!(
+        out,
+        "final eval mean   median {} (range {})",
+        opt(s.final_eval_mean.median),
+        range(&s.final_eval_mean)
+    )?;
+    writeln!(
+        out,
+        "test mean median  {} (range {})",
+        opt(s.test_mean.median),
+        range(&s.test_mean)
+    )
 }

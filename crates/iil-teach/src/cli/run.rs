@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
+use iil_envs::Options;
 use iil_teach::algorithm::AlgorithmName;
 use iil_teach::person::Preset;
 use iil_teach::run_config::{RunConfig, preset_name};
@@ -46,6 +47,17 @@ pub struct RunArgs {
     /// arrived (default 0; the `person` preset reacts 10 steps late).
     #[arg(long, value_name = "STEPS")]
     pub credit_delay: Option<usize>,
+    /// The person model's error rate ε, overriding the preset's (`teacher.person.error_rate`).
+    #[arg(long, value_name = "P")]
+    pub error_rate: Option<f64>,
+    /// The person model's reaction delay in steps, overriding the preset's
+    /// (`teacher.person.delay`).
+    #[arg(long, value_name = "STEPS")]
+    pub delay: Option<usize>,
+    /// Env options of the test phase only, a JSON object replacing keys of `env_options`
+    /// (`test_env_options`), e.g. '{"init_range": 0.01}'.
+    #[arg(long, value_name = "JSON", value_parser = parse_options)]
+    pub test_env_options: Option<Options>,
     /// The run's seed (default 0).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -70,6 +82,10 @@ fn parse_teacher(s: &str) -> Result<TeacherKind, String> {
         .into_iter()
         .find(|k| k.name() == s)
         .ok_or_else(|| format!("unknown teacher {s:?}; one of {}", names.join(", ")))
+}
+
+fn parse_options(s: &str) -> Result<Options, String> {
+    serde_json::from_str(s).map_err(|e| format!("{s:?} is not a JSON object: {e}"))
 }
 
 fn parse_preset(s: &str) -> Result<Preset, String> {
@@ -104,6 +120,15 @@ impl RunArgs {
         }
         if let Some(preset) = self.preset {
             c.teacher.preset = preset;
+        }
+        if self.error_rate.is_some() {
+            c.teacher.person.error_rate = self.error_rate;
+        }
+        if self.delay.is_some() {
+            c.teacher.person.delay = self.delay;
+        }
+        if let Some(options) = &self.test_env_options {
+            c.test_env_options.clone_from(options);
         }
         c.episodes = self.episodes.unwrap_or(c.episodes);
         c.eval_episodes = self.eval_episodes.unwrap_or(c.eval_episodes);

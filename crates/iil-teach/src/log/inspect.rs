@@ -36,6 +36,20 @@ pub struct RunStats {
     pub best_evaluation_mean: Option<f64>,
     /// The first training episode (counted from 1) whose evaluation was solved.
     pub solved_at: Option<u64>,
+    /// Test episodes per target, for envs whose last step's info has `target` and `success`
+    /// (KukaReach: the thesis reports success and final distance per target position).
+    pub test_targets: BTreeMap<u32, TargetOutcome>,
+}
+
+/// The test episodes that had one target.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct TargetOutcome {
+    /// Episodes.
+    pub episodes: u64,
+    /// Episodes that ended with `success` = 1.
+    pub successes: u64,
+    /// The mean of the last step's `final_distance` (absent: `distance`).
+    pub mean_final_distance: f64,
 }
 
 /// The summary of a log file.
@@ -106,7 +120,10 @@ impl Inspection {
         match topic {
             Topic::Transition => {
                 if let Some(t) = self.parse::<Transition>(data) {
-                    let run = self.runs.entry(t.run).or_default();
+                    let run = self.runs.entry(t.run.clone()).or_default();
+                    if t.phase == Phase::Test && (t.terminated || t.truncated) {
+                        run.record_target(&t);
+                    }
                     *run.steps.entry(t.phase).or_default() += 1;
                     if t.feedback.is_some() {
                         *run.steps_with_feedback.entry(t.phase).or_default() += 1;
@@ -154,6 +171,22 @@ impl Inspection {
                 None
             }
         }
+    }
+}
+
+impl RunStats {
+    /// Counts the last step `t` of a test episode under its target, if its info has one.
+    fn record_target(&mut self, t: &Transition) {
+        let (Some(&target), Some(&success)) = (t.info.get("target"), t.info.get("success")) else {
+            return;
+        };
+        let distance = t.info.get("final_distance").or(t.info.get("distance"));
+        let o = self.test_targets.entry(target as u32).or_default();
+        let n = o.episodes as f64;
+        o.mean_final_distance =
+            (o.mean_final_distance * n + distance.copied().unwrap_or(f64::NAN)) / (n + 1.0);
+        o.episodes += 1;
+        o.successes += u64::from(success >= 0.5);
     }
 }
 
@@ -220,6 +253,13 @@ impl fmt::Display for Inspection {
                 opt(run.best_evaluation_mean),
                 run.solved_at.map_or("-".into(), |e| format!("episode {e}"))
             )?;
+            for (target, o) in &run.test_targets {
+                writeln!(
+                    f,
+                    "  test target {target}:  {} of {} successes, mean final distance {:.4}",
+                    o.successes, o.episodes, o.mean_final_distance
+                )?;
+            }
         }
         if let Some(e) = &self.first_unreadable {
             writeln!(f, "unreadable:   {} messages (first: {e})", self.unreadable)?;

@@ -36,7 +36,7 @@ use std::path::{Path, PathBuf};
 
 pub use chunks::ChunkPolicy;
 pub use image::{RawImage, Time, base64};
-pub use inspect::{Inspection, RunStats, inspect, inspect_reader};
+pub use inspect::{Inspection, RunStats, TargetOutcome, inspect, inspect_reader};
 pub use recover::{Recovery, recover, recover_to};
 pub use scan::{Item, MAX_RECORD_BYTES, ScanEnd, scan};
 pub use topic::Topic;

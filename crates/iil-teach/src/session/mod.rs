@@ -208,7 +208,13 @@ impl<W: Write> Session<W> {
     }
 
     /// One episode of the test phase (frozen policy); returns its summary.
+    /// With `test_env_options`, the first one replaces the env by one built with the test
+    /// phase's options, reset with the run's seed.
     pub fn test_episode(&mut self) -> Result<EpisodeSummary, RunError> {
+        if self.episodes[Phase::Test as usize] == 0 && !self.run.test_env_options.is_empty() {
+            self.env = iil_envs::make(&self.run.env, &self.run.test_options())?;
+            self.seeded = false;
+        }
         let (summary, _) = self.episode(Phase::Test, None)?;
         self.summary.test_returns.push(summary.episode_return);
         Ok(summary)

@@ -104,6 +104,10 @@ pub struct TeacherConfig {
     /// The fine keys' strength relative to the coarse ones (keyboard teachers; default 1/4).
     #[serde(default = "default_fine")]
     pub fine: f32,
+    /// State corrector on Reacher: the thesis' two-level keys and HOLD (5.3.3) — fine keys
+    /// within this distance (m) of the goal, HOLD within the dead zone (absent: coarse signs).
+    #[serde(default)]
+    pub two_level: Option<f32>,
     /// Intervener: σ of the Gaussian noise added to the expert's action (continuous spaces).
     #[serde(default)]
     pub noise_sigma: f32,
@@ -131,6 +135,7 @@ impl Default for TeacherConfig {
             preset: default_preset(),
             person: PersonOverrides::default(),
             fine: default_fine(),
+            two_level: None,
             noise_sigma: 0.0,
             min_steps: default_min_steps(),
         }
@@ -172,7 +177,13 @@ impl TeacherConfig {
         Ok(match kind {
             TeacherKind::ActionCorrector => Box::new(ActionCorrector::new(person)),
             TeacherKind::NaiveKeyboard => Box::new(NaiveKeyboard::new(person, env, self.fine)?),
-            TeacherKind::StateCorrector => Box::new(StateCorrector::new(person, env)?),
+            TeacherKind::StateCorrector => {
+                let corrector = StateCorrector::new(person, env)?;
+                match self.two_level {
+                    Some(near) => Box::new(corrector.two_level(near, self.fine)?),
+                    None => Box::new(corrector),
+                }
+            }
             TeacherKind::Intervener => Box::new(Intervener::new(
                 person,
                 self.noise_sigma,

@@ -22,6 +22,7 @@ mod goal;
 mod intervener;
 mod naive_keyboard;
 mod state_corrector;
+mod two_level;
 
 pub use action_corrector::ActionCorrector;
 pub use config::{PersonOverrides, TeacherConfig, TeacherKind};

@@ -3,7 +3,7 @@
 use iil_core::{Action, Feedback};
 use iil_envs::Env;
 
-use super::{GoalView, Teacher, TeacherError, TeacherKind, TeacherView, corrected};
+use super::{GoalView, Teacher, TeacherError, TeacherKind, TeacherView, corrected, two_level};
 use crate::convert::{observation_vector, to_env_action};
 use crate::person::{Person, Signal, View};
 
@@ -13,6 +13,13 @@ enum Target {
     Lookahead,
     /// Reacher's direct form: h = sign(goal − fingertip) per axis (φ is the fingertip).
     Goal(GoalView),
+    /// Reacher's keys with two levels and HOLD (thesis 5.3.3): fine keys within `near` of the
+    /// goal (strength `fine`), HOLD when both axes are within the dead zone.
+    TwoLevel {
+        goal: GoalView,
+        near: f32,
+        fine: f32,
+    },
 }
 
 /// Corrections in state space, per feature of the env's φ: the direct form when φ is the
@@ -62,9 +69,55 @@ impl StateCorrector {
         Ok(())
     }
 
+    /// The two-level form (Reacher only): fine keys within `near` (m) of the goal, with
+    /// strength `fine`, HOLD within the person's dead zone.
+    pub fn two_level(mut self, near: f32, fine: f32) -> Result<Self, TeacherError> {
+        let unsupported = |reason: String| TeacherError::Unsupported {
+            kind: TeacherKind::StateCorrector.name(),
+            reason,
+        };
+        let Target::Goal(goal) = self.target else {
+            return Err(unsupported(
+                "two_level needs an env whose φ is the fingertip and whose state shows the goal"
+                    .into(),
+            ));
+        };
+        if !(near.is_finite() && near >= self.person.model().dead_zone) {
+            return Err(unsupported(format!(
+                "two_level = {near} must be finite and at least the dead zone {}",
+                self.person.model().dead_zone
+            )));
+        }
+        self.target = Target::TwoLevel { goal, near, fine };
+        Ok(self)
+    }
+
+    /// The two-level keys' feedback for the step shown in `view`.
+    fn two_level_feedback(&mut self, view: TeacherView<'_>) -> Option<Feedback> {
+        let Target::TwoLevel { goal, near, fine } = &self.target else {
+            return None;
+        };
+        let offset = goal.offset(view.env);
+        let shown = View::Discrete {
+            desired: two_level::choose(&offset, self.person.model().dead_zone, *near),
+            proposed: usize::MAX,
+            n: two_level::COMBINATIONS,
+        };
+        let fine = *fine;
+        match self.person.decide(view.t, shown) {
+            Some(Signal::Discrete(i)) => view
+                .env
+                .feedback()
+                .feature_correction(two_level::keys(i), fine)
+                .map(Feedback::State),
+            _ => None,
+        }
+    }
+
     fn difference(&mut self, view: TeacherView<'_>) -> Result<Vec<f32>, TeacherError> {
-        if let Target::Goal(goal) = &self.target {
-            return Ok(goal.offset(view.env));
+        match &self.target {
+            Target::Goal(goal) | Target::TwoLevel { goal, .. } => return Ok(goal.offset(view.env)),
+            Target::Lookahead => {}
         }
         let expert = crate::convert::to_core_action(&view.env.expert());
         if &expert == view.proposed {
@@ -90,6 +143,9 @@ impl Teacher for StateCorrector {
     }
 
     fn feedback(&mut self, view: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError> {
+        if matches!(self.target, Target::TwoLevel { .. }) {
+            return Ok(self.two_level_feedback(view));
+        }
         let shown = View::Difference(self.difference(view)?);
         Ok(match self.person.decide(view.t, shown) {
             Some(Signal::Signs(h)) => Some(Feedback::State(corrected(&h))),

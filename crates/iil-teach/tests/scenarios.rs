@@ -1,0 +1,66 @@
+//! Regression tests per scenario family of experiments.md at reduced budgets (`issues show 7`),
+//! on the real envs with the oracle teacher, from the scenario configs in `data/experiments/`.
+//! Each bound is set from the full runs of `docs/results.md` with a margin. Run in release
+//! (`cargo test -p iil-teach --release --test scenarios`). CartPole's is in `learning.rs`.
+
+use std::path::Path;
+
+use iil_teach::log::inspect_reader;
+use iil_teach::run_config::RunConfig;
+use iil_teach::session::{RunSummary, Session};
+
+/// `data/experiments/<name>` with `episodes`, `eval_episodes`, `test_episodes` and `seed` set.
+fn config(name: &str, episodes: usize, eval: usize, tests: usize, seed: u64) -> RunConfig {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/experiments")
+        .join(name);
+    let mut c = RunConfig::load(&path).unwrap();
+    (c.episodes, c.eval_episodes, c.test_episodes, c.seed) = (episodes, eval, tests, seed);
+    c
+}
+
+/// Runs `c` to the end; returns the summary and the log's bytes.
+fn run(c: RunConfig) -> (RunSummary, Vec<u8>) {
+    let run = c.resolve().unwrap();
+    let path = run.log_path.clone();
+    Session::scripted(run, Vec::new(), &path)
+        .unwrap()
+        .run()
+        .unwrap()
+}
+
+/// The mean of the last `n` evaluation means.
+fn last_evals(s: &RunSummary, n: usize) -> f64 {
+    let tail = &s.training[s.training.len() - n..];
+    tail.iter().map(|r| r.eval_mean).sum::<f64>() / n as f64
+}
+
+#[test]
+fn lander_dcoach_evaluation_mean_passes_200_within_8_episodes() {
+    // Full runs (160 episodes, 9 evaluations): solved at episodes 2-5. Here 3 evaluations.
+    let reached: Vec<Option<f64>> = (0..4)
+        .map(|seed| {
+            let (s, _) = run(config("lander_cont_dcoach.toml", 8, 3, 0, seed));
+            s.training.iter().map(|r| r.eval_mean).find(|&m| m >= 200.0)
+        })
+        .collect();
+    let n = reached.iter().flatten().count();
+    assert!(
+        n >= 3,
+        "LunarLanderContinuous D-COACH reached an evaluation mean of 200 within 8 episodes in \
+         {n} of 4 seeds: {reached:?}"
+    );
+}
+
+#[test]
+fn tips_beats_dcoach_with_the_naive_keys_on_the_hidden_goal_reacher() {
+    for seed in 0..2 {
+        let (tips, _) = run(config("reacher_tips.toml", 12, 3, 0, seed));
+        let (dcoach, _) = run(config("reacher_dcoach_naive.toml", 12, 3, 0, seed));
+        let (t, d) = (last_evals(&tips, 4), last_evals(&dcoach, 4));
+        assert!(
+            t > 0.5 * d && t > -15.0,
+            "seed {seed}: TIPS {t:.1} is not twice as good as D-COACH with naive keys {d:.1}"
+        );
+    }
+}

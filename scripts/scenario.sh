@@ -1,0 +1,143 @@
+#!/usr/bin/env bash
+# One scenario of experiments.md: scripts/scenario.sh N   (N = 1..8)
+#
+# Each experiment is one `iil-teach experiment CONFIG` call over its seeds, for both teachers
+# (oracle, person). Writes
+#   runs/scenarioN/<label>/*.mcap            the runs' MCAP logs (not in git)
+#   runs/scenarioN/<label>.txt               the experiment's printed table
+#   data/results/scenarioN/<label>.json      its summary (experiment --summary)
+#   data/results/scenarioN/time.txt          seconds per experiment and for the scenario
+# Environment: IIL_JOBS (runs at once, default 2), IIL_TEACHERS (default "oracle person"),
+# IIL_BIN (default target/release/iil-teach, built if missing), IIL_NICE (default 10).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+N=${1:?usage: scripts/scenario.sh N (1..8)}
+JOBS=${IIL_JOBS:-2}
+TEACHERS=${IIL_TEACHERS:-oracle person}
+BIN=${IIL_BIN:-target/release/iil-teach}
+NICE=${IIL_NICE:-10}
+RUNS=runs/scenario$N
+RESULTS=data/results/scenario$N
+CONFIGS=data/experiments
+
+[[ -x $BIN ]] || cargo build --release -p iil-teach
+mkdir -p "$RUNS" "$RESULTS"
+TIMES=$RESULTS/time.txt
+: >"$TIMES"
+
+# exp LABEL CONFIG SEEDS [iil-teach experiment flags...]
+exp() {
+    local label=$1 config=$2 seeds=$3
+    shift 3
+    local start=$SECONDS
+    echo "== scenario $N: $label ($config, $seeds seeds $*)"
+    nice -n "$NICE" "$BIN" experiment "$CONFIGS/$config" --seeds "$seeds" --jobs "$JOBS" \
+        --out "$RUNS/$label" --summary "$RESULTS/$label.json" "$@" | tee "$RUNS/$label.txt"
+    echo "$label $((SECONDS - start)) s" >>"$TIMES"
+}
+
+# both SEEDS LABEL CONFIG [flags...]: the experiment once per teacher preset.
+both() {
+    local seeds=$1 label=$2 config=$3
+    shift 3
+    for preset in $TEACHERS; do
+        exp "$label-$preset" "$config" "$seeds" --preset "$preset" "$@"
+    done
+}
+
+# weakest PRESET: "CONFIG SEED" of scenario 1's run with the lowest test mean (ties: the lower
+# fraction of perfect test episodes, then the later solve), for the teacher preset.
+weakest() {
+    python3 - "$1" <<'EOF'
+import json, sys, glob
+preset = sys.argv[1]
+rows = []
+for path in sorted(glob.glob(f"data/results/scenario1/*-{preset}.json")):
+    s = json.load(open(path))
+    config = path.split("/")[-1].rsplit("-", 1)[0] + ".toml"
+    for seed, r in enumerate(s["runs"]):
+        t = r["test"]
+        rows.append((t["mean"], t["solved_fraction"], -(r["solved_at"] or 10**6), config, seed))
+if not rows:
+    sys.exit(f"no scenario-1 summaries for {preset}: run scripts/scenario.sh 1 first")
+m = min(rows)
+print(m[3], m[4])
+EOF
+}
+
+begin=$SECONDS
+case $N in
+1)  # CartPole-v0, TIPS and D-COACH, 50 episodes, 6 seeds, 3000-episode tests (thesis 5.2).
+    both 6 cartpole_dcoach cartpole_dcoach.toml
+    both 6 cartpole_tips cartpole_tips.toml
+    ;;
+2)  # The weakest scenario-1 agent: narrower initial-state intervals, fixed starts, reinforce
+    # training (thesis 5.2.4-5.2.5). Each test retrains the seed (deterministic: the same agent)
+    # and tests it under other env options.
+    for preset in $TEACHERS; do
+        read -r config seed < <(weakest "$preset")
+        echo "weakest $preset agent: $config seed $seed" | tee -a "$TIMES"
+        for r in 0.05 0.02 0.01 5e-3 1e-4 1e-5 1e-6 0; do
+            exp "range-$r-$preset" "$config" 1 --preset "$preset" --seed "$seed" \
+                --name "range-$r" --test-env-options "{\"init_range\": $r}"
+        done
+        for v in 0.05 0.02 0.01 5e-3 -5e-3 -0.01 -0.02 -0.05; do
+            exp "fixed-$v-$preset" "$config" 1 --preset "$preset" --seed "$seed" \
+                --name "fixed-$v" --test-episodes 10 \
+                --test-env-options "{\"initial_state\": [$v, $v, $v, $v]}"
+        done
+        exp "reinforced-$preset" "$config" 1 --preset "$preset" --seed "$seed" \
+            --name reinforced --episodes 60
+    done
+    ;;
+3)  # ReacherFixedGoal (goal hidden): D-COACH + naive keys vs TIPS + state corrector (5.3).
+    both 5 reacher_dcoach_naive reacher_dcoach_naive.toml
+    both 5 reacher_tips reacher_tips.toml
+    both 5 reacher_tips_two_level reacher_tips_two_level.toml
+    ;;
+4)  # LunarLanderContinuous TIPS and D-COACH, deterministic and Gaussian; the discrete lander.
+    seeds=${IIL_LANDER_SEEDS:-3}
+    for c in lander_cont_dcoach lander_cont_tips lander_cont_dcoach_gaussian \
+        lander_cont_tips_gaussian lander_dcoach lander_tips; do
+        both "$seeds" "$c" "$c.toml" ${IIL_LANDER_FLAGS:-}
+    done
+    ;;
+5)  # Direct control: the person model driving CartPole and the lander itself (5.5).
+    both 6 cartpole_direct cartpole_direct.toml
+    both 3 lander_cont_direct lander_cont_direct.toml ${IIL_LANDER_FLAGS:-}
+    ;;
+6)  # KukaReach from 64x64 images, D-COACH with the CNN policy, 90 episodes, 50 tests (5.6).
+    both "${IIL_KUKA_SEEDS:-3}" kuka_dcoach kuka_dcoach.toml ${IIL_KUKA_FLAGS:-}
+    ;;
+7)  echo "scenario 7 (RL baselines) is Python: python -m iil.baselines (see docs/results.md)"
+    ;;
+8)  # Beyond the thesis: error rates, reaction delays, HG-DAgger everywhere, TIPS QP vs sampling.
+    for e in 0 0.1 0.2 0.3; do
+        for c in cartpole_dcoach cartpole_tips; do
+            exp "$c-error-$e" "$c.toml" 6 --preset oracle --error-rate "$e"
+        done
+        exp "lander_cont_dcoach-error-$e" lander_cont_dcoach.toml 3 --preset oracle \
+            --error-rate "$e" ${IIL_LANDER_FLAGS:-}
+    done
+    for d in 0 5 10 15; do
+        for c in cartpole_dcoach cartpole_tips; do
+            exp "$c-delay-$d" "$c.toml" 6 --preset oracle --delay "$d"
+        done
+        exp "lander_cont_dcoach-delay-$d" lander_cont_dcoach.toml 3 --preset oracle \
+            --delay "$d" ${IIL_LANDER_FLAGS:-}
+    done
+    both 6 cartpole_hgdagger cartpole_hgdagger.toml
+    both 5 reacher_hgdagger reacher_hgdagger.toml
+    for c in lander_cont_hgdagger lander_hgdagger; do
+        both 3 "$c" "$c.toml" ${IIL_LANDER_FLAGS:-}
+    done
+    both "${IIL_KUKA_SEEDS:-3}" kuka_hgdagger kuka_hgdagger.toml ${IIL_KUKA_FLAGS:-}
+    both 5 reacher_tips_qp reacher_tips_qp.toml
+    both 3 lander_cont_tips_qp lander_cont_tips_qp.toml ${IIL_LANDER_FLAGS:-}
+    ;;
+*)  echo "no scenario $N (1..8)" >&2
+    exit 2
+    ;;
+esac
+echo "scenario $N $((SECONDS - begin)) s" | tee -a "$TIMES"
