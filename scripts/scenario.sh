@@ -6,6 +6,7 @@
 #   runs/scenarioN/<label>/*.mcap            the runs' MCAP logs (not in git)
 #   runs/scenarioN/<label>.txt               the experiment's printed table
 #   data/results/scenarioN/<label>.json      its summary (experiment --summary)
+#   data/results/scenarioN/<label>-targets.json  KukaReach: test success per target position
 #   data/results/scenarioN/time.txt          seconds per experiment and for the scenario
 # Environment: IIL_JOBS (runs at once, default 2), IIL_TEACHERS (default "oracle person"),
 # IIL_BIN (default target/release/iil-teach, built if missing), IIL_NICE (default 10).
@@ -66,6 +67,24 @@ print(m[3], m[4])
 EOF
 }
 
+# targets LABEL: the test phase's success and final distance per target position of every run
+# of the experiment (from its logs, `iil-teach inspect --json`), into <label>-targets.json.
+targets() {
+    local label=$1
+    for log in "$RUNS/$label"/*.mcap; do
+        "$BIN" inspect --json "$log"
+    done | python3 -c '
+import json, sys
+decoder, text, out = json.JSONDecoder(), sys.stdin.read(), {}
+while text.strip():
+    obj, end = decoder.raw_decode(text.lstrip())
+    text = text.lstrip()[end:]
+    for name, run in obj["runs"].items():
+        out[name] = run["test_targets"]
+json.dump(out, sys.stdout, indent=1)
+' >"$RESULTS/$label-targets.json"
+}
+
 begin=$SECONDS
 case $N in
 1)  # CartPole-v0, TIPS and D-COACH, 50 episodes, 6 seeds, 3000-episode tests (thesis 5.2).
@@ -109,6 +128,9 @@ case $N in
     ;;
 6)  # KukaReach from 64x64 images, D-COACH with the CNN policy, 90 episodes, 50 tests (5.6).
     both "${IIL_KUKA_SEEDS:-3}" kuka_dcoach kuka_dcoach.toml ${IIL_KUKA_FLAGS:-}
+    for preset in $TEACHERS; do
+        targets "kuka_dcoach-$preset"
+    done
     ;;
 7)  echo "scenario 7 (RL baselines) is Python: python -m iil.baselines (see docs/results.md)"
     ;;
@@ -133,6 +155,9 @@ case $N in
         both 3 "$c" "$c.toml" ${IIL_LANDER_FLAGS:-}
     done
     both "${IIL_KUKA_SEEDS:-3}" kuka_hgdagger kuka_hgdagger.toml ${IIL_KUKA_FLAGS:-}
+    for preset in $TEACHERS; do
+        targets "kuka_hgdagger-$preset"
+    done
     both 5 reacher_tips_qp reacher_tips_qp.toml
     both 3 lander_cont_tips_qp lander_cont_tips_qp.toml ${IIL_LANDER_FLAGS:-}
     ;;
