@@ -9,7 +9,9 @@
 #   data/results/scenarioN/<label>-targets.json  KukaReach: test success per target position
 #   data/results/scenarioN/time.txt          seconds per experiment and for the scenario
 # Environment: IIL_JOBS (runs at once, default 2), IIL_TEACHERS (default "oracle person"),
-# IIL_BIN (default target/release/iil-teach, built if missing), IIL_NICE (default 10).
+# IIL_BIN (default target/release/iil-teach, built if missing), IIL_NICE (default 10); reduced
+# budgets: IIL_CARTPOLE_FLAGS, IIL_LANDER_FLAGS, IIL_KUKA_FLAGS (extra experiment flags, e.g.
+# "--episodes 60 --eval-episodes 3 --test-episodes 100"), IIL_LANDER_SEEDS, IIL_KUKA_SEEDS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -137,19 +139,19 @@ case $N in
 8)  # Beyond the thesis: error rates, reaction delays, HG-DAgger everywhere, TIPS QP vs sampling.
     for e in 0 0.1 0.2 0.3; do
         for c in cartpole_dcoach cartpole_tips; do
-            exp "$c-error-$e" "$c.toml" 6 --preset oracle --error-rate "$e"
+            exp "$c-error-$e" "$c.toml" 6 --preset oracle --error-rate "$e" ${IIL_CARTPOLE_FLAGS:-}
         done
         exp "lander_cont_dcoach-error-$e" lander_cont_dcoach.toml 3 --preset oracle \
             --error-rate "$e" ${IIL_LANDER_FLAGS:-}
     done
     for d in 0 5 10 15; do
         for c in cartpole_dcoach cartpole_tips; do
-            exp "$c-delay-$d" "$c.toml" 6 --preset oracle --delay "$d"
+            exp "$c-delay-$d" "$c.toml" 6 --preset oracle --delay "$d" ${IIL_CARTPOLE_FLAGS:-}
         done
         exp "lander_cont_dcoach-delay-$d" lander_cont_dcoach.toml 3 --preset oracle \
             --delay "$d" ${IIL_LANDER_FLAGS:-}
     done
-    both 6 cartpole_hgdagger cartpole_hgdagger.toml
+    both 6 cartpole_hgdagger cartpole_hgdagger.toml ${IIL_CARTPOLE_FLAGS:-}
     both 5 reacher_hgdagger reacher_hgdagger.toml
     for c in lander_cont_hgdagger lander_hgdagger; do
         both 3 "$c" "$c.toml" ${IIL_LANDER_FLAGS:-}

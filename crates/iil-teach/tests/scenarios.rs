@@ -64,3 +64,22 @@ fn tips_beats_dcoach_with_the_naive_keys_on_the_hidden_goal_reacher() {
         );
     }
 }
+
+#[test]
+fn kuka_dcoach_reaches_more_than_one_target_position() {
+    // Full runs (90 episodes, docs/results.md): 3-4 of 4 positions reached in most tests.
+    let (_, log) = run(config("kuka_dcoach.toml", 45, 1, 20, 0));
+    let inspection = inspect_reader(log.as_slice()).unwrap();
+    let run = inspection.runs.values().next().unwrap();
+    let reached: Vec<u32> = run
+        .test_targets
+        .iter()
+        .filter(|(_, o)| o.successes > 0)
+        .map(|(&t, _)| t)
+        .collect();
+    assert!(
+        reached.len() >= 2,
+        "KukaReach D-COACH after 45 episodes reached only the positions {reached:?} in 20 tests: {:?}",
+        run.test_targets
+    );
+}
