@@ -87,6 +87,22 @@ json.dump(out, sys.stdout, indent=1)
 ' >"$RESULTS/$label-targets.json"
 }
 
+# analyse SUFFIX CONFIG SEED [flags...]: scenario 2's tests of one agent.
+analyse() {
+    local suffix=$1 config=$2 seed=$3
+    shift 3
+    for r in 0.05 0.02 0.01 5e-3 1e-4 1e-5 1e-6 0; do
+        exp "range-$r-$suffix" "$config" 1 --seed "$seed" "$@" \
+            --name "range-$r" --test-env-options "{\"init_range\": $r}"
+    done
+    for v in 0.05 0.02 0.01 5e-3 -5e-3 -0.01 -0.02 -0.05; do
+        exp "fixed-$v-$suffix" "$config" 1 --seed "$seed" "$@" \
+            --name "fixed-$v" --test-episodes 10 \
+            --test-env-options "{\"initial_state\": [$v, $v, $v, $v]}"
+    done
+    exp "reinforced-$suffix" "$config" 1 --seed "$seed" "$@" --name reinforced --episodes 60
+}
+
 begin=$SECONDS
 case $N in
 1)  # CartPole-v0, TIPS and D-COACH, 50 episodes, 6 seeds, 3000-episode tests (thesis 5.2).
@@ -95,22 +111,18 @@ case $N in
     ;;
 2)  # The weakest scenario-1 agent: narrower initial-state intervals, fixed starts, reinforce
     # training (thesis 5.2.4-5.2.5). Each test retrains the seed (deterministic: the same agent)
-    # and tests it under other env options.
+    # and tests it under other env options. IIL_IMPERFECT="CONFIG SEED FLAGS..." analyses that
+    # agent too (e.g. "cartpole_dcoach.toml 3 --error-rate 0.3": scenario 8's imperfect one).
     for preset in $TEACHERS; do
         read -r config seed < <(weakest "$preset")
         echo "weakest $preset agent: $config seed $seed" | tee -a "$TIMES"
-        for r in 0.05 0.02 0.01 5e-3 1e-4 1e-5 1e-6 0; do
-            exp "range-$r-$preset" "$config" 1 --preset "$preset" --seed "$seed" \
-                --name "range-$r" --test-env-options "{\"init_range\": $r}"
-        done
-        for v in 0.05 0.02 0.01 5e-3 -5e-3 -0.01 -0.02 -0.05; do
-            exp "fixed-$v-$preset" "$config" 1 --preset "$preset" --seed "$seed" \
-                --name "fixed-$v" --test-episodes 10 \
-                --test-env-options "{\"initial_state\": [$v, $v, $v, $v]}"
-        done
-        exp "reinforced-$preset" "$config" 1 --preset "$preset" --seed "$seed" \
-            --name reinforced --episodes 60
+        analyse "$preset" "$config" "$seed" --preset "$preset"
     done
+    if [[ -n ${IIL_IMPERFECT:-} ]]; then
+        read -r config seed flags <<<"$IIL_IMPERFECT"
+        echo "imperfect agent: $config seed $seed $flags" | tee -a "$TIMES"
+        analyse imperfect "$config" "$seed" $flags
+    fi
     ;;
 3)  # ReacherFixedGoal (goal hidden): D-COACH + naive keys vs TIPS + state corrector (5.3).
     both 5 reacher_dcoach_naive reacher_dcoach_naive.toml
