@@ -37,7 +37,8 @@ fn last_evals(s: &RunSummary, n: usize) -> f64 {
 
 #[test]
 fn lander_dcoach_evaluation_mean_passes_200_within_8_episodes() {
-    // Full runs (160 episodes, 9 evaluations): solved at episodes 2-5. Here 3 evaluations.
+    // Scenario 4 (3 evaluations per episode): solved at episodes 4, 4, 6; 4 of 4 probe seeds
+    // pass 200 by episode 6.
     let reached: Vec<Option<f64>> = (0..4)
         .map(|seed| {
             let (s, _) = run(config("lander_cont_dcoach.toml", 8, 3, 0, seed));
@@ -67,7 +68,8 @@ fn tips_beats_dcoach_with_the_naive_keys_on_the_hidden_goal_reacher() {
 
 #[test]
 fn kuka_dcoach_reaches_more_than_one_target_position() {
-    // Full runs (90 episodes, docs/results.md): 3-4 of 4 positions reached in most tests.
+    // Scenario 6 (90 episodes): every seed reaches 3 of 4 positions in at least half its tests;
+    // after 45 episodes seed 0 reaches all 4 at least once, seed 1 three.
     let (_, log) = run(config("kuka_dcoach.toml", 45, 1, 20, 0));
     let inspection = inspect_reader(log.as_slice()).unwrap();
     let run = inspection.runs.values().next().unwrap();
