@@ -329,6 +329,30 @@ mod tests {
     }
 
     #[test]
+    fn the_test_phase_runs_under_its_own_env_options() {
+        // A fixed start in the test phase only: every test episode is the same episode, while
+        // the default reset interval gives different ones.
+        let test_returns = |options: &str| {
+            let c = RunConfig::from_toml(&format!(
+                "episodes = 1\neval_episodes = 1\ntest_episodes = 4\n{options}"
+            ))
+            .unwrap();
+            let run = c.resolve().unwrap();
+            let path = run.log_path.clone();
+            let session = crate::session::Session::scripted(run, std::io::sink(), &path).unwrap();
+            session.run().unwrap().0.test_returns
+        };
+        let fixed = test_returns("test_env_options = { initial_state = [0.0, 0.0, 0.1, 0.0] }");
+        assert!(fixed.iter().all(|&r| r == fixed[0]), "{fixed:?}");
+        let random = test_returns("");
+        assert!(random.iter().any(|&r| r != random[0]), "{random:?}");
+        let bad = RunConfig::from_toml("test_env_options = { init_rnge = 0.01 }").unwrap();
+        let e = bad.resolve().unwrap_err();
+        assert_eq!(e.key, "test_env_options");
+        assert!(e.reason.contains("init_rnge"), "{e}");
+    }
+
+    #[test]
     fn the_experiment_configs_resolve() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/experiments");
         let mut n = 0;

@@ -116,6 +116,41 @@ fn state_corrector_on_reacher_points_from_the_fingertip_to_the_goal() {
 }
 
 #[test]
+fn two_level_state_corrector_uses_fine_keys_near_the_goal_and_hold_on_it() {
+    let proposed = Action::Continuous(vec![0.0, 0.0]);
+    let model = PersonModel {
+        dead_zone: 0.01,
+        ..PersonModel::default()
+    };
+    // The arm stretched along +x (fingertip at (0.21, 0)), the goal `dx` from it along x.
+    for (dx, want) in [
+        (-0.2, vec![Some(-1.0), None]),
+        (-0.03, vec![Some(-0.25), None]),
+        (0.03, vec![Some(0.25), None]),
+        (0.0, vec![Some(0.0), Some(0.0)]),
+    ] {
+        let env = env(
+            "ReacherFixedGoal-v5",
+            json!({"initial_qpos": [0.0, 0.0], "initial_qvel": [0.0, 0.0], "goal": [0.21 + dx, 0.0]}),
+        );
+        let mut t = StateCorrector::new(Person::new(model.clone(), 1).unwrap(), env.as_ref())
+            .unwrap()
+            .two_level(0.05, 0.25)
+            .unwrap();
+        assert_eq!(
+            ask(&mut t, env.as_ref(), &proposed),
+            Some(Feedback::State(want)),
+            "goal {dx} from the fingertip"
+        );
+    }
+    let cartpole = leaning_cartpole();
+    let refused = StateCorrector::new(always(), cartpole.as_ref())
+        .unwrap()
+        .two_level(0.05, 0.25);
+    assert!(refused.is_err());
+}
+
+#[test]
 fn naive_keyboard_presses_the_cartesian_arrows_through_the_joint_mapping() {
     let env = env("ReacherFixedGoal-v5", json!({}));
     let offset = GoalView::new(env.as_ref(), "test")
