@@ -88,6 +88,9 @@ pub struct RunConfig {
     pub env: String,
     /// The env's construction options.
     pub env_options: Options,
+    /// Options that replace `env_options`' keys in the test phase only (a narrower
+    /// initial-state interval, a fixed start: the analyses of thesis 5.2.4).
+    pub test_env_options: Options,
     /// The algorithm.
     pub algorithm: AlgorithmChoice,
     /// The scripted teacher.
@@ -118,6 +121,7 @@ impl Default for RunConfig {
             name: None,
             env: "CartPole-v0".into(),
             env_options: Options::new(),
+            test_env_options: Options::new(),
             algorithm: AlgorithmChoice::default(),
             teacher: TeacherConfig::default(),
             episodes: 50,
@@ -141,6 +145,8 @@ pub struct ResolvedRun {
     pub env: String,
     /// The env's options.
     pub env_options: Options,
+    /// The test phase's replacements of `env_options`' keys (empty: the same env).
+    pub test_env_options: Options,
     /// The algorithm and its full core config.
     pub algorithm: AlgorithmConfig,
     /// The teacher's kind.
@@ -222,6 +228,13 @@ impl RunConfig {
                 ));
             }
         }
+        if !self.test_env_options.is_empty() {
+            iil_envs::make(
+                &self.env,
+                &test_options(&self.env_options, &self.test_env_options),
+            )
+            .map_err(|e| ConfigError::new("test_env_options", e.to_string()))?;
+        }
         let algorithm =
             AlgorithmConfig::resolve(self.algorithm.name, &self.env, &self.algorithm.config)?;
         let allowed = self.algorithm.name.teachers();
@@ -269,6 +282,7 @@ impl RunConfig {
             name,
             env: self.env.clone(),
             env_options: self.env_options.clone(),
+            test_env_options: self.test_env_options.clone(),
             algorithm,
             teacher_kind,
             teacher: TeacherConfig {
@@ -285,6 +299,19 @@ impl RunConfig {
             seed: self.seed,
         })
     }
+}
+
+impl ResolvedRun {
+    /// The env options of the test phase: `env_options` with `test_env_options`' keys replaced.
+    pub fn test_options(&self) -> Options {
+        test_options(&self.env_options, &self.test_env_options)
+    }
+}
+
+fn test_options(base: &Options, replaced: &Options) -> Options {
+    let mut options = base.clone();
+    options.extend(replaced.clone());
+    options
 }
 
 /// The config name of the teacher's preset (`oracle`, `person`).
@@ -393,6 +420,30 @@ mod tests {
         };
         let names: Vec<String> = named.seeds(2).into_iter().filter_map(|c| c.name).collect();
         assert_eq!(names, ["exp-s5", "exp-s6"]);
+    }
+
+    #[test]
+    fn the_test_phase_runs_under_its_own_env_options() {
+        // A fixed start in the test phase only: every test episode is the same episode, while
+        // the default reset interval gives different ones.
+        let test_returns = |options: &str| {
+            let c = RunConfig::from_toml(&format!(
+                "episodes = 1\neval_episodes = 1\ntest_episodes = 4\n{options}"
+            ))
+            .unwrap();
+            let run = c.resolve().unwrap();
+            let path = run.log_path.clone();
+            let session = crate::session::Session::scripted(run, std::io::sink(), &path).unwrap();
+            session.run().unwrap().0.test_returns
+        };
+        let fixed = test_returns("test_env_options = { initial_state = [0.0, 0.0, 0.1, 0.0] }");
+        assert!(fixed.iter().all(|&r| r == fixed[0]), "{fixed:?}");
+        let random = test_returns("");
+        assert!(random.iter().any(|&r| r != random[0]), "{random:?}");
+        let bad = RunConfig::from_toml("test_env_options = { init_rnge = 0.01 }").unwrap();
+        let e = bad.resolve().unwrap_err();
+        assert_eq!(e.key, "test_env_options");
+        assert!(e.reason.contains("init_rnge"), "{e}");
     }
 
     #[test]

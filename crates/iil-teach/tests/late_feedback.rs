@@ -151,6 +151,7 @@ fn resolved(delay: usize, window: usize, kernel: CreditKernel, episodes: usize) 
     ResolvedRun {
         name: format!("mirror-d{delay}-w{window}"),
         env: "Mirror-v0".into(),
+        test_env_options: Options::new(),
         env_options: Options::new(),
         algorithm: AlgorithmConfig::DCoach(dcoach_config()),
         teacher_kind: TeacherKind::ActionCorrector,
