@@ -22,6 +22,7 @@
 
 pub mod algorithm;
 pub mod convert;
+pub mod daemon;
 pub mod keys;
 pub mod log;
 pub mod person;

@@ -12,8 +12,9 @@ use iil_teach::log;
 
 mod cli;
 
-/// The iil teaching workbench: teach an agent with a scripted teacher (`run`, `experiment`) and
-/// read the MCAP logs of teaching runs (`inspect`, `recover`).
+/// The iil teaching workbench: teach an agent with a scripted teacher (`run`, `experiment`),
+/// serve a teaching session to a teacher outside the process (`serve`, `teacher`) and read the
+/// MCAP logs of teaching runs (`inspect`, `recover`).
 #[derive(Parser)]
 #[command(name = "iil-teach", version)]
 struct Cli {
@@ -35,6 +36,21 @@ enum Command {
     /// Run one config for several seeds in parallel: one log per run, then the median and the
     /// range of the solved-at episode.
     Experiment(cli::ExperimentArgs),
+    /// The teaching daemon: one session whose teacher speaks the NDJSON protocol
+    /// (docs/protocol.md) over stdin/stdout or a Unix socket.
+    ///
+    /// Sends `ready`, then per step an `observation` and, after the step, `executed`; with the
+    /// lockstep clock (default) every step waits for the teacher's answer, with `--hz N` the
+    /// loop ticks at N Hz. Every unusable line gets an `error` reply and the session goes on.
+    /// `shutdown`, SIGINT, SIGTERM or the teacher hanging up finish the current step and
+    /// close the log cleanly. The run options are those of `run`; reports go to stderr.
+    Serve(cli::ServeArgs),
+    /// The scripted teacher of the run options (as for `run`) as a client of `serve --socket`.
+    ///
+    /// Mirrors the daemon's env (checking its state at every step) and answers every
+    /// observation; with the lockstep clock and one seed the log equals the in-process run's
+    /// apart from the feedback source (`protocol`).
+    Teacher(cli::TeacherArgs),
     /// Summarise a run's MCAP log: runs, episodes, evaluations, feedback, channels.
     ///
     /// Reads the file front to back, so it also works on a log whose writer died (no
@@ -74,6 +90,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Experiment(args) => {
             cli::experiment(&args, &mut stdout)?;
         }
+        Command::Serve(args) => cli::serve(&args)?,
+        Command::Teacher(args) => cli::teacher(&args, &mut stdout)?,
         Command::Inspect { file, json } => {
             let inspection =
                 log::inspect(&file).with_context(|| format!("inspecting {}", file.display()))?;

@@ -88,6 +88,7 @@ fn daemon_examples_parse_exactly_and_cover_every_type() {
     let all = [
         "ready",
         "observation",
+        "executed",
         "episode_end",
         "evaluation",
         "error",

@@ -2,9 +2,11 @@
 
 mod experiment;
 mod run;
+mod serve;
 
 pub use experiment::{ExperimentArgs, experiment};
 pub use run::{RunArgs, run};
+pub use serve::{ServeArgs, TeacherArgs, serve, teacher};
 
 use std::{fs::File, io::BufWriter, path::Path};
 

@@ -40,7 +40,9 @@ pub use inspect::{Inspection, RunStats, inspect, inspect_reader};
 pub use recover::{Recovery, recover, recover_to};
 pub use scan::{Item, MAX_RECORD_BYTES, ScanEnd, scan};
 pub use topic::Topic;
-pub use writer::{CONFIG_METADATA, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write_options};
+pub use writer::{
+    CONFIG_METADATA, JSON_MEDIA_TYPE, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write_options,
+};
 
 /// Everything writing or reading a log can fail with.
 #[derive(Debug, thiserror::Error)]

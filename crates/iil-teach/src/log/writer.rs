@@ -21,6 +21,9 @@ use crate::records::{EpisodeSummary, EvaluationSummary, FeedbackEvent, Transitio
 /// The metadata record holding the run's configuration.
 pub const CONFIG_METADATA: &str = "iil.config";
 
+/// The media type of JSON attachments (a checkpoint's counters).
+pub const JSON_MEDIA_TYPE: &str = "application/json";
+
 /// The media type of weight attachments.
 pub const SAFETENSORS_MEDIA_TYPE: &str = "application/x-safetensors";
 
@@ -152,6 +155,32 @@ impl<W: Write> RunLog<W> {
             data: safetensors.into(),
         })?;
         self.policy.closed();
+        Ok(())
+    }
+
+    /// Attaches a JSON document under `name` (a checkpoint's session counters).
+    pub fn attach_json(&mut self, log_time: u64, name: &str, json: &[u8]) -> Result<(), LogError> {
+        self.writer.attach(&Attachment {
+            log_time,
+            create_time: log_time,
+            name: name.to_string(),
+            media_type: JSON_MEDIA_TYPE.to_string(),
+            data: json.into(),
+        })?;
+        self.policy.closed();
+        Ok(())
+    }
+
+    /// Writes a metadata record `name` (the realtime clock's `iil.clock`).
+    pub fn metadata(
+        &mut self,
+        name: &str,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<(), LogError> {
+        self.writer.write_metadata(&Metadata {
+            name: name.to_string(),
+            metadata,
+        })?;
         Ok(())
     }
 

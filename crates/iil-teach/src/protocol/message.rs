@@ -99,6 +99,8 @@ pub enum DaemonMessage {
     Ready(Ready),
     /// Every step: what a person at the screen would see.
     Observation(ObservationMessage),
+    /// Every step, after it ran: the action the env was stepped with and its result.
+    Executed(ExecutedMessage),
     /// An episode finished.
     EpisodeEnd(EpisodeSummary),
     /// The evaluation after a training episode finished.
@@ -207,6 +209,26 @@ pub struct ObservationMessage {
     pub state: Vec<f32>,
     /// The agent's proposed action.
     pub proposed: Action,
+}
+
+/// The `executed` message.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExecutedMessage {
+    /// Episode index within its phase, from 0.
+    pub episode: u64,
+    /// The step that ran (the latest `observation`'s).
+    pub step: u64,
+    /// The phase of the episode.
+    pub phase: Phase,
+    /// The action the env was stepped with: the proposed one, or the label the feedback made.
+    pub action: Action,
+    /// The step's reward.
+    pub reward: f64,
+    /// The step ended the episode in a terminal state.
+    pub terminated: bool,
+    /// The step limit cut the episode.
+    pub truncated: bool,
 }
 
 /// The `status` reply.

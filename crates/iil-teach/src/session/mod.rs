@@ -29,6 +29,8 @@
 //! state from the start of the training episode (the last good weights); the episode's
 //! [`TrainingRecord::numerical_trouble`] counts it.
 
+mod clock;
+mod control;
 mod credit;
 mod error;
 mod report;
@@ -37,6 +39,10 @@ mod step;
 use std::io::Write;
 use std::path::Path;
 
+pub use clock::{TickStats, Ticker};
+pub use control::{
+    CHECKPOINT_ATTACHMENT, PROGRESS_ATTACHMENT, Progress, Requests, SessionEvent, StepIndex,
+};
 pub use error::RunError;
 pub use report::{RunSummary, TrainingRecord, mean};
 
@@ -50,7 +56,7 @@ use crate::run_config::ResolvedRun;
 use crate::teacher::Teacher;
 
 /// Mixed into the run's seed for the person model's PRNG (so it is not the agent's stream).
-const PERSON_SEED_MIX: u64 = 0x9e37_79b9_7f4a_7c15;
+pub const PERSON_SEED_MIX: u64 = 0x9e37_79b9_7f4a_7c15;
 
 /// The attachment holding the agent's final state (`Agent::save`, a safetensors file).
 pub const AGENT_ATTACHMENT: &str = "agent.safetensors";
@@ -71,8 +77,14 @@ pub struct Session<W: Write> {
     global_steps: u64,
     /// Steps of taught episodes so far (the person model's t).
     taught_steps: u64,
-    /// The env has been reset with the run's seed.
-    seeded: bool,
+    /// The seed of the env's next reset (the run's seed at first, then none: the stream goes on).
+    next_seed: Option<u64>,
+    /// Pre-training transitions given to the agent.
+    pretrain_steps: usize,
+    /// What the teacher asked that is still to be done.
+    pending: control::Pending,
+    /// The realtime clock (`None`: lockstep, simulated time).
+    ticker: Option<Ticker>,
     /// The agent's state at the start of the current training episode.
     last_good: Option<Vec<u8>>,
     /// Updates undone in the current training episode.
@@ -106,6 +118,7 @@ impl<W: Write> Session<W> {
         Session {
             credit: credit::CreditHistory::new(run.credit_delay),
             dt_ns: (spec.control_dt * 1e9).round() as u64,
+            next_seed: Some(run.seed),
             run,
             env,
             agent,
@@ -115,7 +128,9 @@ impl<W: Write> Session<W> {
             episodes: [0; Phase::ALL.len()],
             global_steps: 0,
             taught_steps: 0,
-            seeded: false,
+            pretrain_steps: 0,
+            pending: control::Pending::default(),
+            ticker: None,
             last_good: None,
             trouble: 0,
             policy_updates: 0,
@@ -127,11 +142,24 @@ impl<W: Write> Session<W> {
     /// in errors). The env is reset with the run's seed, the agent seeded with it, the
     /// person with a seed derived from it.
     pub fn scripted(run: ResolvedRun, out: W, path: &Path) -> Result<Self, RunError> {
+        Self::with_teacher(run, out, path, |run, env| {
+            Ok(run
+                .teacher
+                .build(run.teacher_kind, env, run.seed ^ PERSON_SEED_MIX)?)
+        })
+    }
+
+    /// A session of `run` with the teacher `teacher` builds for its env, logging to `out`;
+    /// env and agent as in [`Session::scripted`].
+    pub fn with_teacher(
+        run: ResolvedRun,
+        out: W,
+        path: &Path,
+        teacher: impl FnOnce(&ResolvedRun, &dyn Env) -> Result<Box<dyn Teacher>, RunError>,
+    ) -> Result<Self, RunError> {
         let env = iil_envs::make(&run.env, &run.env_options)?;
         let agent = run.algorithm.build(env.as_ref(), run.seed)?;
-        let teacher =
-            run.teacher
-                .build(run.teacher_kind, env.as_ref(), run.seed ^ PERSON_SEED_MIX)?;
+        let teacher = teacher(&run, env.as_ref())?;
         let info = RunInfo {
             run: run.name.clone(),
             config: serde_json::to_value(&run)
@@ -140,6 +168,14 @@ impl<W: Write> Session<W> {
         };
         let log = RunLog::new(out, path, &info, ChunkPolicy::default())?;
         Ok(Session::new(run, env, agent, teacher, log))
+    }
+
+    /// Ticks the loop at `hz` (the realtime clock): log times become wall time (Unix ns) and
+    /// every episode's tick jitter is logged as an `iil.clock` metadata record.
+    pub fn realtime(&mut self, hz: f64) -> &Ticker {
+        let ticker = Ticker::new(hz);
+        self.now_ns = ticker.wall_ns(ticker.start());
+        self.ticker.insert(ticker)
     }
 
     /// The run being taught.
@@ -175,30 +211,41 @@ impl<W: Write> Session<W> {
     pub fn pretrain(&mut self) -> Result<Updates, RunError> {
         let mut updates = Updates::default();
         let mut left = self.agent.pretraining_steps();
-        while left > 0 {
+        left = left.saturating_sub(self.pretrain_steps);
+        while left > 0 && !self.pending.stop {
             let (summary, u) = self.episode(Phase::Pretrain, Some(left))?;
             left -= summary.length as usize;
+            self.pretrain_steps += summary.length as usize;
             updates = u;
         }
         Ok(updates)
     }
 
-    /// One taught episode and the evaluation after it.
+    /// One taught episode and the evaluation after it. When the run is stopped during the
+    /// episode, there is no evaluation: the record's `eval_mean` is NaN and the summary does
+    /// not count it.
     pub fn train_episode(&mut self) -> Result<TrainingRecord, RunError> {
         self.last_good = Some(self.agent.save()?);
         (self.trouble, self.policy_updates) = (0, 0);
         self.teacher.new_episode();
         let (train, _) = self.episode(Phase::Train, None)?;
-        let evaluation = self.evaluate(train.episode)?;
-        let record = TrainingRecord {
+        let mut record = TrainingRecord {
             episode: train.episode + 1,
             episode_return: train.episode_return,
             length: train.length,
             feedback_rate: train.feedback_rate,
             policy_updates: self.policy_updates,
-            eval_mean: evaluation.mean,
+            eval_mean: f64::NAN,
             numerical_trouble: self.trouble,
         };
+        if self.pending.stop {
+            return Ok(record);
+        }
+        let evaluation = self.evaluate(train.episode)?;
+        if self.pending.stop {
+            return Ok(record);
+        }
+        record.eval_mean = evaluation.mean;
         if evaluation.solved && self.summary.solved_at.is_none() {
             self.summary.solved_at = Some(record.episode);
             self.summary.solved_after_steps = Some(self.taught_steps);
@@ -224,6 +271,9 @@ impl<W: Write> Session<W> {
     fn evaluate(&mut self, after_episode: u64) -> Result<EvaluationSummary, RunError> {
         let mut returns = Vec::with_capacity(self.run.eval_episodes);
         for _ in 0..self.run.eval_episodes {
+            if self.pending.stop {
+                break;
+            }
             returns.push(self.episode(Phase::Eval, None)?.0.episode_return);
         }
         let mean = mean(&returns).unwrap_or(f64::NAN);
@@ -235,6 +285,7 @@ impl<W: Write> Session<W> {
             mean,
         };
         self.log.evaluation(self.now_ns, &evaluation)?;
+        self.show(SessionEvent::Evaluation(&evaluation))?;
         Ok(evaluation)
     }
 

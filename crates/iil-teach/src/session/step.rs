@@ -9,8 +9,10 @@ use iil_core::{
 };
 use iil_envs::Observation;
 
-use super::{RunError, Session};
+use super::{RunError, Session, SessionEvent, StepIndex};
 use crate::convert::{action_values, observation_vector, to_env_action};
+use crate::log::Topic;
+use crate::protocol::ImageRef;
 use crate::records::{
     AppliedFeedback, EpisodeSummary, FeedbackEvent, FeedbackSignal, FeedbackSource, Phase,
     Transition,
@@ -27,13 +29,12 @@ impl<W: Write> Session<W> {
     ) -> Result<(EpisodeSummary, Updates), RunError> {
         let index = self.episodes[phase as usize];
         self.episodes[phase as usize] += 1;
-        let seed = (!self.seeded).then_some(self.run.seed);
-        self.seeded = true;
+        let seed = self.next_seed.take();
         let first = self.env.reset(seed, None)?;
         self.credit.clear();
         let (mut obs, mut next_obs) = (Vec::new(), Vec::new());
         observation_vector(&first, &mut obs);
-        self.log_camera(&first)?;
+        let mut image = self.log_camera(&first)?;
         let mut summary = EpisodeSummary {
             run: self.run.name.clone(),
             phase,
@@ -48,8 +49,22 @@ impl<W: Write> Session<W> {
         let mut last = Updates::default();
         let mut image_obs = matches!(first, Observation::Image(_));
         while budget.is_none_or(|b| (summary.length as usize) < b) {
+            self.tick()?;
             let step_index = summary.length;
+            let at = StepIndex {
+                phase,
+                episode: index,
+                step: step_index,
+            };
             let proposed = self.agent.act(&obs, Self::mode(phase))?;
+            let state = self.env.state();
+            self.show(SessionEvent::Step {
+                at,
+                obs: &obs,
+                image: image.as_ref(),
+                state: &state,
+                proposed: &proposed,
+            })?;
             let feedback = match phase {
                 Phase::Train => self.teacher.feedback(TeacherView {
                     env: self.env.as_ref(),
@@ -67,7 +82,6 @@ impl<W: Write> Session<W> {
                 None => None,
             };
             let executed = label.as_ref().map_or(&proposed, |l| &l.action).clone();
-            let state = self.env.state();
             let step = self.env.step(&to_env_action(&executed))?;
             observation_vector(&step.obs, &mut next_obs);
             let transition = Executed {
@@ -101,7 +115,9 @@ impl<W: Write> Session<W> {
                 obs: (!image_obs).then(|| obs.clone()),
                 state,
                 proposed: to_env_action(&proposed),
-                feedback: feedback.as_ref().map(|f| applied(f, &executed)),
+                feedback: feedback
+                    .as_ref()
+                    .map(|f| applied(f, &executed, self.teacher.source())),
                 label: label.as_ref().map(|l| action_values(&l.action)),
                 desired_state: label.and_then(|l: Label| l.desired_state),
                 executed: to_env_action(&executed),
@@ -115,15 +131,24 @@ impl<W: Write> Session<W> {
                     .collect::<BTreeMap<_, _>>(),
             };
             self.log.transition(self.now_ns, &record)?;
-            self.now_ns += self.dt_ns;
+            self.show(SessionEvent::Executed {
+                at,
+                action: &executed,
+                reward: step.reward,
+                terminated: step.terminated,
+                truncated: step.truncated,
+            })?;
+            if self.ticker.is_none() {
+                self.now_ns += self.dt_ns;
+            }
             self.global_steps += 1;
             summary.episode_return += step.reward;
             summary.length += 1;
             (summary.terminated, summary.truncated) = (step.terminated, step.truncated);
             image_obs = matches!(step.obs, Observation::Image(_));
-            self.log_camera(&step.obs)?;
+            image = self.log_camera(&step.obs)?;
             std::mem::swap(&mut obs, &mut next_obs);
-            if step.done() {
+            if step.done() || std::mem::take(&mut self.pending.end_episode) || self.pending.stop {
                 break;
             }
         }
@@ -136,6 +161,8 @@ impl<W: Write> Session<W> {
             n => summary.feedback_count as f64 / n as f64,
         };
         self.log.episode(self.now_ns, &summary)?;
+        self.log_tick_stats(phase, index)?;
+        self.show(SessionEvent::EpisodeEnd(&summary))?;
         Ok((summary, last))
     }
 
@@ -167,11 +194,17 @@ impl<W: Write> Session<W> {
         Ok(label)
     }
 
-    fn log_camera(&mut self, obs: &Observation) -> Result<(), RunError> {
-        if let Observation::Image(image) = obs {
-            self.log.camera(self.now_ns, image)?;
-        }
-        Ok(())
+    /// Logs an image observation; returns its reference for the teacher.
+    fn log_camera(&mut self, obs: &Observation) -> Result<Option<ImageRef>, RunError> {
+        let Observation::Image(image) = obs else {
+            return Ok(None);
+        };
+        Ok(Some(ImageRef {
+            topic: Topic::Camera.name().to_string(),
+            sequence: self.log.camera(self.now_ns, image)?,
+            height: image.height,
+            width: image.width,
+        }))
     }
 
     fn log_feedback(
@@ -195,7 +228,7 @@ impl<W: Write> Session<W> {
             run: self.run.name.clone(),
             arrival_ns: self.now_ns,
             global_step: self.global_steps,
-            source: FeedbackSource::Scripted,
+            source: self.teacher.source(),
             signal,
         };
         Ok(self.log.feedback(self.now_ns, &event)?)
@@ -213,8 +246,7 @@ fn action_h(correction: &ActionCorrection, dim: usize) -> Vec<Option<f32>> {
 }
 
 /// The feedback as the transition record stores it.
-fn applied(feedback: &Feedback, executed: &Action) -> AppliedFeedback {
-    let source = FeedbackSource::Scripted;
+fn applied(feedback: &Feedback, executed: &Action, source: FeedbackSource) -> AppliedFeedback {
     let dim = action_values(executed).len();
     match feedback {
         Feedback::Action(c) => AppliedFeedback::ActionCorrection {

@@ -35,6 +35,8 @@ use iil_core::{Action, Feedback};
 use iil_envs::{Env, EnvError};
 
 use crate::person::PersonError;
+use crate::records::FeedbackSource;
+use crate::session::{Requests, SessionEvent};
 
 /// What a teacher sees at one step of a taught episode.
 #[derive(Clone, Copy)]
@@ -58,6 +60,9 @@ pub enum TeacherError {
     /// A clone of the env refused the teacher's try-out step.
     #[error("trying an action on a clone of the env: {0}")]
     Env(#[from] EnvError),
+    /// The teacher outside the process could not be reached.
+    #[error("teacher connection: {0}")]
+    Connection(String),
     /// This teacher cannot teach in this env.
     #[error("teacher {kind}: {reason}")]
     Unsupported {
@@ -78,6 +83,20 @@ pub trait Teacher: Send {
 
     /// The feedback for the step shown in `view`, if any.
     fn feedback(&mut self, view: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError>;
+
+    /// Who gave the feedback [`Teacher::feedback`] returned last (default: a scripted teacher).
+    fn source(&self) -> FeedbackSource {
+        FeedbackSource::Scripted
+    }
+
+    /// Something happened in the session (every step of every phase, episode ends,
+    /// evaluations); returns what the teacher asks of the session. In-process teachers see
+    /// the env through [`TeacherView`] and need none of it (the default: ask nothing); the
+    /// daemon's remote teacher streams it to its client.
+    fn shown(&mut self, event: SessionEvent<'_>) -> Result<Requests, TeacherError> {
+        let _ = event;
+        Ok(Requests::default())
+    }
 }
 
 /// Per component: `Some(h)` where the person's signs are non-zero (the corrected ones).

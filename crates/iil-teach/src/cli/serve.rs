@@ -1,0 +1,113 @@
+//! `iil-teach serve` and `iil-teach teacher`: the daemon and the scripted teachers as its
+//! client.
+
+use std::io::Write;
+use std::os::unix::net::UnixStream;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use anyhow::{Context, bail};
+use clap::Args;
+use iil_teach::daemon::{self, ServeOptions, Transport};
+use iil_teach::protocol::Clock;
+
+use super::{RunArgs, opt, shown};
+
+/// The options of `serve`: the run (as for `run`), then where the teacher is and the clock.
+#[derive(Args, Clone, Debug)]
+pub struct ServeArgs {
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Serve on a Unix socket at PATH (created with mode 0600, removed on exit) instead of
+    /// stdin/stdout. One teacher at a time: a second client gets a `busy` error.
+    #[arg(long, value_name = "PATH")]
+    pub socket: Option<PathBuf>,
+    /// The realtime clock: tick at N Hz whatever the teacher does (50 suits a person); key
+    /// events apply at the next tick. Without it, the lockstep clock: every step waits for
+    /// the teacher's answer.
+    #[arg(long, value_name = "N")]
+    pub hz: Option<f64>,
+    /// Continue the session from the last checkpoint of this log (run with the same config);
+    /// the new log is `<name>-resumed-<global step>.mcap` next to the run's log.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub resume: Option<PathBuf>,
+}
+
+/// The options of `teacher`.
+#[derive(Args, Clone, Debug)]
+pub struct TeacherArgs {
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// The daemon's socket.
+    #[arg(long, value_name = "PATH")]
+    pub connect: PathBuf,
+}
+
+/// SIGINT / SIGTERM set the returned flag (the daemon finishes the step and closes its log);
+/// a second SIGINT exits at once.
+fn stop_on_signals() -> anyhow::Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let stop = Arc::new(AtomicBool::new(false));
+    for signal in [SIGINT, SIGTERM] {
+        signal_hook::flag::register_conditional_shutdown(signal, 130, Arc::clone(&stop))
+            .context("installing the signal handler")?;
+        signal_hook::flag::register(signal, Arc::clone(&stop))
+            .context("installing the signal handler")?;
+    }
+    Ok(stop)
+}
+
+/// Runs the daemon; its report goes to stderr (stdout may be the protocol).
+pub fn serve(args: &ServeArgs) -> anyhow::Result<()> {
+    let run = args.run.config()?.resolve()?;
+    let clock = match args.hz {
+        None => Clock::Lockstep,
+        Some(hz) if hz.is_finite() && hz > 0.0 && hz <= 10_000.0 => Clock::Realtime { hz },
+        Some(hz) => bail!("--hz {hz}: the rate must lie in (0, 10000] Hz"),
+    };
+    let transport = match &args.socket {
+        Some(path) => Transport::Socket(path.clone()),
+        None => Transport::Stdio,
+    };
+    let options = ServeOptions {
+        transport,
+        clock,
+        resume: args.resume.clone(),
+    };
+    let stop = stop_on_signals()?;
+    if let Some(path) = &args.socket {
+        eprintln!("iil-teach serve: {} on {}", run.name, path.display());
+    }
+    let summary = daemon::serve(run, &options, stop)?;
+    let mut err = std::io::stderr();
+    writeln!(
+        err,
+        "iil-teach serve: {} training episodes, final eval mean {}, log {}",
+        summary.training.len(),
+        opt(summary.final_eval_mean()),
+        shown(&summary.log_path)
+    )?;
+    Ok(())
+}
+
+/// Teaches through the daemon at `--connect` with the run's scripted teacher.
+pub fn teacher(args: &TeacherArgs, out: &mut dyn Write) -> anyhow::Result<()> {
+    let run = args.run.config()?.resolve()?;
+    let stream = UnixStream::connect(&args.connect)
+        .with_context(|| format!("connecting to {}", args.connect.display()))?;
+    let input = stream.try_clone().context("cloning the connection")?;
+    let taught = daemon::teach(&run, input, stream)?;
+    writeln!(
+        out,
+        "{}: answered {} steps, {} with feedback, {} episodes",
+        run.teacher_kind, taught.steps, taught.feedback, taught.episodes
+    )?;
+    if let Some(first) = taught.errors.first() {
+        bail!(
+            "the daemon refused {} of the teacher's lines; the first: {first}",
+            taught.errors.len()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,366 @@
+//! The teacher outside the process, as a [`Teacher`] of the one teaching loop: it streams
+//! the session's events to its client as protocol messages and turns the client's lines into
+//! feedback and [`Requests`].
+//!
+//! Lockstep: after each `observation` it waits for the answer for that step (`feedback`,
+//! `intervene`, `step`; also `reset` and `shutdown`), handling every other line meanwhile.
+//! Realtime: it never waits; at each tick it takes what arrived since the last one (answers
+//! naming the latest observation's step, key events) and applies it to this tick's step.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use iil_core::Feedback;
+use iil_envs::{Keys, Space};
+
+use super::link::{Incoming, Link};
+use super::wire;
+use crate::convert::to_core_action;
+use crate::keys::{KeyInput, KeyTracker};
+use crate::protocol::{
+    Clock, DaemonMessage, ErrorCode, ErrorReply, ExecutedMessage, Expect, FeedbackSpace,
+    ObsPayload, ObservationMessage, StatusReply, TeacherMessage, decode,
+};
+use crate::records::{FeedbackSignal, FeedbackSource, Phase};
+use crate::session::{Requests, SessionEvent, StepIndex};
+use crate::teacher::{Teacher, TeacherError, TeacherKind, TeacherView};
+
+/// How often a wait looks at the stop flag (a signal).
+const POLL: Duration = Duration::from_millis(20);
+
+/// What a remote teacher teaches and how.
+#[derive(Clone, Debug)]
+pub struct RemoteSetup {
+    /// The run's name (for `status`).
+    pub run: String,
+    /// The kind of teacher the run was configured with (for logs).
+    pub kind: TeacherKind,
+    /// The session's clock.
+    pub clock: Clock,
+    /// What `feedback` must look like.
+    pub feedback: FeedbackSpace,
+    /// The env's action space (for `intervene`).
+    pub action_space: Space,
+    /// The fine keys' strength relative to the coarse ones.
+    pub fine: f32,
+    /// The env's control period (lockstep: the simulated time of a step).
+    pub control_dt: Duration,
+}
+
+/// The daemon's client as a teacher.
+pub struct RemoteTeacher {
+    link: Link,
+    setup: RemoteSetup,
+    /// Set by a signal handler: stop after the current step.
+    stop: Arc<AtomicBool>,
+    start: Instant,
+    keys: KeyTracker,
+    /// The keys of the current step's tick.
+    step_keys: Keys,
+    /// The step of the latest observation.
+    current: Option<StepIndex>,
+    /// Lockstep: the current step has its answer.
+    answered: bool,
+    /// The protocol feedback for the current step (lockstep) or the next tick (realtime).
+    answer: Option<Feedback>,
+    source: FeedbackSource,
+    paused: bool,
+    /// The connection is gone.
+    gone: bool,
+    asked: Requests,
+    global_step: u64,
+    feedback_count: u64,
+}
+
+impl RemoteTeacher {
+    /// The teacher behind `link`; `stop` is a signal's flag.
+    pub fn new(link: Link, setup: RemoteSetup, stop: Arc<AtomicBool>) -> Self {
+        RemoteTeacher {
+            link,
+            setup,
+            stop,
+            start: Instant::now(),
+            keys: KeyTracker::new(),
+            step_keys: Keys::default(),
+            current: None,
+            answered: false,
+            answer: None,
+            source: FeedbackSource::Protocol,
+            paused: false,
+            gone: false,
+            asked: Requests::default(),
+            global_step: 0,
+            feedback_count: 0,
+        }
+    }
+
+    fn lockstep(&self) -> bool {
+        self.setup.clock == Clock::Lockstep
+    }
+
+    /// Now on the teacher's time axis: wall time since the start (realtime), or the
+    /// simulated time of the current step (lockstep).
+    fn now(&self) -> Duration {
+        match self.setup.clock {
+            Clock::Lockstep => self.setup.control_dt * self.global_step as u32,
+            Clock::Realtime { .. } => self.start.elapsed(),
+        }
+    }
+
+    fn send(&mut self, message: &DaemonMessage) {
+        if self.gone {
+            return;
+        }
+        if self.link.send(message).is_err() {
+            self.hang_up();
+        }
+    }
+
+    /// The client is gone: the session stops after the current step.
+    fn hang_up(&mut self) {
+        self.gone = true;
+        self.asked.stop = true;
+        self.answered = true;
+    }
+
+    fn refuse(&mut self, line: u64, code: ErrorCode, message: String) {
+        self.send(&DaemonMessage::Error(ErrorReply::at(line, code, message)));
+    }
+
+    fn check_signal(&mut self) {
+        if self.stop.load(Ordering::Relaxed) {
+            self.asked.stop = true;
+            self.answered = true;
+        }
+    }
+
+    /// Handles what arrived until `done` holds, waiting (lockstep) or not (realtime drain).
+    fn pump(&mut self, wait: bool, done: impl Fn(&Self) -> bool) {
+        loop {
+            self.check_signal();
+            if self.gone || done(self) {
+                return;
+            }
+            let item = match wait {
+                true => self.link.recv_timeout(POLL),
+                false => self.link.try_recv(),
+            };
+            match item {
+                Some(item) => self.handle(item),
+                None if wait => {}
+                None => return,
+            }
+        }
+    }
+
+    fn handle(&mut self, item: Incoming) {
+        let (arrived, number, text) = match item {
+            Incoming::Line {
+                arrived,
+                number,
+                text,
+            } => (arrived, number, text),
+            Incoming::Closed(_) => return self.hang_up(),
+        };
+        let text = match text {
+            Ok(text) => text,
+            Err(reply) => return self.send(&DaemonMessage::Error(reply)),
+        };
+        let expect = Expect {
+            step: self.current.filter(|_| !self.answered).map(|c| c.step),
+            feedback: &self.setup.feedback,
+            action_space: &self.setup.action_space,
+            clock: self.setup.clock,
+        };
+        match decode(number, &text, &expect) {
+            Ok(message) => self.apply(number, arrived, message),
+            Err(reply) => self.send(&DaemonMessage::Error(reply)),
+        }
+    }
+
+    fn apply(&mut self, line: u64, arrived: Instant, message: TeacherMessage) {
+        let taught = self.current.is_some_and(|c| c.phase == Phase::Train);
+        match message {
+            TeacherMessage::Hello { .. } => {}
+            TeacherMessage::Feedback { step, .. } | TeacherMessage::Intervene { step, .. }
+                if !taught =>
+            {
+                let phase = self.current.map_or("no", |c| c.phase.name());
+                let text = format!("step {step} is in the {phase} phase, which has no teacher");
+                self.refuse(line, ErrorCode::NotAllowed, text);
+            }
+            TeacherMessage::Feedback { h, .. } => {
+                self.answer = wire::from_h(&h, &self.setup.feedback);
+                self.answered = true;
+            }
+            TeacherMessage::Intervene { action, .. } => {
+                self.answer = Some(Feedback::Intervention(to_core_action(&action)));
+                self.answered = true;
+            }
+            TeacherMessage::Step { .. } => self.answered = true,
+            TeacherMessage::Key { key, event } => {
+                let at = match self.setup.clock {
+                    Clock::Lockstep => self.now(),
+                    Clock::Realtime { .. } => arrived.saturating_duration_since(self.start),
+                };
+                match key {
+                    KeyInput::Restart => {
+                        self.asked.end_episode |= event == crate::keys::KeyEvent::Press
+                    }
+                    KeyInput::Feedback(k) => self.keys.event(at, k, event),
+                }
+                let signal = FeedbackSignal::Key { key, event };
+                let arrival = at.as_nanos() as u64;
+                self.asked
+                    .received
+                    .push((arrival, FeedbackSource::Keyboard, signal));
+            }
+            TeacherMessage::Reset {} => {
+                self.asked.end_episode = true;
+                self.answered = true;
+            }
+            TeacherMessage::Pause {} => self.paused = true,
+            TeacherMessage::Resume {} => self.paused = false,
+            TeacherMessage::Checkpoint {} => self.asked.checkpoint = true,
+            TeacherMessage::Status {} => {
+                let status = self.status();
+                self.send(&DaemonMessage::Status(status));
+            }
+            TeacherMessage::Shutdown {} => {
+                self.asked.stop = true;
+                self.answered = true;
+            }
+        }
+    }
+
+    fn status(&self) -> StatusReply {
+        let at = self.current.unwrap_or(StepIndex {
+            phase: Phase::Pretrain,
+            episode: 0,
+            step: 0,
+        });
+        StatusReply {
+            run: self.setup.run.clone(),
+            phase: at.phase,
+            episode: at.episode,
+            step: at.step,
+            global_step: self.global_step,
+            paused: self.paused,
+            clock: self.setup.clock,
+            feedback_count: self.feedback_count,
+        }
+    }
+
+    fn take(&mut self) -> Requests {
+        std::mem::take(&mut self.asked)
+    }
+}
+
+impl Teacher for RemoteTeacher {
+    fn kind(&self) -> TeacherKind {
+        self.setup.kind
+    }
+
+    fn new_episode(&mut self) {
+        self.keys.clear();
+    }
+
+    fn feedback(&mut self, view: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError> {
+        let feedback = match self.answer.take() {
+            Some(f) => {
+                self.source = FeedbackSource::Protocol;
+                Some(f)
+            }
+            None => {
+                self.source = FeedbackSource::Keyboard;
+                wire::from_keys(
+                    self.step_keys,
+                    &self.setup.feedback,
+                    view.env,
+                    self.setup.fine,
+                )
+            }
+        };
+        self.feedback_count += u64::from(feedback.is_some());
+        Ok(feedback)
+    }
+
+    fn source(&self) -> FeedbackSource {
+        self.source
+    }
+
+    fn shown(&mut self, event: SessionEvent<'_>) -> Result<Requests, TeacherError> {
+        match event {
+            SessionEvent::Step {
+                at,
+                obs,
+                image,
+                state,
+                proposed,
+            } => {
+                if !self.lockstep() {
+                    self.pump(false, |_| false);
+                    self.step_keys = self.keys.tick(self.now());
+                }
+                self.current = Some(at);
+                self.answered = false;
+                if self.lockstep() {
+                    self.answer = None;
+                }
+                let obs = match image {
+                    Some(image) => ObsPayload::Image(image.clone()),
+                    None => ObsPayload::Vector(obs.to_vec()),
+                };
+                self.send(&DaemonMessage::Observation(ObservationMessage {
+                    episode: at.episode,
+                    step: at.step,
+                    phase: at.phase,
+                    obs,
+                    state: state.to_vec(),
+                    proposed: crate::convert::to_env_action(proposed),
+                }));
+                if self.lockstep() {
+                    self.pump(true, |t| t.answered);
+                    self.step_keys = self.keys.tick(self.now());
+                }
+            }
+            SessionEvent::Executed {
+                at,
+                action,
+                reward,
+                terminated,
+                truncated,
+            } => {
+                self.global_step += 1;
+                self.send(&DaemonMessage::Executed(ExecutedMessage {
+                    episode: at.episode,
+                    step: at.step,
+                    phase: at.phase,
+                    action: crate::convert::to_env_action(action),
+                    reward,
+                    terminated,
+                    truncated,
+                }));
+                if !self.lockstep() {
+                    self.pump(false, |_| false);
+                }
+                self.asked.hold = self.paused && !self.asked.stop;
+            }
+            SessionEvent::Held => {
+                self.pump(true, |t| {
+                    !t.paused || t.asked.stop || t.asked.checkpoint || t.asked.end_episode
+                });
+                self.asked.hold = self.paused && !self.asked.stop;
+            }
+            SessionEvent::EpisodeEnd(summary) => {
+                self.send(&DaemonMessage::EpisodeEnd(summary.clone()));
+            }
+            SessionEvent::Evaluation(evaluation) => {
+                self.send(&DaemonMessage::Evaluation(evaluation.clone()));
+            }
+        }
+        self.check_signal();
+        Ok(self.take())
+    }
+}

@@ -1,0 +1,199 @@
+//! The realtime clock: the loop ticks at N Hz whatever the teacher does, and every tick's
+//! jitter (how late it woke after its deadline) is measured.
+
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use serde::{Deserialize, Serialize};
+
+use super::{RunError, Session};
+use crate::records::Phase;
+
+/// The metadata record of an episode's tick jitter (realtime clock only).
+pub const CLOCK_METADATA: &str = "iil.clock";
+
+/// Sleep until this long before a deadline, then spin (yielding) to it: the OS timer is late
+/// by tens of µs to a ms, spinning is not.
+const SPIN: Duration = Duration::from_micros(1500);
+
+/// Paces a loop at a fixed rate.
+#[derive(Debug)]
+pub struct Ticker {
+    period: Duration,
+    start: Instant,
+    /// Unix time of `start`, ns (realtime log times are wall time).
+    epoch_ns: u64,
+    next: Instant,
+    /// Jitter of every tick since the last [`Ticker::take_stats`], ns.
+    jitter: Vec<u64>,
+    /// Ticks that woke more than a period late (the loop fell behind and was re-anchored).
+    missed: u64,
+}
+
+/// Tick jitter over a stretch of ticks (an episode): logged as the `iil.clock` metadata.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TickStats {
+    /// The rate, Hz.
+    pub hz: f64,
+    /// Ticks measured.
+    pub ticks: u64,
+    /// Ticks more than a period late (the loop was re-anchored after them).
+    pub missed: u64,
+    /// Median jitter, ns.
+    pub p50_ns: u64,
+    /// 99th-percentile jitter, ns.
+    pub p99_ns: u64,
+    /// Largest jitter, ns.
+    pub max_ns: u64,
+}
+
+impl Ticker {
+    /// A ticker at `hz` (finite, > 0) whose first tick is one period from now.
+    pub fn new(hz: f64) -> Self {
+        let period = Duration::from_secs_f64(1.0 / hz);
+        let start = Instant::now();
+        let epoch_ns = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64);
+        Ticker {
+            period,
+            start,
+            epoch_ns,
+            next: start + period,
+            jitter: Vec::new(),
+            missed: 0,
+        }
+    }
+
+    /// The tick period.
+    pub fn period(&self) -> Duration {
+        self.period
+    }
+
+    /// When the ticker started.
+    pub fn start(&self) -> Instant {
+        self.start
+    }
+
+    /// Waits for the next tick; returns the wall time (Unix ns) it woke at.
+    pub fn wait(&mut self) -> u64 {
+        let deadline = self.next;
+        let now = Instant::now();
+        if deadline > now + SPIN {
+            std::thread::sleep(deadline - now - SPIN);
+        }
+        let mut woke = Instant::now();
+        while woke < deadline {
+            std::thread::yield_now();
+            woke = Instant::now();
+        }
+        let late = woke - deadline;
+        self.jitter.push(late.as_nanos() as u64);
+        self.next = deadline + self.period;
+        if late > self.period {
+            self.missed += 1;
+            self.next = woke + self.period;
+        }
+        self.wall_ns(woke)
+    }
+
+    /// The wall time (Unix ns) of `instant`.
+    pub fn wall_ns(&self, instant: Instant) -> u64 {
+        self.epoch_ns + instant.saturating_duration_since(self.start).as_nanos() as u64
+    }
+
+    /// Starts ticking again from now (after a pause: the time paused is no jitter).
+    pub fn restart(&mut self) {
+        self.next = Instant::now() + self.period;
+    }
+
+    /// The jitter of the ticks since the last call, and starts a new stretch.
+    pub fn take_stats(&mut self) -> TickStats {
+        let mut jitter = std::mem::take(&mut self.jitter);
+        jitter.sort_unstable();
+        let at = |q: f64| match jitter.len() {
+            0 => 0,
+            n => jitter[((q * n as f64).ceil() as usize).clamp(1, n) - 1],
+        };
+        let stats = TickStats {
+            hz: 1.0 / self.period.as_secs_f64(),
+            ticks: jitter.len() as u64,
+            missed: self.missed,
+            p50_ns: at(0.5),
+            p99_ns: at(0.99),
+            max_ns: jitter.last().copied().unwrap_or(0),
+        };
+        self.missed = 0;
+        stats
+    }
+}
+
+impl<W: std::io::Write> Session<W> {
+    /// Realtime: waits for the next tick; the log time becomes its wall time, and an idle
+    /// chunk older than a second is closed.
+    pub(super) fn tick(&mut self) -> Result<(), RunError> {
+        if let Some(ticker) = &mut self.ticker {
+            self.now_ns = ticker.wait();
+            self.log.poll(self.now_ns)?;
+        }
+        Ok(())
+    }
+
+    /// Realtime: logs the episode's tick jitter as an `iil.clock` metadata record.
+    pub(super) fn log_tick_stats(&mut self, phase: Phase, episode: u64) -> Result<(), RunError> {
+        let Some(ticker) = &mut self.ticker else {
+            return Ok(());
+        };
+        let s = ticker.take_stats();
+        let fields = [
+            ("run", self.run.name.clone()),
+            ("phase", phase.name().to_string()),
+            ("episode", episode.to_string()),
+            ("hz", s.hz.to_string()),
+            ("ticks", s.ticks.to_string()),
+            ("missed", s.missed.to_string()),
+            ("jitter_p50_ns", s.p50_ns.to_string()),
+            ("jitter_p99_ns", s.p99_ns.to_string()),
+            ("jitter_max_ns", s.max_ns.to_string()),
+        ];
+        let record = fields
+            .map(|(k, v)| (k.to_string(), v))
+            .into_iter()
+            .collect();
+        Ok(self.log.metadata(CLOCK_METADATA, record)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_a_period_apart_and_measured() {
+        let mut t = Ticker::new(200.0);
+        let first = t.wait();
+        let mut last = first;
+        for _ in 0..9 {
+            last = t.wait();
+        }
+        // Ten ticks of 5 ms: the tenth is 45 ms after the first (never earlier).
+        assert!(last - first >= 45_000_000, "{}", last - first);
+        let stats = t.take_stats();
+        assert_eq!(stats.ticks, 10);
+        assert!(stats.p50_ns <= stats.p99_ns && stats.p99_ns <= stats.max_ns);
+        assert_eq!(t.take_stats().ticks, 0);
+    }
+
+    #[test]
+    fn a_stall_counts_as_missed_and_reanchors() {
+        let mut t = Ticker::new(1000.0);
+        t.wait();
+        std::thread::sleep(Duration::from_millis(5));
+        let late = t.wait();
+        let next = t.wait();
+        // Re-anchored: the next tick is one period after the late one, not in the past.
+        assert!(next - late >= 1_000_000, "{}", next - late);
+        let stats = t.take_stats();
+        assert_eq!((stats.ticks, stats.missed), (3, 1));
+        assert!(stats.max_ns >= 4_000_000, "{stats:?}");
+    }
+}
