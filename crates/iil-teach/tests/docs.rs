@@ -32,7 +32,7 @@ fn blocks(doc: &str, info: &str) -> Vec<Vec<String>> {
 }
 
 /// The session the examples are written for (the doc says so): LunarLanderContinuous with
-/// D-COACH, lockstep, waiting for step 7.
+/// D-COACH (action components a0, a1), lockstep, waiting for step 7.
 fn session<'a>(feedback: &'a FeedbackSpace, space: &'a Space) -> Expect<'a> {
     Expect {
         step: Some(7),
@@ -51,7 +51,7 @@ fn kind(line: &str) -> String {
 fn teacher_examples_are_accepted_and_cover_every_type() {
     let doc = doc();
     let feedback = FeedbackSpace::Action {
-        names: vec!["main".into(), "lateral".into()],
+        names: vec!["a0".into(), "a1".into()],
     };
     let intervention = FeedbackSpace::Intervention;
     let space = Space::uniform_box(2, -1.0, 1.0);
@@ -101,7 +101,7 @@ fn daemon_examples_parse_exactly_and_cover_every_type() {
 fn refused_examples_get_exactly_the_documented_reply() {
     let doc = doc();
     let feedback = FeedbackSpace::Action {
-        names: vec!["main".into(), "lateral".into()],
+        names: vec!["a0".into(), "a1".into()],
     };
     let space = Space::uniform_box(2, -1.0, 1.0);
     let pairs = blocks(&doc, "ndjson refused").concat();

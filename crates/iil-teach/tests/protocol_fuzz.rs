@@ -1,6 +1,8 @@
 //! Fuzzing the protocol: thousands of malformed lines, mixed with valid ones, in one stream.
 //! Every malformed line gets exactly one error reply naming its line, with the expected code;
-//! every valid line is taken; the session's step advances only on valid answers.
+//! every valid line is taken; the session's step advances only on valid answers. The same
+//! lines against the live daemon (`serve` over stdin/stdout): each gets its error reply, the
+//! daemon keeps running, and the log holds exactly the steps taken.
 
 use iil_envs::Space;
 use iil_teach::protocol::{
@@ -46,7 +48,7 @@ fn signs(rng: &mut Pcg64Mcg, n: usize) -> Vec<String> {
 }
 
 /// One line of category `c` for the session at `step` (feedback of 2 components, lockstep).
-fn line(rng: &mut Pcg64Mcg, c: usize, step: u64) -> (Vec<u8>, Want) {
+fn line_of(rng: &mut Pcg64Mcg, c: usize, step: u64) -> (Vec<u8>, Want) {
     use ErrorCode::*;
     let valid = |rng: &mut Pcg64Mcg| match rng.random_range(0..4) {
         0 => feedback_line(step, &signs(rng, 2)),
@@ -167,7 +169,7 @@ fn thousands_of_malformed_lines_each_get_one_error_and_parsing_goes_on() {
         } else {
             rng.random_range(1..CATEGORIES.len())
         };
-        let (bytes, want) = line(&mut rng, c, step);
+        let (bytes, want) = line_of(&mut rng, c, step);
         let advances = want == Want::Valid && {
             let text = String::from_utf8_lossy(&bytes);
             text.contains(r#""type":"feedback""#) || text.contains(r#""type":"step""#)
@@ -234,6 +236,96 @@ fn thousands_of_malformed_lines_each_get_one_error_and_parsing_goes_on() {
     for (c, name) in CATEGORIES.iter().enumerate() {
         println!("  {name:<15} {:>5}", count[c]);
     }
+}
+
+#[test]
+fn the_live_daemon_answers_every_malformed_line_and_loses_no_step() {
+    use iil_teach::log::{Item, scan};
+    use iil_teach::protocol::DaemonMessage;
+    use std::collections::VecDeque;
+    use std::io::{BufRead, BufReader, Write};
+    use std::process::{Command, Stdio};
+
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("live-fuzz");
+    let _ = std::fs::remove_dir_all(&out);
+    // Reacher-v5 with D-COACH: feedback of 2 components, as the generator writes.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_iil-teach"))
+        .args([
+            "serve",
+            "--env",
+            "Reacher-v5",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "1",
+        ])
+        .args(["--test-episodes", "1", "--name", "fuzzed", "--out"])
+        .arg(&out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let stdout = BufReader::new(child.stdout.take().unwrap());
+    let mut rng = Pcg64Mcg::seed_from_u64(7);
+    let mut expected: VecDeque<(u64, usize, &'static [ErrorCode])> = VecDeque::new();
+    let (mut sent, mut bad, mut errors, mut observations, mut executed) = (0u64, 0, 0, 0u64, 0u64);
+    for line in stdout.lines() {
+        let line = line.unwrap();
+        match serde_json::from_str::<DaemonMessage>(&line).unwrap() {
+            DaemonMessage::Observation(o) => {
+                observations += 1;
+                let mut batch = Vec::new();
+                for _ in 0..rng.random_range(0..16) {
+                    let c = rng.random_range(1..CATEGORIES.len());
+                    let (bytes, Want::Refused(codes)) = line_of(&mut rng, c, o.step) else {
+                        unreachable!("categories 1.. are refused")
+                    };
+                    sent += 1;
+                    bad += 1;
+                    expected.push_back((sent, c, codes));
+                    batch.extend_from_slice(&bytes);
+                    batch.push(b'\n');
+                }
+                sent += 1;
+                batch.extend_from_slice(
+                    format!(r#"{{"type":"step","step":{}}}"#, o.step).as_bytes(),
+                );
+                batch.push(b'\n');
+                stdin.write_all(&batch).unwrap();
+                stdin.flush().unwrap();
+            }
+            DaemonMessage::Executed(_) => executed += 1,
+            DaemonMessage::Error(e) => {
+                let (n, c, codes) = expected.pop_front().expect("an error for a valid line");
+                assert_eq!(e.line, Some(n), "{e}");
+                assert!(codes.contains(&e.code), "line {n} ({}): {e}", CATEGORIES[c]);
+                errors += 1;
+            }
+            _ => {}
+        }
+    }
+    assert!(child.wait().unwrap().success());
+    assert!(expected.is_empty(), "{} lines got no reply", expected.len());
+    assert_eq!(errors, bad);
+    assert!(bad > 1500, "only {bad} malformed lines");
+    assert_eq!(executed, observations);
+    let mut logged = 0u64;
+    let file = std::fs::File::open(out.join("fuzzed.mcap")).unwrap();
+    let end = scan(BufReader::new(file), |item| {
+        if let Item::Message(m) = item {
+            logged += u64::from(m.channel.topic == "/iil/transition");
+        }
+        Ok(())
+    })
+    .unwrap();
+    assert!(end.complete);
+    assert_eq!(
+        logged, observations,
+        "every step taken is logged, nothing else"
+    );
+    println!("live fuzz: {bad} malformed lines answered, {observations} steps logged");
 }
 
 proptest! {

@@ -107,8 +107,8 @@ pub fn serve(
         }
         None => None,
     };
-    let (link, _socket) = match &options.transport {
-        Transport::Stdio => (Link::spawn(std::io::stdin(), std::io::stdout()), None),
+    let (link, _socket, _hangup) = match &options.transport {
+        Transport::Stdio => (Link::spawn(std::io::stdin(), std::io::stdout()), None, None),
         Transport::Socket(path) => {
             let socket = Socket::bind(path)
                 .map_err(DaemonError::io(format!("binding {}", path.display())))?;
@@ -119,7 +119,14 @@ pub fn serve(
             let input = stream
                 .try_clone()
                 .map_err(DaemonError::io("cloning the connection"))?;
-            (Link::spawn(input, stream), Some(socket))
+            let hangup = stream
+                .try_clone()
+                .map_err(DaemonError::io("cloning the connection"))?;
+            (
+                Link::spawn(input, stream),
+                Some(socket),
+                Some(socket::Hangup(hangup)),
+            )
         }
     };
     let path = run.log_path.clone();

@@ -77,6 +77,16 @@ impl Socket {
     }
 }
 
+/// Shuts a teacher's connection down when dropped: the connection's reader thread may still
+/// hold it, and the client must see the end of the session.
+pub struct Hangup(pub UnixStream);
+
+impl Drop for Hangup {
+    fn drop(&mut self) {
+        let _ = self.0.shutdown(std::net::Shutdown::Both);
+    }
+}
+
 impl Drop for Socket {
     fn drop(&mut self) {
         let _ = std::fs::remove_file(&self.path);

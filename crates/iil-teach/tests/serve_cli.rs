@@ -1,0 +1,166 @@
+//! The `serve` and `teacher` binaries: SIGTERM mid-episode leaves a clean log with every
+//! transition; the external teacher over the socket; `--help` is complete.
+
+mod support;
+
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+
+use iil_teach::protocol::DaemonMessage;
+use iil_teach::records::Phase;
+use support::{Client, attachments, dir, transitions};
+
+const BIN: &str = env!("CARGO_BIN_EXE_iil-teach");
+
+fn serve(args: &[&str], out: &Path, socket: &Path) -> Child {
+    Command::new(BIN)
+        .arg("serve")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .arg("--socket")
+        .arg(socket)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+#[test]
+fn sigterm_mid_episode_finishes_the_step_and_closes_the_log_cleanly() {
+    let out = dir("sigterm");
+    let socket = out.join("s.sock");
+    let mut child = serve(&["--episodes", "3", "--name", "term"], &out, &socket);
+    let mut c = Client::connect(&socket);
+    let mut executed = 0;
+    loop {
+        let o = c.next_observation(&mut executed).unwrap();
+        if o.phase == Phase::Train && o.step == 5 {
+            // The daemon waits for this step's answer; the signal comes instead.
+            // SAFETY: kill sends a signal to the child we spawned.
+            assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
+            break;
+        }
+        c.send(format!(r#"{{"type":"step","step":{}}}"#, o.step).as_bytes());
+    }
+    let mut ended = None;
+    while let Some(m) = c.recv() {
+        match m {
+            DaemonMessage::Executed(_) => executed += 1,
+            DaemonMessage::EpisodeEnd(e) => ended = Some(e),
+            _ => {}
+        }
+    }
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status}");
+    assert!(!socket.exists(), "the socket was not removed");
+    let ended = ended.expect("the cut episode's summary");
+    assert_eq!(
+        (ended.phase, ended.episode, ended.length),
+        (Phase::Train, 0, 6)
+    );
+    let path = out.join("term.mcap");
+    let (steps, end) = transitions(&path);
+    assert!(end.complete, "{end:?}");
+    assert_eq!(steps.len() as u64, executed);
+    assert_eq!(steps.len(), 6);
+    assert_eq!(attachments(&path), ["agent.safetensors"]);
+    // The official reader opens it too (summary section, footer).
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section");
+    let stats = summary.stats.expect("statistics");
+    assert!(stats.message_count >= 7, "{stats:?}");
+}
+
+#[test]
+fn the_external_teacher_teaches_through_the_socket() {
+    let out = dir("teacher-cli");
+    let socket = out.join("t.sock");
+    let args = [
+        "--episodes",
+        "2",
+        "--eval-episodes",
+        "1",
+        "--test-episodes",
+        "1",
+    ];
+    let mut daemon = serve(&args, &out.join("served"), &socket);
+    support::wait_for(&socket);
+    let teacher = Command::new(BIN)
+        .arg("teacher")
+        .args(args)
+        .arg("--connect")
+        .arg(&socket)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&teacher.stdout);
+    assert!(
+        teacher.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&teacher.stderr)
+    );
+    assert!(
+        text.contains("action_corrector: answered") && text.contains("5 episodes"),
+        "{text}"
+    );
+    assert!(daemon.wait().unwrap().success());
+    let ran = Command::new(BIN)
+        .arg("run")
+        .args(args)
+        .arg("--out")
+        .arg(out.join("ran"))
+        .output()
+        .unwrap();
+    assert!(ran.status.success());
+    let name = "CartPole-v0-d-coach-action_corrector-oracle-s0.mcap";
+    let (served, _) = transitions(&out.join("served").join(name));
+    let (ran, _) = transitions(&out.join("ran").join(name));
+    assert_eq!(served.len(), ran.len());
+    for (s, r) in served.iter().zip(&ran) {
+        assert_eq!(
+            (s.phase, s.episode, s.step, &s.executed),
+            (r.phase, r.episode, r.step, &r.executed)
+        );
+    }
+}
+
+#[test]
+fn help_lists_every_option_of_serve_and_teacher() {
+    let help = |cmd: &str| {
+        let o = Command::new(BIN)
+            .args([cmd, "--help"].into_iter().filter(|a| !a.is_empty()))
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    let serve = help("serve");
+    for flag in [
+        "--socket",
+        "--hz",
+        "--resume",
+        "--config",
+        "--env",
+        "--algo",
+        "--teacher",
+        "--seed",
+        "--out",
+        "0600",
+        "SIGTERM",
+    ] {
+        assert!(
+            serve.contains(flag),
+            "{flag} missing from serve --help:\n{serve}"
+        );
+    }
+    let teacher = help("teacher");
+    for flag in ["--connect", "--teacher", "--preset", "--seed"] {
+        assert!(
+            teacher.contains(flag),
+            "{flag} missing from teacher --help:\n{teacher}"
+        );
+    }
+    let top = help("");
+    assert!(top.contains("serve") && top.contains("teacher"), "{top}");
+}

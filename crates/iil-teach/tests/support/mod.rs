@@ -1,0 +1,132 @@
+//! A raw protocol client and log readers for the daemon's tests.
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader, Write};
+use std::os::unix::net::UnixStream;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use iil_teach::log::{Item, ScanEnd, scan};
+use iil_teach::protocol::{DaemonMessage, ObservationMessage};
+use iil_teach::records::Transition;
+
+/// A fresh directory under the test's target dir.
+pub fn dir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("daemon")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Waits until `path` exists (the daemon bound its socket).
+pub fn wait_for(path: &Path) {
+    let start = Instant::now();
+    while !path.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// One connection to a daemon.
+pub struct Client {
+    reader: BufReader<UnixStream>,
+    writer: UnixStream,
+}
+
+impl Client {
+    pub fn connect(path: &Path) -> Client {
+        wait_for(path);
+        let writer = UnixStream::connect(path).unwrap();
+        Client {
+            reader: BufReader::new(writer.try_clone().unwrap()),
+            writer,
+        }
+    }
+
+    /// Sends raw bytes as one line.
+    pub fn send(&mut self, line: &[u8]) {
+        let mut bytes = line.to_vec();
+        bytes.push(b'\n');
+        // A daemon that has gone away is seen by `recv`.
+        let _ = self.writer.write_all(&bytes);
+    }
+
+    /// The next message, `None` at the end of the connection.
+    pub fn recv(&mut self) -> Option<DaemonMessage> {
+        let mut line = String::new();
+        match self.reader.read_line(&mut line) {
+            Ok(0) | Err(_) => None,
+            Ok(_) => Some(serde_json::from_str(&line).unwrap_or_else(|e| panic!("{e}: {line}"))),
+        }
+    }
+
+    /// Waits at most `timeout` for a message (`None`: nothing came).
+    pub fn recv_within(&mut self, timeout: Duration) -> Option<DaemonMessage> {
+        self.writer.set_read_timeout(Some(timeout)).unwrap();
+        self.reader
+            .get_ref()
+            .set_read_timeout(Some(timeout))
+            .unwrap();
+        let got = self.recv();
+        self.reader.get_ref().set_read_timeout(None).unwrap();
+        got
+    }
+
+    /// The next observation, counting the `executed` messages on the way (`None`: the end).
+    pub fn next_observation(&mut self, executed: &mut u64) -> Option<ObservationMessage> {
+        loop {
+            match self.recv()? {
+                DaemonMessage::Observation(o) => return Some(o),
+                DaemonMessage::Executed(_) => *executed += 1,
+                DaemonMessage::Error(e) => panic!("unexpected error reply: {e}"),
+                _ => {}
+            }
+        }
+    }
+
+    /// Answers every observation with `step` until the daemon closes; returns the number of
+    /// `executed` messages.
+    pub fn step_to_the_end(&mut self) -> u64 {
+        let mut executed = 0;
+        while let Some(o) = self.next_observation(&mut executed) {
+            self.send(format!(r#"{{"type":"step","step":{}}}"#, o.step).as_bytes());
+        }
+        executed
+    }
+}
+
+/// Every transition of a log, and how the scan ended.
+pub fn transitions(path: &Path) -> (Vec<Transition>, ScanEnd) {
+    let mut out = Vec::new();
+    let file = std::fs::File::open(path).unwrap();
+    let end = scan(BufReader::new(file), |item| {
+        if let Item::Message(m) = item
+            && m.channel.topic == "/iil/transition"
+        {
+            out.push(serde_json::from_slice(&m.data).unwrap());
+        }
+        Ok(())
+    })
+    .unwrap();
+    (out, end)
+}
+
+/// The names of a log's attachments, in order.
+pub fn attachments(path: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let file = std::fs::File::open(path).unwrap();
+    scan(BufReader::new(file), |item| {
+        if let Item::Attachment(a) = item {
+            out.push(a.name.clone());
+        }
+        Ok(())
+    })
+    .unwrap();
+    out
+}
