@@ -121,7 +121,7 @@ fn lockstep_logs_through_the_daemon_equal_the_in_process_runs() {
             }
         }
     }
-    assert_eq!(compared, 11);
+    assert_eq!(compared, 13);
 }
 
 fn cartpole(out: &Path, extra: &str) -> ResolvedRun {
