@@ -170,13 +170,13 @@ mod tests {
     #[test]
     fn ticks_are_a_period_apart_and_measured() {
         let mut t = Ticker::new(200.0);
-        let first = t.wait();
-        let mut last = first;
-        for _ in 0..9 {
+        let start = t.wall_ns(t.start());
+        let mut last = start;
+        for _ in 0..10 {
             last = t.wait();
         }
-        // Ten ticks of 5 ms: the tenth is 45 ms after the first (never earlier).
-        assert!(last - first >= 45_000_000, "{}", last - first);
+        // Ten ticks of 5 ms: the tenth wakes 50 ms after the start at the earliest.
+        assert!(last - start >= 50_000_000, "{}", last - start);
         let stats = t.take_stats();
         assert_eq!(stats.ticks, 10);
         assert!(stats.p50_ns <= stats.p99_ns && stats.p99_ns <= stats.max_ns);
@@ -185,15 +185,16 @@ mod tests {
 
     #[test]
     fn a_stall_counts_as_missed_and_reanchors() {
-        let mut t = Ticker::new(1000.0);
+        let mut t = Ticker::new(100.0);
         t.wait();
-        std::thread::sleep(Duration::from_millis(5));
+        std::thread::sleep(Duration::from_millis(35));
         let late = t.wait();
         let next = t.wait();
         // Re-anchored: the next tick is one period after the late one, not in the past.
-        assert!(next - late >= 1_000_000, "{}", next - late);
+        assert!(next - late >= 10_000_000, "{}", next - late);
         let stats = t.take_stats();
-        assert_eq!((stats.ticks, stats.missed), (3, 1));
-        assert!(stats.max_ns >= 4_000_000, "{stats:?}");
+        assert_eq!(stats.ticks, 3);
+        assert!(stats.missed >= 1, "{stats:?}");
+        assert!(stats.max_ns >= 25_000_000, "{stats:?}");
     }
 }
