@@ -10,7 +10,7 @@ use std::sync::atomic::AtomicBool;
 use anyhow::{Context, bail};
 use clap::Args;
 use iil_teach::daemon::{self, ServeOptions, Transport};
-use iil_teach::protocol::Clock;
+use iil_teach::protocol::{Clock, ErrorCode};
 
 use super::{RunArgs, opt, shown};
 
@@ -103,7 +103,14 @@ pub fn teacher(args: &TeacherArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         "{}: answered {} steps, {} with feedback, {} episodes",
         run.teacher_kind, taught.steps, taught.feedback, taught.episodes
     )?;
-    if let Some(first) = taught.errors.first() {
+    // With the realtime clock an answer that arrives after its step's tick is refused as
+    // `wrong_step`: late, not wrong.
+    let late = |e: &&iil_teach::protocol::ErrorReply| e.code == ErrorCode::WrongStep;
+    let late_answers = taught.errors.iter().filter(late).count();
+    if late_answers > 0 {
+        writeln!(out, "{late_answers} answers came after their step's tick")?;
+    }
+    if let Some(first) = taught.errors.iter().find(|e| !late(e)) {
         bail!(
             "the daemon refused {} of the teacher's lines; the first: {first}",
             taught.errors.len()

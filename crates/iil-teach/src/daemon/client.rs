@@ -2,7 +2,8 @@
 //! client keeps a mirror of the daemon's env: it resets it at every episode's first
 //! observation (with the run's seed the first time, as the session does) and steps it with
 //! every `executed` action, and checks at every step that the mirror's state is the one the
-//! daemon shows, so a scripted teacher sees exactly what it sees in-process.
+//! daemon shows, so a scripted teacher sees exactly what it sees in-process. With the
+//! realtime clock it sends only its feedback (which the daemon applies at the next tick).
 
 use std::io::{BufRead, BufReader, Read, Write};
 
@@ -66,6 +67,8 @@ pub fn teach(
     send(&hello)?;
     let mut taught = Taught::default();
     let mut ready = false;
+    // With the realtime clock nothing waits for `step`: only feedback is sent.
+    let mut lockstep = true;
     for line in lines.by_ref() {
         let line = line.map_err(DaemonError::io("reading from the daemon"))?;
         let message: DaemonMessage = serde_json::from_str(&line)
@@ -80,6 +83,7 @@ pub fn teach(
                     )));
                 }
                 ready = true;
+                lockstep = r.clock == crate::protocol::Clock::Lockstep;
             }
             _ if !ready => {
                 return Err(DaemonError::Protocol(format!(
@@ -89,8 +93,11 @@ pub fn teach(
             DaemonMessage::Observation(o) => {
                 let answer = mirror.observe(&mut env, teacher.as_mut(), &o)?;
                 taught.steps += 1;
-                taught.feedback += u64::from(!matches!(answer, TeacherMessage::Step { .. }));
-                send(&answer)?;
+                let given = !matches!(answer, TeacherMessage::Step { .. });
+                taught.feedback += u64::from(given);
+                if given || lockstep {
+                    send(&answer)?;
+                }
             }
             DaemonMessage::Executed(e) => {
                 let step = env
