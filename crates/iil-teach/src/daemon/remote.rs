@@ -342,9 +342,8 @@ impl Teacher for RemoteTeacher {
                     terminated,
                     truncated,
                 }));
-                if !self.lockstep() {
-                    self.pump(false, |_| false);
-                }
+                // Control lines sent after the step's answer (`pause`, ...) act now.
+                self.pump(false, |_| false);
                 self.asked.hold = self.paused && !self.asked.stop;
             }
             SessionEvent::Held => {
