@@ -11,9 +11,10 @@ use crate::records::Phase;
 /// The metadata record of an episode's tick jitter (realtime clock only).
 pub const CLOCK_METADATA: &str = "iil.clock";
 
-/// Sleep until this long before a deadline, then spin (yielding) to it: the OS timer is late
-/// by tens of µs to a ms, spinning is not.
-const SPIN: Duration = Duration::from_micros(1500);
+/// Sleep until this long before a deadline, then spin to it: the OS timer wakes a sleeper
+/// tens of µs to a few ms late on a loaded machine; a spinning thread that keeps its core is
+/// not late (a yielding one may lose the core for a whole time slice).
+const SPIN: Duration = Duration::from_micros(2000);
 
 /// Paces a loop at a fixed rate.
 #[derive(Debug)]
@@ -83,7 +84,7 @@ impl Ticker {
         }
         let mut woke = Instant::now();
         while woke < deadline {
-            std::thread::yield_now();
+            std::hint::spin_loop();
             woke = Instant::now();
         }
         let late = woke - deadline;
