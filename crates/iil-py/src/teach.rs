@@ -110,7 +110,7 @@ fn start(
                 run.algorithm.name(),
                 failure.clone(),
             );
-            Session::with_teacher(run, Box::new(teacher), out, &path)?
+            Session::with_teacher(run, out, &path, |_, _| Ok(Box::new(teacher)))?
         }
     })
 }

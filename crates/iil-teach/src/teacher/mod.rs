@@ -36,6 +36,8 @@ use iil_core::{Action, Feedback};
 use iil_envs::{Env, EnvError};
 
 use crate::person::PersonError;
+use crate::records::FeedbackSource;
+use crate::session::{Requests, SessionEvent};
 
 /// What a teacher sees at one step of a taught episode.
 #[derive(Clone, Copy)]
@@ -59,6 +61,9 @@ pub enum TeacherError {
     /// A clone of the env refused the teacher's try-out step.
     #[error("trying an action on a clone of the env: {0}")]
     Env(#[from] EnvError),
+    /// The teacher outside the process could not be reached.
+    #[error("teacher connection: {0}")]
+    Connection(String),
     /// This teacher cannot teach in this env.
     #[error("teacher {kind}: {reason}")]
     Unsupported {
@@ -94,6 +99,20 @@ pub trait Teacher: Send {
     fn feedback_after_end(&mut self, t: u64) -> Result<Option<Feedback>, TeacherError> {
         let _ = t;
         Ok(None)
+    }
+
+    /// Who gave the feedback [`Teacher::feedback`] returned last (default: a scripted teacher).
+    fn source(&self) -> FeedbackSource {
+        FeedbackSource::Scripted
+    }
+
+    /// Something happened in the session (every step of every phase, episode ends,
+    /// evaluations); returns what the teacher asks of the session. In-process teachers see
+    /// the env through [`TeacherView`] and need none of it (the default: ask nothing); the
+    /// daemon's remote teacher streams it to its client.
+    fn shown(&mut self, event: SessionEvent<'_>) -> Result<Requests, TeacherError> {
+        let _ = event;
+        Ok(Requests::default())
     }
 }
 
