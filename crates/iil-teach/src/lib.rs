@@ -30,3 +30,4 @@ pub mod records;
 pub mod run_config;
 pub mod session;
 pub mod teacher;
+pub mod tui;

@@ -35,6 +35,14 @@ enum Command {
     /// Run one config for several seeds in parallel: one log per run, then the median and the
     /// range of the solved-at episode.
     Experiment(cli::ExperimentArgs),
+    /// The terminal client for a person teaching through a daemon (`serve --socket PATH`).
+    ///
+    /// Draws the env from the daemon's observations and turns the keyboard into key events:
+    /// arrows coarse, Shift+arrows or a/d/w/s fine, f/b forward/back, z hold, x nothing, space
+    /// restart; p pause/resume, r reset, c checkpoint, q quit (the daemon goes on), Q shut the
+    /// daemon down. A typed key is a tap (one tick); key repeat holds it until the repeat stops
+    /// (docs/teaching.md, "Teaching as a person").
+    Tui(cli::TuiArgs),
     /// Summarise a run's MCAP log: runs, episodes, evaluations, feedback, channels.
     ///
     /// Reads the file front to back, so it also works on a log whose writer died (no
@@ -73,6 +81,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Experiment(args) => {
             cli::experiment(&args, &mut stdout)?;
+        }
+        Command::Tui(args) => {
+            cli::tui(&args, &mut stdout)?;
         }
         Command::Inspect { file, json } => {
             let inspection =

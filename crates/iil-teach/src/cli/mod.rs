@@ -2,9 +2,11 @@
 
 mod experiment;
 mod run;
+mod tui;
 
 pub use experiment::{ExperimentArgs, experiment};
 pub use run::{RunArgs, run};
+pub use tui::{TuiArgs, tui};
 
 use std::{fs::File, io::BufWriter, path::Path};
 

@@ -1,0 +1,493 @@
+//! The client's state, without the terminal or the socket: daemon messages and terminal keys
+//! in, the teacher messages to send out. Times are durations since the client started.
+
+use std::{collections::VecDeque, time::Duration};
+
+use super::{
+    keymap::Input,
+    releases::{Keyboard, Releases, TerminalKey},
+    scene::Scene,
+};
+use crate::{
+    keys::{KeyEvent, KeyInput},
+    protocol::{Clock, DaemonMessage, ObservationMessage, Ready, StatusReply, TeacherMessage},
+    records::{EpisodeSummary, EvaluationSummary, Phase},
+};
+
+/// How often the client asks the daemon for its `status` (the run's feedback count, paused).
+pub const STATUS_PERIOD: Duration = Duration::from_secs(1);
+
+/// Why the client stops.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Ending {
+    /// The person quit (`q`); the daemon goes on.
+    Quit,
+    /// The person shut the daemon down (`Q`).
+    Shutdown,
+}
+
+/// Steps of the current episode, and those during which the person had a key active.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct KeyedSteps {
+    /// Observations seen in this episode.
+    pub steps: u64,
+    /// Of those, the steps during which a key was held or tapped.
+    pub with_keys: u64,
+}
+
+/// A `step` answer the client owes the daemon (lockstep clock).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+struct Owed {
+    step: u64,
+    due: Duration,
+}
+
+/// The terminal client's state.
+#[derive(Clone, Debug)]
+pub struct App {
+    ready: Ready,
+    scene: Scene,
+    keyboard: Keyboard,
+    lockstep_period: Duration,
+    observation: Option<ObservationMessage>,
+    last_episode: Option<EpisodeSummary>,
+    last_evaluation: Option<EvaluationSummary>,
+    status: Option<StatusReply>,
+    paused: bool,
+    keyed: KeyedSteps,
+    key_since_observation: bool,
+    arrivals: VecDeque<Duration>,
+    owed: Option<Owed>,
+    next_status: Duration,
+    notice: Option<String>,
+    ending: Option<Ending>,
+}
+
+impl App {
+    /// A client for the session `ready` describes. With the lockstep clock the client answers
+    /// every observation with `step` after `lockstep_period` (the pace a person watches at).
+    pub fn new(ready: Ready, releases: Releases, lockstep_period: Duration) -> Self {
+        App {
+            scene: Scene::for_env(&ready),
+            ready,
+            keyboard: Keyboard::new(releases),
+            lockstep_period,
+            observation: None,
+            last_episode: None,
+            last_evaluation: None,
+            status: None,
+            paused: false,
+            keyed: KeyedSteps::default(),
+            key_since_observation: false,
+            arrivals: VecDeque::new(),
+            owed: None,
+            next_status: Duration::ZERO,
+            notice: None,
+            ending: None,
+        }
+    }
+
+    /// A message from the daemon arrived at `now`.
+    pub fn daemon(&mut self, message: DaemonMessage, now: Duration) {
+        match message {
+            DaemonMessage::Ready(ready) => {
+                self.scene = Scene::for_env(&ready);
+                self.ready = ready;
+                self.observation = None;
+                self.keyed = KeyedSteps::default();
+            }
+            DaemonMessage::Observation(o) => self.observe(o, now),
+            DaemonMessage::EpisodeEnd(e) => self.last_episode = Some(e),
+            DaemonMessage::Evaluation(e) => self.last_evaluation = Some(e),
+            DaemonMessage::Status(s) => {
+                self.paused = s.paused;
+                self.status = Some(s);
+            }
+            DaemonMessage::Error(e) => self.notice = Some(format!("daemon: {e}")),
+        }
+    }
+
+    fn observe(&mut self, o: ObservationMessage, now: Duration) {
+        let same_episode = self
+            .observation
+            .as_ref()
+            .is_some_and(|p| (p.phase, p.episode) == (o.phase, o.episode) && p.step < o.step);
+        if !same_episode {
+            self.keyed = KeyedSteps::default();
+        }
+        self.keyed.steps += 1;
+        if self.key_since_observation {
+            self.keyed.with_keys += 1;
+        }
+        self.key_since_observation = !self.keyboard.held().is_empty();
+        if self.ready.clock == Clock::Lockstep {
+            self.owed = Some(Owed {
+                step: o.step,
+                due: now + self.lockstep_period,
+            });
+        }
+        self.arrivals.push_back(now);
+        while self
+            .arrivals
+            .front()
+            .is_some_and(|&t| now.saturating_sub(t) > Duration::from_secs(1))
+        {
+            self.arrivals.pop_front();
+        }
+        self.observation = Some(o);
+    }
+
+    /// A terminal key arrived at `now`; returns the messages to send.
+    pub fn input(&mut self, input: Input, what: TerminalKey, now: Duration) -> Vec<TeacherMessage> {
+        if let Input::Key(key) = input {
+            return self.key(key, what, now);
+        }
+        if what != TerminalKey::Down {
+            return vec![];
+        }
+        match input {
+            Input::Key(_) => vec![],
+            Input::TogglePause => {
+                self.paused = !self.paused;
+                vec![if self.paused {
+                    TeacherMessage::Pause {}
+                } else {
+                    TeacherMessage::Resume {}
+                }]
+            }
+            Input::Reset => vec![TeacherMessage::Reset {}],
+            Input::Checkpoint => {
+                self.notice = Some("checkpoint asked for".into());
+                vec![TeacherMessage::Checkpoint {}]
+            }
+            Input::Quit => {
+                self.ending = Some(Ending::Quit);
+                key_messages(self.keyboard.release_all())
+            }
+            Input::Shutdown => {
+                self.ending = Some(Ending::Shutdown);
+                let mut out = key_messages(self.keyboard.release_all());
+                out.push(TeacherMessage::Shutdown {});
+                out
+            }
+        }
+    }
+
+    fn key(&mut self, key: KeyInput, what: TerminalKey, now: Duration) -> Vec<TeacherMessage> {
+        if !self.ready.keys.contains(&key) {
+            if what == TerminalKey::Down {
+                self.notice = Some(format!("`{key}` has no meaning in {}", self.ready.env));
+            }
+            return vec![];
+        }
+        let events = self.keyboard.terminal(key, what, now);
+        if events.iter().any(|&(_, e)| e == KeyEvent::Press) {
+            self.key_since_observation = true;
+        }
+        key_messages(events)
+    }
+
+    /// The messages due at `now`: releases of keys whose repeat stopped, the periodic `status`,
+    /// and with the lockstep clock the `step` answer of the latest observation.
+    pub fn tick(&mut self, now: Duration) -> Vec<TeacherMessage> {
+        let mut out = key_messages(self.keyboard.tick(now));
+        if now >= self.next_status {
+            self.next_status = now + STATUS_PERIOD;
+            out.push(TeacherMessage::Status {});
+        }
+        if let Some(owed) = self.owed.filter(|o| o.due <= now && !self.paused) {
+            self.owed = None;
+            out.push(TeacherMessage::Step { step: owed.step });
+        }
+        out
+    }
+
+    /// The latest time the loop may sleep until before calling [`tick`](Self::tick).
+    pub fn next_deadline(&self) -> Duration {
+        let owed = self.owed.map(|o| o.due);
+        [Some(self.next_status), self.keyboard.next_deadline(), owed]
+            .into_iter()
+            .flatten()
+            .min()
+            .unwrap_or(self.next_status)
+    }
+
+    /// Why the client stops, once it should.
+    pub fn ending(&self) -> Option<Ending> {
+        self.ending
+    }
+
+    /// The session's `ready`.
+    pub fn ready(&self) -> &Ready {
+        &self.ready
+    }
+
+    /// How the env is drawn.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The latest observation.
+    pub fn observation(&self) -> Option<&ObservationMessage> {
+        self.observation.as_ref()
+    }
+
+    /// The phase of the latest observation.
+    pub fn phase(&self) -> Option<Phase> {
+        self.observation.as_ref().map(|o| o.phase)
+    }
+
+    /// The latest finished episode.
+    pub fn last_episode(&self) -> Option<&EpisodeSummary> {
+        self.last_episode.as_ref()
+    }
+
+    /// The latest evaluation.
+    pub fn last_evaluation(&self) -> Option<&EvaluationSummary> {
+        self.last_evaluation.as_ref()
+    }
+
+    /// The latest `status` reply.
+    pub fn status(&self) -> Option<&StatusReply> {
+        self.status.as_ref()
+    }
+
+    /// The session is paused (as the client asked, until a `status` reply says otherwise).
+    pub fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// This episode's steps with and without keys.
+    pub fn keyed(&self) -> KeyedSteps {
+        self.keyed
+    }
+
+    /// Observations that arrived in the second before the latest one.
+    pub fn observation_rate(&self) -> usize {
+        self.arrivals.len()
+    }
+
+    /// The keys held now.
+    pub fn held(&self) -> Vec<KeyInput> {
+        self.keyboard.held()
+    }
+
+    /// How the client learns of key releases.
+    pub fn releases(&self) -> Releases {
+        self.keyboard.releases()
+    }
+
+    /// Shows `text` to the person as the latest notice.
+    pub fn notify(&mut self, text: String) {
+        self.notice = Some(text);
+    }
+
+    /// The latest notice for the person (a refused line, a key without meaning).
+    pub fn notice(&self) -> Option<&str> {
+        self.notice.as_deref()
+    }
+}
+
+fn key_messages(events: Vec<(KeyInput, KeyEvent)>) -> Vec<TeacherMessage> {
+    events
+        .into_iter()
+        .map(|(key, event)| TeacherMessage::Key { key, event })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use iil_envs::{Action, Key, Space};
+
+    use super::*;
+    use crate::protocol::{ErrorCode, ErrorReply, FeedbackSpace, ObsPayload};
+
+    const LEFT: KeyInput = KeyInput::Feedback(Key::Left);
+
+    fn ms(n: u64) -> Duration {
+        Duration::from_millis(n)
+    }
+
+    fn ready(clock: Clock) -> Ready {
+        Ready {
+            protocol: 1,
+            env: "CartPole-v0".into(),
+            observation_space: Space::uniform_box(4, -1.0, 1.0),
+            action_space: Space::Discrete { n: 2 },
+            state_names: ["x", "x_dot", "theta", "theta_dot"]
+                .map(String::from)
+                .to_vec(),
+            feedback: FeedbackSpace::DiscreteAction { n: 2 },
+            keys: vec![LEFT, KeyInput::Feedback(Key::Right), KeyInput::Restart],
+            clock,
+        }
+    }
+
+    fn observation(episode: u64, step: u64) -> DaemonMessage {
+        DaemonMessage::Observation(ObservationMessage {
+            episode,
+            step,
+            phase: Phase::Train,
+            obs: ObsPayload::Vector(vec![0.0; 4]),
+            state: vec![0.0; 4],
+            proposed: Action::Discrete(0),
+        })
+    }
+
+    fn realtime() -> App {
+        App::new(
+            ready(Clock::Realtime { hz: 50.0 }),
+            Releases::Timeout {
+                repeat_gap: ms(120),
+            },
+            ms(20),
+        )
+    }
+
+    fn key(key: KeyInput, event: KeyEvent) -> TeacherMessage {
+        TeacherMessage::Key { key, event }
+    }
+
+    #[test]
+    fn keys_of_the_env_become_key_events_and_others_a_notice() {
+        let mut app = realtime();
+        let down = TerminalKey::Down;
+        assert_eq!(
+            app.input(Input::Key(LEFT), down, ms(0)),
+            vec![key(LEFT, KeyEvent::Press), key(LEFT, KeyEvent::Release)]
+        );
+        let up = Input::Key(KeyInput::Feedback(Key::Up));
+        assert_eq!(app.input(up, down, ms(5)), vec![]);
+        assert_eq!(app.notice(), Some("`up` has no meaning in CartPole-v0"));
+        assert_eq!(
+            app.input(Input::Key(KeyInput::Restart), down, ms(9)).len(),
+            2
+        );
+    }
+
+    #[test]
+    fn held_keys_are_released_on_tick_and_on_quit() {
+        let mut app = realtime();
+        app.input(Input::Key(LEFT), TerminalKey::Down, ms(0));
+        assert_eq!(
+            app.input(Input::Key(LEFT), TerminalKey::Down, ms(30)),
+            vec![key(LEFT, KeyEvent::Press)]
+        );
+        assert_eq!(app.held(), vec![LEFT]);
+        assert_eq!(app.next_deadline(), ms(0));
+        // The first tick asks for the status; the release is due 120 ms after the last event.
+        assert_eq!(app.tick(ms(100)), vec![TeacherMessage::Status {}]);
+        assert_eq!(app.next_deadline(), ms(150));
+        assert_eq!(app.tick(ms(151)), vec![key(LEFT, KeyEvent::Release)]);
+        app.input(Input::Key(LEFT), TerminalKey::Down, ms(400));
+        app.input(Input::Key(LEFT), TerminalKey::Down, ms(420));
+        assert_eq!(
+            app.input(Input::Shutdown, TerminalKey::Down, ms(430)),
+            vec![key(LEFT, KeyEvent::Release), TeacherMessage::Shutdown {}]
+        );
+        assert_eq!(app.ending(), Some(Ending::Shutdown));
+    }
+
+    #[test]
+    fn commands_toggle_pause_and_follow_the_status_reply() {
+        let mut app = realtime();
+        let down = TerminalKey::Down;
+        assert_eq!(
+            app.input(Input::TogglePause, down, ms(0)),
+            vec![TeacherMessage::Pause {}]
+        );
+        assert!(app.paused());
+        assert_eq!(
+            app.input(Input::TogglePause, TerminalKey::Up, ms(1)),
+            vec![]
+        );
+        assert_eq!(
+            app.input(Input::TogglePause, down, ms(2)),
+            vec![TeacherMessage::Resume {}]
+        );
+        assert_eq!(
+            app.input(Input::Reset, down, ms(3)),
+            vec![TeacherMessage::Reset {}]
+        );
+        assert_eq!(
+            app.input(Input::Checkpoint, down, ms(4)),
+            vec![TeacherMessage::Checkpoint {}]
+        );
+        app.daemon(
+            DaemonMessage::Status(StatusReply {
+                run: "r".into(),
+                phase: Phase::Train,
+                episode: 0,
+                step: 3,
+                global_step: 3,
+                paused: true,
+                clock: Clock::Realtime { hz: 50.0 },
+                feedback_count: 2,
+            }),
+            ms(5),
+        );
+        assert!(app.paused() && app.status().unwrap().feedback_count == 2);
+        assert_eq!(app.input(Input::Quit, down, ms(6)), vec![]);
+        assert_eq!(app.ending(), Some(Ending::Quit));
+    }
+
+    #[test]
+    fn steps_with_keys_are_counted_per_episode() {
+        let mut app = realtime();
+        app.daemon(observation(0, 0), ms(0));
+        app.input(Input::Key(LEFT), TerminalKey::Down, ms(5));
+        app.daemon(observation(0, 1), ms(20));
+        app.daemon(observation(0, 2), ms(40));
+        assert_eq!(
+            app.keyed(),
+            KeyedSteps {
+                steps: 3,
+                with_keys: 1
+            }
+        );
+        // Held keys count for every step they are held.
+        app.input(Input::Key(LEFT), TerminalKey::Down, ms(45));
+        app.input(Input::Key(LEFT), TerminalKey::Down, ms(50));
+        app.daemon(observation(0, 3), ms(60));
+        app.daemon(observation(0, 4), ms(80));
+        assert_eq!(
+            app.keyed(),
+            KeyedSteps {
+                steps: 5,
+                with_keys: 3
+            }
+        );
+        app.daemon(observation(1, 0), ms(100));
+        assert_eq!(app.keyed().steps, 1);
+        assert_eq!(app.observation_rate(), 6);
+        app.daemon(
+            DaemonMessage::Error(ErrorReply::at(4, ErrorCode::WrongStep, "step 6 is not 7")),
+            ms(101),
+        );
+        assert_eq!(
+            app.notice(),
+            Some("daemon: line 4: wrong_step: step 6 is not 7")
+        );
+    }
+
+    #[test]
+    fn lockstep_observations_are_answered_after_the_period_unless_paused() {
+        let mut app = App::new(ready(Clock::Lockstep), Releases::Reported, ms(50));
+        app.tick(ms(0));
+        app.daemon(observation(0, 7), ms(10));
+        assert_eq!(app.next_deadline(), ms(60));
+        assert_eq!(app.tick(ms(59)), vec![]);
+        assert_eq!(app.tick(ms(60)), vec![TeacherMessage::Step { step: 7 }]);
+        assert_eq!(app.tick(ms(70)), vec![]);
+        app.daemon(observation(0, 8), ms(80));
+        app.input(Input::TogglePause, TerminalKey::Down, ms(81));
+        assert_eq!(app.tick(ms(200)), vec![]);
+        app.input(Input::TogglePause, TerminalKey::Down, ms(300));
+        assert_eq!(app.tick(ms(301)), vec![TeacherMessage::Step { step: 8 }]);
+        // The realtime clock owes nothing.
+        let mut rt = realtime();
+        rt.tick(ms(0));
+        rt.daemon(observation(0, 0), ms(1));
+        assert_eq!(rt.tick(ms(500)), vec![]);
+    }
+}
