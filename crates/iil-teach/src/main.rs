@@ -39,9 +39,9 @@ enum Command {
     ///
     /// Draws the env from the daemon's observations and turns the keyboard into key events:
     /// arrows coarse, Shift+arrows or a/d/w/s fine, f/b forward/back, z hold, x nothing, space
-    /// restart; p pause/resume, r reset, c checkpoint, q quit (the daemon goes on), Q shut the
-    /// daemon down. A typed key is a tap (one tick); key repeat holds it until the repeat stops
-    /// (docs/teaching.md, "Teaching as a person").
+    /// restart; p pause/resume, r reset, c checkpoint, q quit (shuts the session down: the
+    /// daemon teaches one session with one teacher). A typed key is a tap (one tick); key
+    /// repeat holds it until the repeat stops (docs/teaching.md, "Teaching as a person").
     Tui(cli::TuiArgs),
     /// Summarise a run's MCAP log: runs, episodes, evaluations, feedback, channels.
     ///

@@ -68,8 +68,7 @@ pub fn tui(args: &TuiArgs, out: &mut impl Write) -> anyhow::Result<()> {
     let outcome = tui::run(&options)
         .with_context(|| format!("teaching through {}", args.connect.display()))?;
     let said = match outcome {
-        Outcome::Quit => "quit; the daemon goes on and waits for a teacher",
-        Outcome::Shutdown => "asked the daemon to shut down",
+        Outcome::Quit => "quit; asked the daemon to shut the session down",
         Outcome::DaemonClosed => "the daemon closed the connection",
     };
     writeln!(out, "iil-teach tui: {said}")?;

@@ -17,15 +17,6 @@ use crate::{
 /// How often the client asks the daemon for its `status` (the run's feedback count, paused).
 pub const STATUS_PERIOD: Duration = Duration::from_secs(1);
 
-/// Why the client stops.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub enum Ending {
-    /// The person quit (`q`); the daemon goes on.
-    Quit,
-    /// The person shut the daemon down (`Q`).
-    Shutdown,
-}
-
 /// Steps of the current episode, and those during which the person had a key active.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
 pub struct KeyedSteps {
@@ -60,7 +51,7 @@ pub struct App {
     owed: Option<Owed>,
     next_status: Duration,
     notice: Option<String>,
-    ending: Option<Ending>,
+    quitting: bool,
 }
 
 impl App {
@@ -83,7 +74,7 @@ impl App {
             owed: None,
             next_status: Duration::ZERO,
             notice: None,
-            ending: None,
+            quitting: false,
         }
     }
 
@@ -161,11 +152,7 @@ impl App {
                 vec![TeacherMessage::Checkpoint {}]
             }
             Input::Quit => {
-                self.ending = Some(Ending::Quit);
-                key_messages(self.keyboard.release_all())
-            }
-            Input::Shutdown => {
-                self.ending = Some(Ending::Shutdown);
+                self.quitting = true;
                 let mut out = key_messages(self.keyboard.release_all());
                 out.push(TeacherMessage::Shutdown {});
                 out
@@ -212,9 +199,9 @@ impl App {
             .unwrap_or(self.next_status)
     }
 
-    /// Why the client stops, once it should.
-    pub fn ending(&self) -> Option<Ending> {
-        self.ending
+    /// The person quit (`q`): the client has asked the daemon to shut the session down.
+    pub fn quitting(&self) -> bool {
+        self.quitting
     }
 
     /// The session's `ready`.
@@ -382,10 +369,10 @@ mod tests {
         app.input(Input::Key(LEFT), TerminalKey::Down, ms(400));
         app.input(Input::Key(LEFT), TerminalKey::Down, ms(420));
         assert_eq!(
-            app.input(Input::Shutdown, TerminalKey::Down, ms(430)),
+            app.input(Input::Quit, TerminalKey::Down, ms(430)),
             vec![key(LEFT, KeyEvent::Release), TeacherMessage::Shutdown {}]
         );
-        assert_eq!(app.ending(), Some(Ending::Shutdown));
+        assert!(app.quitting());
     }
 
     #[test]
@@ -427,8 +414,7 @@ mod tests {
             ms(5),
         );
         assert!(app.paused() && app.status().unwrap().feedback_count == 2);
-        assert_eq!(app.input(Input::Quit, down, ms(6)), vec![]);
-        assert_eq!(app.ending(), Some(Ending::Quit));
+        assert!(!app.quitting());
     }
 
     #[test]

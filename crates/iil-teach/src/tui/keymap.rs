@@ -11,8 +11,10 @@
 //! | `p` | pause / resume the session |
 //! | `r` | reset: end the episode now |
 //! | `c` | checkpoint: attach the current weights to the log |
-//! | `q`, Ctrl-C | quit this client; the daemon goes on and waits for a teacher |
-//! | `Q` | shut the daemon down (it finishes the step and closes its log), then quit |
+//! | `q`, Ctrl-C | quit: shut the session down (the daemon finishes the step, writes the summary, closes its log) |
+//!
+//! The daemon teaches one session with one teacher, and a teacher that disconnects ends it; so
+//! quitting says so explicitly with `shutdown` rather than just closing the socket.
 
 use iil_envs::Key;
 use ratatui::crossterm::event::{KeyCode, KeyModifiers};
@@ -30,10 +32,8 @@ pub enum Input {
     Reset,
     /// Attach the current weights to the log (`checkpoint`).
     Checkpoint,
-    /// Quit the client; the daemon goes on.
+    /// Shut the session down (`shutdown`) and quit.
     Quit,
-    /// Shut the daemon down, then quit.
-    Shutdown,
 }
 
 /// The meaning of a terminal key, if it has one.
@@ -52,17 +52,15 @@ pub fn input(code: KeyCode, modifiers: KeyModifiers) -> Option<Input> {
         KeyCode::Down => feedback(Key::Down),
         KeyCode::PageUp => feedback(Key::Forward),
         KeyCode::PageDown => feedback(Key::Back),
-        KeyCode::Char(c) => char_input(c, shift),
+        KeyCode::Char(c) => char_input(c),
         _ => None,
     }
 }
 
-fn char_input(c: char, shift: bool) -> Option<Input> {
+fn char_input(c: char) -> Option<Input> {
     let feedback = |key| Some(Input::Key(KeyInput::Feedback(key)));
     match c {
-        'Q' => Some(Input::Shutdown),
-        'q' if shift => Some(Input::Shutdown),
-        'q' => Some(Input::Quit),
+        'q' | 'Q' => Some(Input::Quit),
         'a' => feedback(Key::FineLeft),
         'd' => feedback(Key::FineRight),
         'w' => feedback(Key::FineUp),
@@ -133,8 +131,7 @@ mod tests {
         );
         let none = KeyModifiers::NONE;
         assert_eq!(input(KeyCode::Char('q'), none), Some(Input::Quit));
-        assert_eq!(input(KeyCode::Char('Q'), shift), Some(Input::Shutdown));
-        assert_eq!(input(KeyCode::Char('q'), shift), Some(Input::Shutdown));
+        assert_eq!(input(KeyCode::Char('Q'), shift), Some(Input::Quit));
         assert_eq!(
             input(KeyCode::Char('c'), KeyModifiers::CONTROL),
             Some(Input::Quit)

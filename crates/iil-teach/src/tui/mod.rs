@@ -32,7 +32,7 @@ use ratatui::crossterm::{
     terminal::supports_keyboard_enhancement,
 };
 
-pub use app::{App, Ending, KeyedSteps, STATUS_PERIOD};
+pub use app::{App, KeyedSteps, STATUS_PERIOD};
 pub use connection::{Connection, Incoming};
 pub use error::TuiError;
 use releases::{Releases, TerminalKey};
@@ -74,10 +74,8 @@ pub struct TuiOptions {
 /// How a session of the client ended.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Outcome {
-    /// The person quit; the daemon goes on.
+    /// The person quit; the client asked the daemon to shut the session down.
     Quit,
-    /// The person shut the daemon down.
-    Shutdown,
     /// The daemon closed the connection.
     DaemonClosed,
 }
@@ -142,10 +140,8 @@ pub fn run(options: &TuiOptions) -> Result<Outcome, TuiError> {
             }
         }
         connection.send(&app.tick(start.elapsed()))?;
-        match app.ending() {
-            Some(Ending::Quit) => return Ok(Outcome::Quit),
-            Some(Ending::Shutdown) => return Ok(Outcome::Shutdown),
-            None => {}
+        if app.quitting() {
+            return Ok(Outcome::Quit);
         }
         if dirty && drawn.is_none_or(|t| t.elapsed() >= FRAME) {
             screen

@@ -123,7 +123,7 @@ pub fn status_lines(app: &App) -> Vec<Line<'static>> {
         .collect();
     let help = Line::styled(
         format!(
-            "{} │ p pause/resume  r reset  c checkpoint  q quit  Q shutdown",
+            "{} │ p pause/resume  r reset  c checkpoint  q quit (shuts the session down)",
             keys.join("  ")
         ),
         dim,
@@ -226,7 +226,7 @@ mod tests {
             "realtime 50 Hz, 1 obs/s",
             "held: right",
             "← left  → right  space restart",
-            "q quit  Q shutdown",
+            "q quit (shuts the session down)",
         ] {
             assert!(screen.contains(wanted), "{wanted:?} not in\n{screen}");
         }
