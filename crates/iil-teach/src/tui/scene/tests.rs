@@ -149,7 +149,16 @@ fn reacher_links_fingertip_and_target_are_drawn_at_their_positions() {
     let scene = Scene::for_env(&ready);
     let view = ReacherScene::viewport(AREA);
     // Shoulder along +x, elbow bent 90° up: the fingertip at (0.1, 0.11).
-    let state = [0.0, 1.5708, 0.0, 0.0, -0.1, -0.12, 0.1, 0.11];
+    let state = [
+        0.0,
+        std::f32::consts::FRAC_PI_2,
+        0.0,
+        0.0,
+        -0.1,
+        -0.12,
+        0.1,
+        0.11,
+    ];
     let buf = draw(&scene, &state, &Action::Continuous(vec![0.0, 0.0]), AREA);
     assert!(painted_near(
         &buf,
