@@ -2,10 +2,12 @@
 
 mod experiment;
 mod run;
+mod serve;
 mod tui;
 
 pub use experiment::{ExperimentArgs, experiment};
 pub use run::{RunArgs, run};
+pub use serve::{ServeArgs, TeacherArgs, serve, teacher};
 pub use tui::{TuiArgs, tui};
 
 use std::{fs::File, io::BufWriter, path::Path};

@@ -10,7 +10,10 @@ use super::{
 };
 use crate::{
     keys::{KeyEvent, KeyInput},
-    protocol::{Clock, DaemonMessage, ObservationMessage, Ready, StatusReply, TeacherMessage},
+    protocol::{
+        Clock, DaemonMessage, ExecutedMessage, ObservationMessage, Ready, StatusReply,
+        TeacherMessage,
+    },
     records::{EpisodeSummary, EvaluationSummary, Phase},
 };
 
@@ -46,6 +49,8 @@ pub struct App {
     status: Option<StatusReply>,
     paused: bool,
     keyed: KeyedSteps,
+    episode_return: f64,
+    executed: Option<ExecutedMessage>,
     key_since_observation: bool,
     arrivals: VecDeque<Duration>,
     owed: Option<Owed>,
@@ -69,6 +74,8 @@ impl App {
             status: None,
             paused: false,
             keyed: KeyedSteps::default(),
+            episode_return: 0.0,
+            executed: None,
             key_since_observation: false,
             arrivals: VecDeque::new(),
             owed: None,
@@ -88,6 +95,16 @@ impl App {
                 self.keyed = KeyedSteps::default();
             }
             DaemonMessage::Observation(o) => self.observe(o, now),
+            DaemonMessage::Executed(e) => {
+                let current = self
+                    .observation
+                    .as_ref()
+                    .is_some_and(|o| (o.phase, o.episode, o.step) == (e.phase, e.episode, e.step));
+                if current {
+                    self.episode_return += e.reward;
+                }
+                self.executed = Some(e);
+            }
             DaemonMessage::EpisodeEnd(e) => self.last_episode = Some(e),
             DaemonMessage::Evaluation(e) => self.last_evaluation = Some(e),
             DaemonMessage::Status(s) => {
@@ -105,6 +122,7 @@ impl App {
             .is_some_and(|p| (p.phase, p.episode) == (o.phase, o.episode) && p.step < o.step);
         if !same_episode {
             self.keyed = KeyedSteps::default();
+            self.episode_return = 0.0;
         }
         self.keyed.steps += 1;
         if self.key_since_observation {
@@ -222,6 +240,16 @@ impl App {
     /// The phase of the latest observation.
     pub fn phase(&self) -> Option<Phase> {
         self.observation.as_ref().map(|o| o.phase)
+    }
+
+    /// The sum of the rewards of the current episode's executed steps.
+    pub fn episode_return(&self) -> f64 {
+        self.episode_return
+    }
+
+    /// The latest executed step (the action the env was stepped with, its reward).
+    pub fn executed(&self) -> Option<&ExecutedMessage> {
+        self.executed.as_ref()
     }
 
     /// The latest finished episode.
@@ -443,9 +471,32 @@ mod tests {
                 with_keys: 3
             }
         );
+        let executed = |step, reward| {
+            DaemonMessage::Executed(ExecutedMessage {
+                episode: 0,
+                step,
+                phase: Phase::Train,
+                action: Action::Discrete(1),
+                reward,
+                terminated: false,
+                truncated: false,
+            })
+        };
+        app.daemon(executed(4, 1.0), ms(81));
+        app.daemon(executed(3, 5.0), ms(82));
+        assert_eq!(
+            app.episode_return(),
+            1.0,
+            "only the current step's reward counts"
+        );
+        app.daemon(observation(0, 5), ms(90));
+        app.daemon(executed(5, 0.5), ms(91));
+        assert_eq!(app.episode_return(), 1.5);
+        assert_eq!(app.executed().unwrap().step, 5);
         app.daemon(observation(1, 0), ms(100));
         assert_eq!(app.keyed().steps, 1);
-        assert_eq!(app.observation_rate(), 6);
+        assert_eq!(app.episode_return(), 0.0);
+        assert_eq!(app.observation_rate(), 7);
         app.daemon(
             DaemonMessage::Error(ErrorReply::at(4, ErrorCode::WrongStep, "step 6 is not 7")),
             ms(101),

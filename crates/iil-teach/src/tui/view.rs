@@ -41,10 +41,11 @@ pub fn status_lines(app: &App) -> Vec<Line<'static>> {
     let mut session = vec![];
     if let Some(o) = app.observation() {
         session.push(Span::raw(format!(
-            "{} ep {} step {}",
+            "{} ep {} step {}: return {:.1}",
             o.phase.name(),
             o.episode,
-            o.step
+            o.step,
+            app.episode_return()
         )));
     }
     if let Some(e) = app.last_episode() {
