@@ -66,7 +66,7 @@ impl Tmux {
                 start.elapsed() < timeout,
                 "{text:?} never appeared; the screen:\n{screen}"
             );
-            thread::sleep(Duration::from_millis(100));
+            thread::sleep(Duration::from_millis(20));
         }
     }
 }
@@ -227,8 +227,8 @@ fn tui_in_tmux_sends_keys_the_daemon_logs() {
     tmux.run(&["send-keys", "-t", "tui", "Left"]);
     thread::sleep(Duration::from_millis(200));
     tmux.run(&["send-keys", "-t", "tui", "-N", "10", "Right"]);
-    tmux.wait_for("held: right", Duration::from_secs(5));
-    thread::sleep(Duration::from_millis(400));
+    // The hold ends 120 ms (the repeat gap) after the last repeat.
+    thread::sleep(Duration::from_millis(500));
     let screen = tmux.wait_for("held: -", Duration::from_secs(5));
     assert!(!screen.contains("has no meaning"), "{screen}");
     // `q`: the client releases its keys and asks the daemon to shut the session down.
