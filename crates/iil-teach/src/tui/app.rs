@@ -54,6 +54,7 @@ pub struct App {
     key_since_observation: bool,
     arrivals: VecDeque<Duration>,
     owed: Option<Owed>,
+    last_due: Option<Duration>,
     next_status: Duration,
     notice: Option<String>,
     quitting: bool,
@@ -79,6 +80,7 @@ impl App {
             key_since_observation: false,
             arrivals: VecDeque::new(),
             owed: None,
+            last_due: None,
             next_status: Duration::ZERO,
             notice: None,
             quitting: false,
@@ -130,10 +132,13 @@ impl App {
         }
         self.key_since_observation = !self.keyboard.held().is_empty();
         if self.ready.clock == Clock::Lockstep {
-            self.owed = Some(Owed {
-                step: o.step,
-                due: now + self.lockstep_period,
+            // One answer every period: after the previous answer's time, not after arrival,
+            // so the daemon's own time per step does not slow the pace.
+            let due = self.last_due.map_or(now + self.lockstep_period, |last| {
+                (last + self.lockstep_period).max(now)
             });
+            self.last_due = Some(due);
+            self.owed = Some(Owed { step: o.step, due });
         }
         self.arrivals.push_back(now);
         while self
@@ -516,7 +521,9 @@ mod tests {
         assert_eq!(app.tick(ms(59)), vec![]);
         assert_eq!(app.tick(ms(60)), vec![TeacherMessage::Step { step: 7 }]);
         assert_eq!(app.tick(ms(70)), vec![]);
+        // The next answer is one period after the previous one, not after the arrival.
         app.daemon(observation(0, 8), ms(80));
+        assert_eq!(app.next_deadline(), ms(110));
         app.input(Input::TogglePause, TerminalKey::Down, ms(81));
         assert_eq!(app.tick(ms(200)), vec![]);
         app.input(Input::TogglePause, TerminalKey::Down, ms(300));

@@ -39,6 +39,14 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer) {
 pub fn status_lines(app: &App) -> Vec<Line<'static>> {
     let dim = Style::default().fg(Color::DarkGray);
     let mut session = vec![];
+    if app.paused() {
+        session.push(Span::styled(
+            "PAUSED │ ",
+            Style::default()
+                .fg(Color::Yellow)
+                .add_modifier(Modifier::BOLD),
+        ));
+    }
     if let Some(o) = app.observation() {
         session.push(Span::raw(format!(
             "{} ep {} step {}: return {:.1}",
@@ -69,14 +77,6 @@ pub fn status_lines(app: &App) -> Vec<Line<'static>> {
     }
     if let Some(s) = app.status() {
         session.push(Span::raw(format!(" │ run feedback {}", s.feedback_count)));
-    }
-    if app.paused() {
-        session.push(Span::styled(
-            " │ PAUSED",
-            Style::default()
-                .fg(Color::Yellow)
-                .add_modifier(Modifier::BOLD),
-        ));
     }
 
     let clock = match app.ready().clock {
@@ -231,6 +231,14 @@ mod tests {
         ] {
             assert!(screen.contains(wanted), "{wanted:?} not in\n{screen}");
         }
+        app.input(Input::TogglePause, TerminalKey::Down, t(50));
+        let mut buf = Buffer::empty(Rect::new(0, 0, 120, 30));
+        render(&app, buf.area, &mut buf);
+        let status_line = text(&buf).lines().nth(26).unwrap_or_default().to_string();
+        assert!(
+            status_line.starts_with("PAUSED │ train ep 3 step 17"),
+            "{status_line}"
+        );
         // The pole is drawn: braille cells in the scene area.
         let braille = screen
             .chars()
