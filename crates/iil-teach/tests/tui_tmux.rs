@@ -217,7 +217,7 @@ fn tui_in_tmux_sends_keys_the_daemon_logs() {
     // its evaluation episodes have no teacher): a tap of ←, then → typed ten times at once
     // (key repeat): a tap, then a hold.
     let start = Instant::now();
-    while !train_step(&tmux.screen()).is_some_and(|s| s <= 1) {
+    while train_step(&tmux.screen()).is_none_or(|s| s > 1) {
         assert!(
             start.elapsed() < Duration::from_secs(30),
             "no training episode started"
