@@ -32,3 +32,4 @@ pub mod results;
 pub mod run_config;
 pub mod session;
 pub mod teacher;
+pub mod tui;

@@ -51,6 +51,14 @@ enum Command {
     /// observation; with the lockstep clock and one seed the log equals the in-process run's
     /// apart from the feedback source (`protocol`).
     Teacher(cli::TeacherArgs),
+    /// The terminal client for a person teaching through a daemon (`serve --socket PATH`).
+    ///
+    /// Draws the env from the daemon's observations and turns the keyboard into key events:
+    /// arrows coarse, Shift+arrows or a/d/w/s fine, f/b forward/back, z hold, x nothing, space
+    /// restart; p pause/resume, r reset, c checkpoint, q quit (shuts the session down: the
+    /// daemon teaches one session with one teacher). A typed key is a tap (one tick); key
+    /// repeat holds it until the repeat stops (docs/teaching.md, "Teaching as a person").
+    Tui(cli::TuiArgs),
     /// Summarise a run's MCAP log: runs, episodes, evaluations, feedback, channels.
     ///
     /// Reads the file front to back, so it also works on a log whose writer died (no
@@ -92,6 +100,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Serve(args) => cli::serve(&args)?,
         Command::Teacher(args) => cli::teacher(&args, &mut stdout)?,
+        Command::Tui(args) => {
+            cli::tui(&args, &mut stdout)?;
+        }
         Command::Inspect { file, json } => {
             let inspection =
                 log::inspect(&file).with_context(|| format!("inspecting {}", file.display()))?;
