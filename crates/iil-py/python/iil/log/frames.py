@@ -1,8 +1,9 @@
 """The messages of each channel as a pandas DataFrame: one row per message, the JSON fields as
 columns (`docs/mcap.md`, "Channels"), plus the message's `log_time` (ns).
 
-Vector fields (`obs`, `state`, actions, `h`, `label`, `desired_state`, `returns`) stay lists in
-object columns; `stack` turns such a column into a 2-D array. A transition's `feedback` is
+Vector fields (`obs`, `state`, actions, `h`, `label`, `desired_state`, `credited_steps`,
+`returns`) stay lists in object columns, as do the actions that some rows lack (`expert`, the
+training steps' expert action; `feedback_action`); `stack` turns such a column into a 2-D array. A transition's `feedback` is
 split into `feedback_kind`, `feedback_source`, `feedback_h` and `feedback_action`, its `info`
 into one float column per key, `info.<key>`.
 """
@@ -29,8 +30,11 @@ CAMERA = "/iil/camera"
 TRANSITION_COLUMNS = [
     "run", "phase", "episode", "step", "obs", "state", "proposed", "feedback_kind",
     "feedback_source", "feedback_h", "feedback_action", "label", "desired_state", "executed",
-    "reward", "terminated", "truncated", "log_time",
+    "expert", "credited_steps", "reward", "terminated", "truncated", "log_time",
 ]
+#: Transition fields that are null in some phases (`expert`: training steps only): object
+#: columns with `None`, so a frame's dtypes do not depend on which rows it holds.
+NULLABLE_TRANSITION_COLUMNS = ["feedback_action", "expert", "credited_steps"]
 FEEDBACK_COLUMNS = [
     "run", "arrival_ns", "global_step", "source", "kind", "key", "event", "step", "h", "action",
     "log_time",
@@ -57,7 +61,11 @@ def frame(
     rows = [row(r, m) for r, m in decoded if keep is None or keep(r)]
     df = pd.DataFrame(rows)
     extra = sorted(c for c in df.columns if c not in columns)
-    return df.reindex(columns=columns + extra)
+    df = df.reindex(columns=columns + extra)
+    if topic == TRANSITION:
+        for c in NULLABLE_TRANSITION_COLUMNS:
+            df[c] = df[c].astype(object).where(df[c].notna(), None)
+    return df
 
 
 def stack(column: pd.Series) -> npt.NDArray[np.float64]:
