@@ -4,10 +4,11 @@
 //! `iil.clock` records, and over the bare [`Ticker`] loop:
 //!
 //! ```text
-//! cargo run --release -p iil-teach --example tick_jitter -- [SECONDS] [HZ]
+//! cargo run --release -p iil-teach --example tick_jitter -- [SECONDS] [HZ] [RT_PRIORITY]
 //! ```
 //!
-//! Prints p50 / p99 / max jitter; the goal is p99 < 1 ms at 50 Hz.
+//! With RT_PRIORITY (1-99) both run under SCHED_FIFO at that priority, as
+//! `serve --rt-priority` does. Prints p50 / p99 / max jitter; the goal is p99 < 1 ms at 50 Hz.
 
 use std::io::{BufRead, BufReader};
 use std::os::unix::net::UnixStream;
@@ -20,7 +21,7 @@ use iil_teach::daemon::{self, ServeOptions, Transport};
 use iil_teach::log::{Item, scan};
 use iil_teach::protocol::Clock;
 use iil_teach::run_config::RunConfig;
-use iil_teach::session::Ticker;
+use iil_teach::session::{Ticker, realtime_priority};
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
@@ -29,6 +30,15 @@ fn main() -> anyhow::Result<()> {
         .map_or(Ok(20.0), |s| s.parse())
         .context("SECONDS")?;
     let hz: f64 = args.next().map_or(Ok(50.0), |s| s.parse()).context("HZ")?;
+    let priority: Option<i32> = args
+        .next()
+        .map(|s| s.parse())
+        .transpose()
+        .context("RT_PRIORITY")?;
+    if let Some(p) = priority {
+        realtime_priority(p).with_context(|| format!("SCHED_FIFO at priority {p}"))?;
+    }
+    let policy = priority.map_or("SCHED_OTHER".to_string(), |p| format!("SCHED_FIFO {p}"));
 
     // The bare ticker: sleep-then-spin to each deadline.
     let mut ticker = Ticker::new(hz);
@@ -38,7 +48,7 @@ fn main() -> anyhow::Result<()> {
     }
     let s = ticker.take_stats();
     println!(
-        "ticker   {hz} Hz, {} ticks: jitter p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs, {} missed",
+        "ticker   {hz} Hz, {policy}, {} ticks: jitter p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs, {} missed",
         s.ticks,
         s.p50_ns as f64 / 1e3,
         s.p99_ns as f64 / 1e3,
@@ -99,7 +109,7 @@ fn main() -> anyhow::Result<()> {
     let at =
         |q: f64| p99s.get(((q * p99s.len() as f64) as usize).min(p99s.len().saturating_sub(1)));
     println!(
-        "session  {hz} Hz, {ticks} ticks in {} episodes: per-episode p99 median {:.1} µs, worst {:.1} µs; max {:.1} µs, {missed} missed",
+        "session  {hz} Hz, {policy}, {ticks} ticks in {} episodes: per-episode p99 median {:.1} µs, worst {:.1} µs; max {:.1} µs, {missed} missed",
         p99s.len(),
         at(0.5).copied().unwrap_or(0) as f64 / 1e3,
         p99s.last().copied().unwrap_or(0) as f64 / 1e3,

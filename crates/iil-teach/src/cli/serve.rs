@@ -11,6 +11,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 use iil_teach::daemon::{self, ServeOptions, Transport};
 use iil_teach::protocol::{Clock, ErrorCode};
+use iil_teach::session::realtime_priority;
 
 use super::{RunArgs, opt, shown};
 
@@ -32,6 +33,10 @@ pub struct ServeArgs {
     /// the new log is `<name>-resumed-<global step>.mcap` next to the run's log.
     #[arg(long, value_name = "FILE.mcap")]
     pub resume: Option<PathBuf>,
+    /// Run the daemon under the SCHED_FIFO real-time policy at priority N (1-99), so the
+    /// realtime clock ticks on time on a loaded machine (needs root or CAP_SYS_NICE).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(i32).range(1..=99))]
+    pub rt_priority: Option<i32>,
 }
 
 /// The options of `teacher`.
@@ -75,6 +80,10 @@ pub fn serve(args: &ServeArgs) -> anyhow::Result<()> {
         clock,
         resume: args.resume.clone(),
     };
+    if let Some(priority) = args.rt_priority {
+        realtime_priority(priority)
+            .with_context(|| format!("--rt-priority {priority}: SCHED_FIFO refused"))?;
+    }
     let stop = stop_on_signals()?;
     if let Some(path) = &args.socket {
         eprintln!("iil-teach serve: {} on {}", run.name, path.display());

@@ -154,9 +154,10 @@ impl Seen {
         for (name, taught) in &self.taught {
             let stats = runs.entry(name.clone()).or_default();
             if !taught.has_corrections() {
-                stats
-                    .delay_notes
-                    .push("no action corrections (state corrections and interventions are not compared)".into());
+                stats.delay_notes.push(
+                    "no action corrections (state corrections and interventions are not compared)"
+                        .into(),
+                );
                 continue;
             }
             match taught.against_expert() {

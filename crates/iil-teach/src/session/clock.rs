@@ -128,6 +128,21 @@ impl Ticker {
     }
 }
 
+/// Runs the calling thread (and the threads it starts afterwards) under the `SCHED_FIFO`
+/// real-time policy at `priority` (1–99): the kernel then wakes the realtime loop at its
+/// deadline and lets no ordinary process take its core, however loaded the machine is.
+/// Needs root or `CAP_SYS_NICE`; the error says which refusal it was.
+pub fn realtime_priority(priority: i32) -> std::io::Result<()> {
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: `param` is a valid sched_param that outlives the call; pid 0 is this thread.
+    match unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } {
+        0 => Ok(()),
+        _ => Err(std::io::Error::last_os_error()),
+    }
+}
+
 impl<W: std::io::Write> Session<W> {
     /// Realtime: waits for the next tick; the log time becomes its wall time, and an idle
     /// chunk older than a second is closed.
@@ -182,6 +197,25 @@ mod tests {
         assert_eq!(stats.ticks, 10);
         assert!(stats.p50_ns <= stats.p99_ns && stats.p99_ns <= stats.max_ns);
         assert_eq!(t.take_stats().ticks, 0);
+    }
+
+    #[test]
+    fn realtime_priority_sets_fifo_or_says_why_not() {
+        assert_eq!(
+            realtime_priority(100).unwrap_err().kind(),
+            std::io::ErrorKind::InvalidInput,
+            "priority 100 is out of SCHED_FIFO's 1-99"
+        );
+        // In a thread of its own, so the test harness keeps its policy.
+        let policy = std::thread::spawn(|| {
+            realtime_priority(1).map(|()| unsafe { libc::sched_getscheduler(0) })
+        })
+        .join()
+        .unwrap();
+        match policy {
+            Ok(p) => assert_eq!(p, libc::SCHED_FIFO),
+            Err(e) => assert_eq!(e.kind(), std::io::ErrorKind::PermissionDenied, "{e}"),
+        }
     }
 
     #[test]

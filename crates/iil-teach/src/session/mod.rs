@@ -40,11 +40,11 @@ mod step;
 use std::io::Write;
 use std::path::Path;
 
-pub use credit::CreditKernel;
-pub use clock::{TickStats, Ticker};
+pub use clock::{TickStats, Ticker, realtime_priority};
 pub use control::{
     CHECKPOINT_ATTACHMENT, PROGRESS_ATTACHMENT, Progress, Requests, SessionEvent, StepIndex,
 };
+pub use credit::CreditKernel;
 pub use error::RunError;
 pub use report::{RunSummary, TrainingRecord, mean};
 
