@@ -77,17 +77,7 @@ fn lockstep_logs_through_the_daemon_equal_the_in_process_runs() {
                 if teacher == TeacherKind::NaiveKeyboard && env == "CartPole-v0" {
                     continue;
                 }
-                let tips = "config = { dynamics = { pretraining_steps = 120, pretraining_iterations = 5 } }";
-                let toml = format!(
-                    "env = \"{env}\"\nepisodes = 2\neval_episodes = 1\ntest_episodes = 1\n\
-                     [algorithm]\nname = \"{algorithm}\"\n{}\n[teacher]\nkind = \"{teacher}\"\n\
-                     person = {{ dead_zone = 0.01 }}\n",
-                    if algorithm == AlgorithmName::Tips {
-                        tips
-                    } else {
-                        ""
-                    }
-                );
+                let toml = support::pair_toml(env, algorithm, teacher);
                 let what = format!("{env}, {algorithm}, {teacher}");
                 let run = resolve(&toml, &out);
                 let path = run.log_path.clone();

@@ -1,6 +1,8 @@
 //! Every algorithm with every teacher it learns from, on every vector env: one short run each
 //! through the one loop (release-friendly budgets; TIPS' pre-training shortened).
 
+mod support;
+
 use iil_teach::algorithm::AlgorithmName;
 use iil_teach::log::inspect_reader;
 use iil_teach::records::Phase;
@@ -18,17 +20,7 @@ fn every_algorithm_and_teacher_runs_on_every_env() {
                 {
                     continue; // the naive keyboard needs a goal and a fingertip
                 }
-                let tips = "config = { dynamics = { pretraining_steps = 120, pretraining_iterations = 5 } }";
-                let toml = format!(
-                    "env = \"{env}\"\nepisodes = 2\neval_episodes = 1\ntest_episodes = 1\n\
-                     [algorithm]\nname = \"{algorithm}\"\n{}\n[teacher]\nkind = \"{teacher}\"\n\
-                     person = {{ dead_zone = 0.01 }}\n",
-                    if algorithm == AlgorithmName::Tips {
-                        tips
-                    } else {
-                        ""
-                    }
-                );
+                let toml = support::pair_toml(env, algorithm, teacher);
                 let what = format!("{env}, {algorithm}, {teacher}");
                 let run = RunConfig::from_toml(&toml)
                     .unwrap()

@@ -6,9 +6,27 @@ use std::os::unix::net::UnixStream;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use iil_teach::algorithm::AlgorithmName;
 use iil_teach::log::{Item, ScanEnd, scan};
 use iil_teach::protocol::{DaemonMessage, ObservationMessage};
 use iil_teach::records::Transition;
+use iil_teach::teacher::TeacherKind;
+
+/// A two-episode run of `algorithm` taught by `teacher` in `env` (TIPS with a short
+/// pre-training), the config of the tests over every algorithm × teacher pair.
+pub fn pair_toml(env: &str, algorithm: AlgorithmName, teacher: TeacherKind) -> String {
+    let tips = match algorithm {
+        AlgorithmName::Tips => {
+            "config = { dynamics = { pretraining_steps = 120, pretraining_iterations = 5 } }"
+        }
+        _ => "",
+    };
+    format!(
+        "env = \"{env}\"\nepisodes = 2\neval_episodes = 1\ntest_episodes = 1\n\
+         [algorithm]\nname = \"{algorithm}\"\n{tips}\n[teacher]\nkind = \"{teacher}\"\n\
+         person = {{ dead_zone = 0.01 }}\n"
+    )
+}
 
 /// A fresh directory under the test's target dir.
 pub fn dir(name: &str) -> PathBuf {
