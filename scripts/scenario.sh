@@ -9,7 +9,8 @@
 #   data/results/scenarioN/<label>-targets.json  KukaReach: test success per target position
 #   data/results/scenarioN/time.txt          seconds per experiment and for the scenario
 # Environment: IIL_JOBS (runs at once, default 2), IIL_TEACHERS (default "oracle person"),
-# IIL_BIN (default target/release/iil-teach, built if missing), IIL_NICE (default 10); reduced
+# IIL_BIN (default target/release/iil-teach, built if missing), IIL_NICE (default 10),
+# IIL_SB3_PYTHON (scenario 7: a Python with iil and stable-baselines3 installed); reduced
 # budgets: IIL_CARTPOLE_FLAGS, IIL_LANDER_FLAGS, IIL_KUKA_FLAGS (extra experiment flags, e.g.
 # "--episodes 60 --eval-episodes 3 --test-episodes 100"), IIL_LANDER_SEEDS, IIL_KUKA_SEEDS.
 set -euo pipefail
@@ -24,7 +25,12 @@ RUNS=runs/scenario$N
 RESULTS=data/results/scenario$N
 CONFIGS=data/experiments
 
-[[ -x $BIN ]] || cargo build --release -p iil-teach
+[[ $N == 7 || -x $BIN ]] || cargo build --release -p iil-teach
+if [[ $N == 7 && -z ${IIL_SB3_PYTHON:-} ]]; then
+    echo "scenario 7 needs IIL_SB3_PYTHON: a Python with iil and stable-baselines3" \
+        "(pip install './crates/iil-py[baselines]')" >&2
+    exit 2
+fi
 mkdir -p "$RUNS" "$RESULTS"
 TIMES=$RESULTS/time.txt
 : >"$TIMES"
@@ -47,6 +53,24 @@ both() {
     for preset in $TEACHERS; do
         exp "$label-$preset" "$config" "$seeds" --preset "$preset" "$@"
     done
+}
+
+# rl ALGO ENV SEEDS MAX_STEPS: a stable-baselines3 baseline (python -m iil.baselines) over
+# seeds 0..SEEDS-1; its JSON lines into runs/, the runs and their summary into <algo>-<env>.json.
+rl() {
+    local algo=$1 env=$2 seeds=$3 steps=$4 label=$1-$2
+    local start=$SECONDS
+    echo "== scenario $N: $algo on $env ($seeds seeds, at most $steps env steps each)"
+    nice -n "$NICE" "$IIL_SB3_PYTHON" -m iil.baselines --algo "$algo" --env "$env" \
+        --seeds "$seeds" --max-steps "$steps" --out "$RUNS/$label.jsonl"
+    "$IIL_SB3_PYTHON" - "$RUNS/$label.jsonl" <<'EOF' | tee "$RESULTS/$label.json"
+import json, sys
+lines = [json.loads(line) for line in open(sys.argv[1])]
+runs = [line["run"] for line in lines if "run" in line]
+summary = next(line["summary"] for line in lines if "summary" in line)
+print(json.dumps({"runs": runs, "summary": summary}, indent=1))
+EOF
+    echo "$label $((SECONDS - start)) s" >>"$TIMES"
 }
 
 # weakest PRESET: "CONFIG SEED" of scenario 1's run with the lowest test mean (ties: the lower
@@ -146,7 +170,12 @@ case $N in
         targets "kuka_dcoach-$preset"
     done
     ;;
-7)  echo "scenario 7 (RL baselines) is Python: python -m iil.baselines (see docs/results.md)"
+7)  # RL baselines through the Gymnasium registration, 3 seeds each, capped env-step budgets.
+    for algo in ppo dqn a2c; do
+        rl "$algo" CartPole-v0 3 100000
+    done
+    rl sac LunarLanderContinuous-v3 3 "${IIL_SAC_STEPS:-100000}"
+    rl ppo LunarLanderContinuous-v3 3 "${IIL_PPO_STEPS:-200000}"
     ;;
 8)  # Beyond the thesis: error rates, reaction delays, HG-DAgger everywhere, TIPS QP vs sampling.
     for e in 0 0.1 0.2 0.3; do

@@ -27,6 +27,18 @@ def test_progress_finds_the_first_evaluation_at_the_threshold():
     assert p.solved_at is p.evaluations[2]
     assert (p.solved_at.episode, p.solved_at.env_steps) == (3, 270)
     assert p.evaluations[1].mean == pytest.approx(194.888, abs=1e-3)
+    assert p.best is p.evaluations[2]  # the first of the highest means
+
+
+def test_the_best_evaluation_of_a_run_that_never_reaches_the_threshold():
+    p = Progress(threshold=200.0)
+    assert p.best is None
+    for evaluation in ([-150.0], [40.0, 60.0], [-20.0], [50.0]):
+        p.step()
+        p.episode_end(0.0)
+        p.evaluated(evaluation)
+    assert p.solved_at is None
+    assert (p.best.mean, p.best.episode, p.best.env_steps) == (50.0, 2, 2)
 
 
 def test_the_recorder_counts_the_training_envs_steps_and_episodes():
@@ -63,10 +75,12 @@ def test_hyperparameters_and_summary():
     assert hyperparameters("sac", "LunarLanderContinuous-v3").source.startswith("stable")
     with pytest.raises(ValueError, match="unknown algorithm"):
         hyperparameters("trpo", "CartPole-v0")
-    runs = [{"solved": True, "steps_to_solve": 1000, "episodes_to_solve": 10},
-            {"solved": False, "steps_to_solve": None, "episodes_to_solve": None},
-            {"solved": True, "steps_to_solve": 3000, "episodes_to_solve": 20}]
+    runs = [{"solved": True, "steps_to_solve": 1000, "episodes_to_solve": 10, "best_mean": 200},
+            {"solved": False, "steps_to_solve": None, "episodes_to_solve": None,
+             "best_mean": 12.5},
+            {"solved": True, "steps_to_solve": 3000, "episodes_to_solve": 20, "best_mean": 199}]
     s = summary(runs)
     assert (s["runs"], s["solved"]) == (3, 2)
     assert s["steps_to_solve"] == {"median": 2000.0, "min": 1000, "max": 3000}
+    assert s["best_mean"] == {"median": 199.0, "min": 12.5, "max": 200}
     assert summary(runs[1:2])["episodes_to_solve"] is None

@@ -54,19 +54,20 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def summary(results: list[dict[str, Any]]) -> dict[str, Any]:
-    """Runs, how many reached the threshold, and the median (min, max) env steps and episodes
-    they took."""
+    """Runs, how many reached the threshold, the median (min, max) env steps and episodes
+    they took, and of all runs the best evaluation mean (what capped runs got to)."""
     solved = [r for r in results if r["solved"]]
 
-    def spread(key: str) -> dict[str, float] | None:
-        values = [r[key] for r in solved]
+    def spread(key: str, runs: list[dict[str, Any]]) -> dict[str, float] | None:
+        values = [r[key] for r in runs if r.get(key) is not None]
         if not values:
             return None
         return {"median": float(np.median(values)), "min": min(values), "max": max(values)}
 
     return {"runs": len(results), "solved": len(solved),
-            "steps_to_solve": spread("steps_to_solve"),
-            "episodes_to_solve": spread("episodes_to_solve")}
+            "steps_to_solve": spread("steps_to_solve", solved),
+            "episodes_to_solve": spread("episodes_to_solve", solved),
+            "best_mean": spread("best_mean", results)}
 
 
 def _emit(out: IO[str], record: dict[str, Any]) -> None:

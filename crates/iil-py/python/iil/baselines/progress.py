@@ -73,6 +73,11 @@ class Progress:
         """The first evaluation that reached the threshold."""
         return next((e for e in self.evaluations if e.solved), None)
 
+    @property
+    def best(self) -> Evaluation | None:
+        """The first evaluation with the highest mean (what a capped run got to)."""
+        return max(self.evaluations, key=lambda e: e.mean, default=None)
+
 
 class EpisodeRecorder(gym.Wrapper[Any, Any, Any, Any]):
     """Counts the wrapped training env's steps and episodes into a `Progress`."""

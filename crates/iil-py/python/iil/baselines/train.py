@@ -10,6 +10,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import torch
 from stable_baselines3 import A2C, DQN, PPO, SAC
 from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -20,6 +21,8 @@ from iil.baselines.progress import Evaluation, EpisodeRecorder, Progress, evalua
 
 #: Mixed into a run's seed for its evaluation env.
 EVAL_SEED_OFFSET = 1_000_003
+#: Torch threads per run: the small MLPs gain nothing from more, and runs go side by side.
+TORCH_THREADS = 1
 
 
 @dataclass(frozen=True)
@@ -35,6 +38,8 @@ class RunResult:
     episodes: int
     #: The first evaluation that reached the threshold (`None`: not within the budget).
     solved: Evaluation | None
+    #: The first evaluation with the highest mean (`None`: no training episode ended).
+    best: Evaluation | None
 
     def as_dict(self) -> dict[str, Any]:
         """The result as a JSON-ready dict."""
@@ -44,6 +49,8 @@ class RunResult:
             "episodes": self.episodes, "solved": self.solved is not None,
             "episodes_to_solve": self.solved.episode if self.solved else None,
             "steps_to_solve": self.solved.env_steps if self.solved else None,
+            "best_mean": self.best.mean if self.best else None,
+            "best_at_steps": self.best.env_steps if self.best else None,
         }
 
 
@@ -51,6 +58,7 @@ def run(algo: str, env_id: str, seed: int, max_steps: int, eval_episodes: int = 
         on_evaluation: Callable[[Evaluation], None] = lambda e: None) -> RunResult:
     """Trains `algo` on `env_id` with `seed`; `on_evaluation` sees every evaluation."""
     classes: dict[str, Any] = {"ppo": PPO, "a2c": A2C, "dqn": DQN, "sac": SAC}
+    torch.set_num_threads(TORCH_THREADS)
     hp = hyperparameters(algo, env_id)
     progress = Progress(envs.threshold(env_id))
 
@@ -75,4 +83,4 @@ def run(algo: str, env_id: str, seed: int, max_steps: int, eval_episodes: int = 
     model.learn(total_timesteps=max_steps,
                 callback=ProtocolCallback(progress, evaluation, on_evaluation))
     return RunResult(algo, env_id, seed, progress.threshold, hp.source, progress.env_steps,
-                     progress.episodes, progress.solved_at)
+                     progress.episodes, progress.solved_at, progress.best)
