@@ -57,12 +57,18 @@ def test_the_recorder_counts_the_training_envs_steps_and_episodes():
     assert (p.env_steps, p.episodes, p.unevaluated) == (steps, 3, 3)
 
 
-def test_evaluate_runs_whole_episodes():
-    env = gym.make("CartPole-v1")
-    returns = evaluate(lambda obs: 0, env, 9, seed=1)
+def test_evaluate_runs_one_whole_episode_per_env_side_by_side():
+    def left(obs):
+        assert obs.ndim == 2 and obs.shape[1] == 4  # a batch of the running episodes
+        return [0] * len(obs)
+
+    envs = [gym.make("CartPole-v1") for _ in range(9)]
+    returns = evaluate(left, envs, seed=1)
     assert len(returns) == 9
     assert all(5 <= r < 100 for r in returns)  # always pushing left drops the pole quickly
-    assert returns == evaluate(lambda obs: 0, gym.make("CartPole-v1"), 9, seed=1)
+    assert len(set(returns)) > 1  # the envs start apart (seeds 1..9)
+    alone = [evaluate(left, [gym.make("CartPole-v1")], seed=1 + i)[0] for i in range(9)]
+    assert returns == alone  # stepping side by side changes no episode
 
 
 def test_an_unregistered_env_is_a_clear_error():

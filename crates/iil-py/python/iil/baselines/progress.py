@@ -100,17 +100,23 @@ class EpisodeRecorder(gym.Wrapper[Any, Any, Any, Any]):
         return obs, reward, terminated, truncated, info
 
 
-def evaluate(policy: Callable[[Any], Any], env: gym.Env[Any, Any], episodes: int,
+def evaluate(policy: Callable[[np.ndarray], Any], envs: list[gym.Env[Any, Any]],
              seed: int | None = None) -> list[float]:
-    """The returns of `episodes` episodes of `policy` (observation → action) in `env`, the
-    first reset with `seed`."""
-    returns = []
-    for i in range(episodes):
-        obs, _ = env.reset(seed=seed if i == 0 else None)
-        total, done = 0.0, False
-        while not done:
-            obs, reward, terminated, truncated, _ = env.step(policy(obs))
-            total += float(reward)
-            done = terminated or truncated
-        returns.append(total)
+    """The returns of one episode of `policy` in each of `envs`, stepped side by side so the
+    policy sees one batch of observations per step (one network call for all episodes, not
+    one per episode); env i resets with `seed + i` when `seed` is given. `policy` maps the
+    stacked observations of the running episodes to their actions."""
+    observations = [env.reset(seed=None if seed is None else seed + i)[0]
+                    for i, env in enumerate(envs)]
+    returns = [0.0] * len(envs)
+    running = list(range(len(envs)))
+    while running:
+        actions = policy(np.stack([observations[i] for i in running]))
+        still = []
+        for i, action in zip(running, actions):
+            observations[i], reward, terminated, truncated, _ = envs[i].step(action)
+            returns[i] += float(reward)
+            if not (terminated or truncated):
+                still.append(i)
+        running = still
     return returns

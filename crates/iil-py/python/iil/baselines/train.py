@@ -67,18 +67,23 @@ def run(algo: str, env_id: str, seed: int, max_steps: int, eval_episodes: int = 
 
     venv = DummyVecEnv([training_env] * hp.n_envs)
     venv.seed(seed)
-    eval_env = envs.make(env_id)
+    eval_envs = [envs.make(env_id) for _ in range(eval_episodes)]
     model = classes[algo]("MlpPolicy", venv, seed=seed, verbose=0, **hp.kwargs)
-    discrete = isinstance(eval_env.action_space, gym.spaces.Discrete)
+    discrete = isinstance(eval_envs[0].action_space, gym.spaces.Discrete)
 
-    def policy(obs: Any) -> Any:
-        action, _ = model.predict(obs, deterministic=True)
-        return int(action) if discrete else np.asarray(action, dtype=np.float32)
+    def policy(obs: np.ndarray) -> list[Any]:
+        actions, _ = model.predict(obs, deterministic=True)
+        if discrete:
+            return [int(a) for a in actions]
+        return [np.asarray(a, dtype=np.float32) for a in actions]
 
-    eval_env.reset(seed=seed + EVAL_SEED_OFFSET)
+    first = [True]
 
     def evaluation() -> list[float]:
-        return evaluate(policy, eval_env, eval_episodes)
+        # Seeded once; later evaluations continue each eval env's own random stream.
+        eval_seed = seed + EVAL_SEED_OFFSET if first[0] else None
+        first[0] = False
+        return evaluate(policy, eval_envs, eval_seed)
 
     model.learn(total_timesteps=max_steps,
                 callback=ProtocolCallback(progress, evaluation, on_evaluation))
