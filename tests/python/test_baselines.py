@@ -27,6 +27,18 @@ def test_progress_finds_the_first_evaluation_at_the_threshold():
     assert p.solved_at is p.evaluations[2]
     assert (p.solved_at.episode, p.solved_at.env_steps) == (3, 270)
     assert p.evaluations[1].mean == pytest.approx(194.888, abs=1e-3)
+    assert p.best is p.evaluations[2]  # the first of the highest means
+
+
+def test_the_best_evaluation_of_a_run_that_never_reaches_the_threshold():
+    p = Progress(threshold=200.0)
+    assert p.best is None
+    for evaluation in ([-150.0], [40.0, 60.0], [-20.0], [50.0]):
+        p.step()
+        p.episode_end(0.0)
+        p.evaluated(evaluation)
+    assert p.solved_at is None
+    assert (p.best.mean, p.best.episode, p.best.env_steps) == (50.0, 2, 2)
 
 
 def test_the_recorder_counts_the_training_envs_steps_and_episodes():
@@ -45,12 +57,18 @@ def test_the_recorder_counts_the_training_envs_steps_and_episodes():
     assert (p.env_steps, p.episodes, p.unevaluated) == (steps, 3, 3)
 
 
-def test_evaluate_runs_whole_episodes():
-    env = gym.make("CartPole-v1")
-    returns = evaluate(lambda obs: 0, env, 9, seed=1)
+def test_evaluate_runs_one_whole_episode_per_env_side_by_side():
+    def left(obs):
+        assert obs.ndim == 2 and obs.shape[1] == 4  # a batch of the running episodes
+        return [0] * len(obs)
+
+    envs = [gym.make("CartPole-v1") for _ in range(9)]
+    returns = evaluate(left, envs, seed=1)
     assert len(returns) == 9
     assert all(5 <= r < 100 for r in returns)  # always pushing left drops the pole quickly
-    assert returns == evaluate(lambda obs: 0, gym.make("CartPole-v1"), 9, seed=1)
+    assert len(set(returns)) > 1  # the envs start apart (seeds 1..9)
+    alone = [evaluate(left, [gym.make("CartPole-v1")], seed=1 + i)[0] for i in range(9)]
+    assert returns == alone  # stepping side by side changes no episode
 
 
 def test_an_unregistered_env_is_a_clear_error():
@@ -63,10 +81,12 @@ def test_hyperparameters_and_summary():
     assert hyperparameters("sac", "LunarLanderContinuous-v3").source.startswith("stable")
     with pytest.raises(ValueError, match="unknown algorithm"):
         hyperparameters("trpo", "CartPole-v0")
-    runs = [{"solved": True, "steps_to_solve": 1000, "episodes_to_solve": 10},
-            {"solved": False, "steps_to_solve": None, "episodes_to_solve": None},
-            {"solved": True, "steps_to_solve": 3000, "episodes_to_solve": 20}]
+    runs = [{"solved": True, "steps_to_solve": 1000, "episodes_to_solve": 10, "best_mean": 200},
+            {"solved": False, "steps_to_solve": None, "episodes_to_solve": None,
+             "best_mean": 12.5},
+            {"solved": True, "steps_to_solve": 3000, "episodes_to_solve": 20, "best_mean": 199}]
     s = summary(runs)
     assert (s["runs"], s["solved"]) == (3, 2)
     assert s["steps_to_solve"] == {"median": 2000.0, "min": 1000, "max": 3000}
+    assert s["best_mean"] == {"median": 199.0, "min": 12.5, "max": 200}
     assert summary(runs[1:2])["episodes_to_solve"] is None
