@@ -37,6 +37,35 @@ pub struct ServeArgs {
     /// realtime clock ticks on time on a loaded machine (needs root or CAP_SYS_NICE).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(i32).range(1..=99))]
     pub rt_priority: Option<i32>,
+    /// Late-feedback credit as a reaction time (a person's ≈ 200 ms): turned into steps by the
+    /// clock — the `--hz` rate, or the env's control rate with the lockstep clock — and used as
+    /// `--credit-delay`.
+    #[arg(long, value_name = "MS", conflicts_with = "credit_delay")]
+    pub credit_delay_ms: Option<f64>,
+}
+
+/// `ms` of reaction time in ticks of `hz`, rounded to the nearest.
+fn delay_steps(ms: f64, hz: f64) -> anyhow::Result<usize> {
+    if !(ms.is_finite() && ms >= 0.0) {
+        bail!("--credit-delay-ms {ms}: a reaction time is a finite number of ms ≥ 0");
+    }
+    Ok((ms * hz / 1000.0).round() as usize)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::delay_steps;
+
+    #[test]
+    fn a_reaction_time_becomes_the_nearest_number_of_ticks() {
+        assert_eq!(delay_steps(200.0, 50.0).unwrap(), 10);
+        assert_eq!(delay_steps(210.0, 50.0).unwrap(), 11);
+        assert_eq!(delay_steps(0.0, 50.0).unwrap(), 0);
+        assert_eq!(delay_steps(200.0, 20.0).unwrap(), 4);
+        let e = delay_steps(f64::NAN, 50.0).unwrap_err().to_string();
+        assert!(e.contains("--credit-delay-ms NaN"), "{e}");
+        assert!(delay_steps(-5.0, 50.0).is_err());
+    }
 }
 
 /// The options of `teacher`.
@@ -65,12 +94,23 @@ fn stop_on_signals() -> anyhow::Result<Arc<AtomicBool>> {
 
 /// Runs the daemon; its report goes to stderr (stdout may be the protocol).
 pub fn serve(args: &ServeArgs) -> anyhow::Result<()> {
-    let run = args.run.config()?.resolve()?;
     let clock = match args.hz {
         None => Clock::Lockstep,
         Some(hz) if hz.is_finite() && hz > 0.0 && hz <= 10_000.0 => Clock::Realtime { hz },
         Some(hz) => bail!("--hz {hz}: the rate must lie in (0, 10000] Hz"),
     };
+    let mut config = args.run.config()?;
+    if let Some(ms) = args.credit_delay_ms {
+        let hz = match clock {
+            Clock::Realtime { hz } => hz,
+            Clock::Lockstep => {
+                let env = iil_envs::make(&config.env, &config.env_options)?;
+                1.0 / env.spec().control_dt
+            }
+        };
+        config.credit_delay = delay_steps(ms, hz)?;
+    }
+    let run = config.resolve()?;
     let transport = match &args.socket {
         Some(path) => Transport::Socket(path.clone()),
         None => Transport::Stdio,
