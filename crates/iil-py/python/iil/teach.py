@@ -83,9 +83,14 @@ class TrainingRecord:
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> TrainingRecord:
-        fields = dict(data)
-        fields["episode_return"] = fields.pop("return")
-        return cls(**fields)
+        return cls(**_episode_return(data))
+
+
+def _episode_return(data: Mapping[str, Any]) -> dict[str, Any]:
+    """The fields of a Rust record with its `return` (a Python keyword) as `episode_return`."""
+    fields = dict(data)
+    fields["episode_return"] = fields.pop("return")
+    return fields
 
 
 @dataclass(frozen=True)
@@ -104,9 +109,7 @@ class EpisodeSummary:
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> EpisodeSummary:
-        fields = dict(data)
-        fields["episode_return"] = fields.pop("return")
-        return cls(**fields)
+        return cls(**_episode_return(data))
 
 
 @dataclass(frozen=True)
