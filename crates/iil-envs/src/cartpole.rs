@@ -250,9 +250,7 @@ impl Env for CartPole {
     fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
         self.spec.action_space.check_action(self.spec.id, action)?;
         if !self.running {
-            return Err(EnvError::NeedsReset {
-                env: self.spec.id.to_string(),
-            });
+            return Err(EnvError::needs_reset(self.spec.id));
         }
         let force = if *action == Action::Discrete(1) {
             FORCE_MAG

@@ -19,3 +19,12 @@ pub enum EnvError {
     #[error("{file}: {message}")]
     Model { file: String, message: String },
 }
+
+impl EnvError {
+    /// `step()` of env `id` with no episode running.
+    pub fn needs_reset(id: &str) -> Self {
+        EnvError::NeedsReset {
+            env: id.to_string(),
+        }
+    }
+}

@@ -314,9 +314,7 @@ impl Env for Reacher {
 
     fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
         if self.needs_reset {
-            return Err(EnvError::NeedsReset {
-                env: self.spec.id.to_string(),
-            });
+            return Err(EnvError::needs_reset(self.spec.id));
         }
         let a = self
             .spec

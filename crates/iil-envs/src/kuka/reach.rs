@@ -321,9 +321,7 @@ impl Env for KukaReach {
     fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
         self.spec.action_space.check_action(self.spec.id, action)?;
         let Some(episode) = self.episode.as_ref().filter(|e| !e.done) else {
-            return Err(EnvError::NeedsReset {
-                env: self.spec.id.to_string(),
-            });
+            return Err(EnvError::needs_reset(self.spec.id));
         };
         let delta = self.delta(action, episode.options.step);
         let q = self.scene.joints();

@@ -293,9 +293,7 @@ impl Env for LunarLander {
 
     fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
         if !self.running {
-            return Err(EnvError::NeedsReset {
-                env: self.spec.id.to_string(),
-            });
+            return Err(EnvError::needs_reset(self.spec.id));
         }
         self.spec.action_space.check_action(self.spec.id, action)?;
         let throttle = self.throttle(action);
