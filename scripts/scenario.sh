@@ -15,6 +15,9 @@
 # IIL_REACHER_STEPS 3000 by default); reduced
 # budgets: IIL_CARTPOLE_FLAGS, IIL_LANDER_FLAGS, IIL_KUKA_FLAGS (extra experiment flags, e.g.
 # "--episodes 60 --eval-episodes 3 --test-episodes 100"), IIL_LANDER_SEEDS, IIL_KUKA_SEEDS.
+# IIL_ONLY: an extended regex; only the experiments whose label matches it run (the others'
+# results stay as they are, and time.txt is appended to), e.g. IIL_ONLY='^lander' for
+# scenario 8's lander rows.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -35,12 +38,14 @@ if [[ $N == 7 && -z ${IIL_SB3_PYTHON:-} ]]; then
 fi
 mkdir -p "$RUNS" "$RESULTS"
 TIMES=$RESULTS/time.txt
-: >"$TIMES"
+ONLY=${IIL_ONLY:-}
+[[ -n $ONLY ]] || : >"$TIMES"
 
 # exp LABEL CONFIG SEEDS [iil-teach experiment flags...]
 exp() {
     local label=$1 config=$2 seeds=$3
     shift 3
+    [[ -z $ONLY || $label =~ $ONLY ]] || return 0
     local start=$SECONDS
     echo "== scenario $N: $label ($config, $seeds seeds $*)"
     nice -n "$NICE" "$BIN" experiment "$CONFIGS/$config" --seeds "$seeds" --jobs "$JOBS" \
@@ -61,6 +66,7 @@ both() {
 # seeds 0..SEEDS-1; its JSON lines into runs/, the runs and their summary into <algo>-<env>.json.
 rl() {
     local algo=$1 env=$2 seeds=$3 steps=$4 label=$1-$2
+    [[ -z $ONLY || $label =~ $ONLY ]] || return 0
     local start=$SECONDS
     echo "== scenario $N: $algo on $env ($seeds seeds, at most $steps env steps each)"
     nice -n "$NICE" "$IIL_SB3_PYTHON" -m iil.baselines --algo "$algo" --env "$env" \
@@ -99,6 +105,7 @@ EOF
 # of the experiment (from its logs, `iil-teach inspect --json`), into <label>-targets.json.
 targets() {
     local label=$1
+    [[ -z $ONLY || $label =~ $ONLY ]] || return 0
     for log in "$RUNS/$label"/*.mcap; do
         "$BIN" inspect --json "$log"
     done | python3 -c '

@@ -19,8 +19,9 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """D-COACH with seeds 0 and 1 (one group), TIPS with seed 0, and D-COACH tested from two
-    narrower starts (scenario 2: an interval ±0.01 and the fixed zero state)."""
+    """D-COACH with seeds 0 and 1 (one group), TIPS with seed 0, D-COACH taught and tested from
+    two narrower starts (an interval ±0.01 and the fixed zero state), and D-COACH taught as
+    usual and tested on ±0.002 (scenario 2's `test_env_options`, 10 test episodes)."""
     d = tmp_path_factory.mktemp("runs")
     for seed in ("0", "1"):
         iil_teach("run", *BUDGET, "--seed", seed, "--out", str(d))
@@ -30,6 +31,9 @@ def runs(tmp_path_factory):
         config = d / f"{name}.toml"
         config.write_text(f'env = "CartPole-v0"\nname = "{name}"\n[env_options]\n{options}\n')
         iil_teach("run", "--config", str(config), *BUDGET, "--seed", "0", "--out", str(d))
+    iil_teach("run", "--episodes", "3", "--test-episodes", "10", "--seed", "0",
+              "--name", "tested", "--test-env-options", '{"init_range": 0.002}',
+              "--out", str(d))
     return d
 
 
@@ -37,20 +41,21 @@ def test_report_writes_its_figures_and_table(runs, tmp_path):
     out = tmp_path / "report"
     done = subprocess.run([sys.executable, "-m", "iil.report", str(runs), "-o", str(out)],
                           cwd=ROOT, check=True, capture_output=True, text=True)
-    assert "5 runs in 4 groups" in done.stdout
+    assert "6 runs in 5 groups" in done.stdout
     readme = (out / "README.md").read_text()
     figures = sorted(out.glob("*.png"))
     names = {f.name for f in figures}
     assert {"learning_curves.png", "feedback_rate.png", "test_returns.png",
             "initial_states.png"} <= names
+    # One scatter per group whose test episodes start in an interval (not the zero state).
     assert len([n for n in names if n.startswith("initial_state_scatter_")]) == 4
     for f in figures:
         assert f.read_bytes()[:8] == PNG and f.stat().st_size > 10_000, f
         assert f"]({f.name})" in readme
     rows = [line for line in readme.splitlines() if line.startswith("| CartPole-v0")]
-    assert len(rows) == 4
+    assert len(rows) == 5
     dcoach = next(r for r in rows if r.startswith("| CartPole-v0 d-coach action_corrector "
-                                                  "oracle |"))
+                                                  "oracle test_episodes=15 |"))
     cells = [c.strip() for c in dcoach.strip("|").split("|")]
     assert cells[1] == "0, 1"
     two = [load(p) for p in sorted(runs.glob("*d-coach*oracle-s*.mcap"))]
@@ -61,32 +66,34 @@ def test_report_writes_its_figures_and_table(runs, tmp_path):
              for r in two]
     assert cells[6] == f"{np.median(tests):.1f} ({min(tests):.1f}–{max(tests):.1f})"
     labels = {r.split("|")[1].strip() for r in rows}
-    assert "CartPole-v0 d-coach action_corrector oracle env_options.init_range=0.01" in labels
+    assert ("CartPole-v0 d-coach action_corrector oracle env_options.init_range=0.01 "
+            "test_episodes=15") in labels
 
 
 def test_report_of_nothing_is_an_error(tmp_path):
     done = subprocess.run([sys.executable, "-m", "iil.report", str(tmp_path), "-o",
                            str(tmp_path / "r")], capture_output=True, text=True)
-    assert done.returncode == 2 and "no .mcap files" in done.stderr
+    assert done.returncode == 2 and "no .mcap or .jsonl files" in done.stderr
 
 
 def test_groups_are_configurations_and_conditions_pool_by_env_options(runs):
     loaded = [load(p) for p in sorted(runs.glob("*.mcap"))]
     found = groups.group_runs(loaded)
     sizes = {g.label: [r.seed for r in g.runs] for g in found}
-    assert sizes["CartPole-v0 d-coach action_corrector oracle"] == [0, 1]
+    assert sizes["CartPole-v0 d-coach action_corrector oracle test_episodes=15"] == [0, 1]
     assert sizes["CartPole-v0 tips state_corrector oracle"] == [0]
     series = {g.series for g in found}
     assert series == {"CartPole-v0 d-coach action_corrector oracle",
                       "CartPole-v0 tips state_corrector oracle"}
     dcoach = [r for g in found if g.series.startswith("CartPole-v0 d-coach") for r in g.runs]
     pooled = initial_states.by_condition(dcoach)
-    assert [p.condition.label for p in pooled] == ["±0.05 (default)", "±0.01",
+    assert [p.condition.label for p in pooled] == ["±0.05 (default)", "±0.01", "±0.002",
                                                    "s0 = (0, 0, 0, 0)"]
-    assert [p.returns.size for p in pooled] == [30, 15, 15]
-    assert [p.runs for p in pooled] == [2, 1, 1]
+    assert [p.returns.size for p in pooled] == [30, 15, 10, 15]
+    assert [p.runs for p in pooled] == [2, 1, 1, 1]
+    assert np.max(np.abs(next(r for r in dcoach if r.name == "tested").test_starts)) <= 0.002
     # The fixed start and a frozen policy: one deterministic return.
-    assert np.unique(pooled[2].returns).size == 1
+    assert np.unique(pooled[3].returns).size == 1
 
 
 def test_start_conditions():
@@ -149,3 +156,54 @@ def test_labels_name_f32_config_values_in_their_shortest_digits() -> None:
                             "init_range": 0.1, "name": "x"})
     assert flat == {"person.dead_zone": "0.01", "person.e": "[0.15,1]", "init_range": "0.1",
                     "name": '"x"'}
+
+
+def _baseline_lines(algo, seed, evaluations, threshold=195.0):
+    """The JSON lines `python -m iil.baselines` writes for one seed: `(env_steps, mean)` per
+    evaluation, then its `run` line."""
+    lines = [{"algo": algo, "env": "CartPole-v0", "seed": seed, "episode": i + 1,
+              "env_steps": steps, "train_return": 0.0, "returns": [mean], "mean": mean,
+              "solved": mean >= threshold} for i, (steps, mean) in enumerate(evaluations)]
+    solved = next((steps for steps, mean in evaluations if mean >= threshold), None)
+    lines.append({"run": {"algo": algo, "env": "CartPole-v0", "seed": seed,
+                          "threshold": threshold, "steps_to_solve": solved}})
+    return lines
+
+
+def test_baselines_are_drawn_beside_the_taught_runs(runs, tmp_path):
+    import json
+    jsonl = tmp_path / "ppo-CartPole-v0.jsonl"
+    lines = (_baseline_lines("ppo", 0, [(100, 20.0), (900, 196.0)])
+             + _baseline_lines("ppo", 1, [(300, 50.0), (2000, 120.0)])
+             + [{"summary": {"runs": 2}}])
+    jsonl.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    from iil.report import load_baselines
+    loaded = load_baselines(jsonl)
+    assert [(b.seed, b.steps_to_solve, b.env_steps.tolist()) for b in loaded] == [
+        (0, 900, [100, 900]), (1, None, [300, 2000])]
+    out = tmp_path / "report"
+    done = subprocess.run([sys.executable, "-m", "iil.report", str(runs), str(jsonl),
+                           "-o", str(out)], cwd=ROOT, check=True, capture_output=True, text=True)
+    assert "6 runs in 5 groups and 2 RL baseline runs" in done.stdout
+    assert "9 figures" in done.stdout
+    png = out / "env_steps.png"
+    assert png.read_bytes()[:8] == PNG and png.stat().st_size > 10_000
+    readme = (out / "README.md").read_text()
+    assert "| PPO (RL) | CartPole-v0 | 0, 1 | 1/2 | 900 | 158.0 (120.0–196.0) |" in readme
+    # A taught run's steps count its pre-training stage (TIPS) and its taught episodes.
+    tips = load(next(runs.glob("*tips*.mcap")))
+    assert tips.pretrain_steps > 0
+    assert tips.env_steps[0] == tips.pretrain_steps + tips.train_lengths[0]
+
+
+def test_baselines_without_a_run_line_are_an_error(tmp_path):
+    from iil.log import LogError
+    from iil.report import load_baselines
+    cut = tmp_path / "cut.jsonl"
+    cut.write_text('{"algo": "ppo", "env": "CartPole-v0", "seed": 0, "env_steps": 5, '
+                   '"mean": 1.0}\n')
+    with pytest.raises(LogError, match="no `run` line"):
+        load_baselines(cut)
+    (tmp_path / "bad.jsonl").write_text("{not json\n")
+    with pytest.raises(LogError, match="bad.jsonl:1: not a JSON line"):
+        load_baselines(tmp_path / "bad.jsonl")

@@ -1,12 +1,15 @@
 """The report of a set of runs (experiments.md, "The report"), from their MCAP logs alone.
 
-    python -m iil.report runs/*.mcap -o report/
+    python -m iil.report runs/*.mcap [baselines.jsonl ...] -o report/
 
 writes `report/README.md` (one table row per run group: seeds, solved-at median and range,
 taught steps to solve, final evaluation mean, test mean, feedback rate) and the PNG figures it
 links: learning curves and feedback-rate curves (raw and smoothed, mean ± std over seeds),
 test-return histograms, and the initial-state plots of scenario 2 (test returns per
-initial-state interval or fixed state, and against each test episode's initial state).
+initial-state interval or fixed state, one panel per series of groups that differ only in how
+their test phase starts, and, for groups tested from an interval, against each test episode's
+initial state); with RL baselines (the JSON lines of `python -m iil.baselines`), their
+evaluation curves beside the taught runs of the same env, against training env steps.
 Runs are grouped by configuration (`iil.report.groups`).
 """
 
@@ -17,11 +20,13 @@ import pathlib
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from iil.report import figures, table
+from iil.report import figures, initial_states, table
+from iil.report.baselines import BaselineRun, load_baselines
 from iil.report.groups import Group, group_runs
 from iil.report.runs import Run, load
 
-__all__ = ["Group", "Report", "Run", "group_runs", "load", "write"]
+__all__ = ["BaselineRun", "Group", "Report", "Run", "group_runs", "load", "load_baselines",
+           "write"]
 
 
 @dataclass(frozen=True)
@@ -31,14 +36,18 @@ class Report:
     readme: pathlib.Path
     figures: list[pathlib.Path]
     groups: list[Group]
+    baselines: list[BaselineRun]
 
 
 def write(paths: Iterable[str | os.PathLike[str]], out: str | os.PathLike[str],
           smooth: int = 5) -> Report:
-    """Reads the logs at `paths`, writes the report into the directory `out`."""
-    runs = [load(p) for p in paths]
+    """Reads the logs at `paths` (MCAP logs of taught runs, `.jsonl` files of RL baselines),
+    writes the report into the directory `out`."""
+    paths = [pathlib.Path(p) for p in paths]
+    runs = [load(p) for p in paths if p.suffix != ".jsonl"]
+    baselines = [b for p in paths if p.suffix == ".jsonl" for b in load_baselines(p)]
     if not runs:
-        raise ValueError("no runs to report on")
+        raise ValueError("no taught runs (MCAP logs) to report on")
     groups = group_runs(runs)
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -56,17 +65,28 @@ def write(paths: Iterable[str | os.PathLike[str]], out: str | os.PathLike[str],
         figures.test_returns(tested, draw("Test-phase returns", "test_returns.png"))
         figures.initial_state_returns(
             tested, draw("Test returns by initial-state interval", "initial_states.png"))
-        for g in tested:
+        for g in [g for g in tested if _starts_vary(g)]:
             figures.initial_state_scatter(
                 g, draw(f"Test return vs initial state: {g.label}",
                         f"initial_state_scatter_{g.slug}.png"))
+    if baselines:
+        figures.against_env_steps(groups, baselines,
+                                  draw("RL baselines and taught runs against env steps",
+                                       "env_steps.png"))
     readme = out / "README.md"
-    readme.write_text(_readme(groups, drawn, out, smooth))
-    return Report(readme, [p for _, p in drawn], groups)
+    readme.write_text(_readme(groups, baselines, drawn, out, smooth))
+    return Report(readme, [p for _, p in drawn], groups, baselines)
 
 
-def _readme(groups: list[Group], drawn: list[tuple[str, pathlib.Path]], out: pathlib.Path,
-            smooth: int) -> str:
+def _starts_vary(group: Group) -> bool:
+    """Whether the group's test episodes start in an interval (a scatter of returns against
+    one fixed start would be a single column)."""
+    pooled = initial_states.by_condition(group.runs)
+    return any(p.condition.kind == 0 for p in pooled)
+
+
+def _readme(groups: list[Group], baselines: list[BaselineRun],
+            drawn: list[tuple[str, pathlib.Path]], out: pathlib.Path, smooth: int) -> str:
     runs = [r for g in groups for r in g.runs]
     lines = [
         "# Report",
@@ -77,11 +97,13 @@ def _readme(groups: list[Group], drawn: list[tuple[str, pathlib.Path]], out: pat
         "(its writer died) and counts up to its last complete record.",
         "",
         table.markdown(groups),
+        *([table.baselines_markdown(baselines)] if baselines else []),
         f"Curves are smoothed by a trailing mean over {smooth} episodes.",
         "",
         "## Runs",
         "",
         *(f"- {g.label}: " + ", ".join(f"`{r.path}`" for r in g.runs) for g in groups),
+        *(f"- {b.label} on {b.env}, seed {b.seed}: `{b.path}`" for b in baselines),
         "",
     ]
     for title, path in drawn:

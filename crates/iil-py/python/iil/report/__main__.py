@@ -1,5 +1,6 @@
-"""`python -m iil.report RUNS... -o DIR`: the report of the runs' MCAP logs (a directory
-stands for every `*.mcap` under it)."""
+"""`python -m iil.report RUNS... -o DIR`: the report of the runs' MCAP logs, and of RL
+baselines' JSON lines (`python -m iil.baselines --out F.jsonl`) beside them; a directory stands
+for every `*.mcap` and `*.jsonl` under it."""
 
 from __future__ import annotations
 
@@ -15,7 +16,8 @@ from iil.report import write
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m iil.report", description=__doc__)
     parser.add_argument("runs", nargs="+", type=pathlib.Path,
-                        help="MCAP logs, or directories holding them")
+                        help="MCAP logs, iil.baselines .jsonl files, or directories "
+                             "holding them")
     parser.add_argument("-o", "--out", type=pathlib.Path, required=True,
                         help="the report's directory (created)")
     parser.add_argument("--smooth", type=int, default=5,
@@ -25,23 +27,27 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--smooth must be >= 1, got {args.smooth}")
     paths = [p for arg in args.runs for p in _logs(arg)]
     if not paths:
-        parser.error(f"no .mcap files in {[str(p) for p in args.runs]}")
+        parser.error(f"no .mcap or .jsonl files in {[str(p) for p in args.runs]}")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", TruncatedLogWarning)
         try:
             report = write(paths, args.out, smooth=args.smooth)
-        except (OSError, LogError) as e:
+        except (OSError, LogError, ValueError) as e:
             print(f"error: {e}", file=sys.stderr)
             return 1
     for w in caught:
         print(f"warning: {w.message}", file=sys.stderr)
-    print(f"{len(paths)} runs in {len(report.groups)} groups: {report.readme}, "
+    taught = sum(len(g.runs) for g in report.groups)
+    rl = f" and {len(report.baselines)} RL baseline runs" if report.baselines else ""
+    print(f"{taught} runs in {len(report.groups)} groups{rl}: {report.readme}, "
           f"{len(report.figures)} figures")
     return 0
 
 
 def _logs(arg: pathlib.Path) -> list[pathlib.Path]:
-    return sorted(arg.rglob("*.mcap")) if arg.is_dir() else [arg]
+    if arg.is_dir():
+        return sorted([*arg.rglob("*.mcap"), *arg.rglob("*.jsonl")])
+    return [arg]
 
 
 if __name__ == "__main__":

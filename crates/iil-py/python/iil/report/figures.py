@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from iil.report import curves, initial_states
+from iil.report.baselines import BaselineRun
 from iil.report.groups import Group
 from iil.report.runs import Run
 
@@ -59,8 +60,9 @@ def initial_state_returns(groups: Sequence[Group], path: pathlib.Path) -> None:
         series.setdefault(group.series, []).extend(group.runs)
     panels = [(label, initial_states.by_condition(runs)) for label, runs in series.items()]
     panels = [(label, pooled) for label, pooled in panels if pooled]
-    fig, axes = _grid(len(panels), max(4.0, 1.4 * max((len(p) for _, p in panels), default=1)),
-                      3.4)
+    widest = max((len(p) for _, p in panels), default=1)
+    # Panels of many conditions (scenario 2: 16) one per row, a box every 0.9 inch.
+    fig, axes = _grid(len(panels), max(4.0, 0.9 * widest), 3.4, columns=1 if widest > 4 else 2)
     for ax, (label, pooled) in zip(axes, panels):
         ax.boxplot([p.returns for p in pooled], tick_labels=[p.condition.label for p in pooled])
         for i, p in enumerate(pooled, start=1):
@@ -94,6 +96,46 @@ def initial_state_scatter(group: Group, path: pathlib.Path) -> None:
     ax.set_xlabel("max |initial state component|")
     ax.set_ylabel("test return")
     _save(fig, path, f"Test return vs initial state: {group.label}")
+
+
+def against_env_steps(groups: Sequence[Group], baselines: Sequence[BaselineRun],
+                      path: pathlib.Path) -> None:
+    """Evaluation mean against the env steps spent (log scale), one panel per env with RL
+    baselines: each RL seed and each taught run a line (taught runs count their pre-training
+    stage), the env's threshold dashed, a dot where a run first reached it."""
+    envs = sorted({b.env for b in baselines})
+    fig, axes = _grid(len(envs), 6.0, 4.0)
+    for ax, env in zip(axes, envs):
+        lines: list[tuple[str, list[tuple[npt.NDArray[np.int64], FloatArray]]]] = []
+        for algo in sorted({b.algo for b in baselines if b.env == env}):
+            runs = [b for b in baselines if b.env == env and b.algo == algo]
+            lines.append((f"{runs[0].label}, {len(runs)} seeds",
+                          [(b.env_steps, b.means) for b in runs]))
+        for group in (g for g in groups if g.env == env):
+            lines.append((f"{group.label}, {len(group.runs)} seeds",
+                          [_taught(r) for r in group.runs]))
+        threshold = next(b.threshold for b in baselines if b.env == env)
+        for color, (label, series) in zip(_colors(), lines):
+            for i, (steps, means) in enumerate(series):
+                ax.plot(steps, means, color=color, lw=1.0, alpha=0.8,
+                        label=label if i == 0 else None)
+                hit = np.flatnonzero(means >= threshold)
+                if hit.size:
+                    ax.plot(steps[hit[0]], means[hit[0]], "o", color=color, ms=4)
+        ax.axhline(threshold, color="k", ls="--", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_title(f"{env} (threshold {threshold:g})", fontsize=9)
+        ax.set_xlabel("training env steps (taught runs: with pre-training)")
+        ax.set_ylabel("evaluation mean return")
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(0.0, -0.16))
+    fig.suptitle("Evaluation mean against training env steps: RL and taught runs")
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+
+
+def _taught(run: Run) -> tuple[npt.NDArray[np.int64], FloatArray]:
+    """A taught run's evaluations against env steps (a cut last episode has none)."""
+    n = min(run.eval_means.size, run.train_lengths.size)
+    return run.env_steps[:n], run.eval_means[:n]
 
 
 def _curves(groups: Sequence[Group], path: pathlib.Path, window: int,

@@ -1,6 +1,7 @@
 """Runs grouped by configuration: the runs of one group differ only in their seed (and name and
 log path). A group is labelled `<env> <algorithm> <teacher> <preset>`, and where two groups
-share that label, by the configuration keys that tell them apart."""
+share that label, by the configuration keys that tell them apart. Groups that differ only in
+how their test phase starts (scenario 2's intervals and fixed states) form one series."""
 
 from __future__ import annotations
 
@@ -17,6 +18,10 @@ from iil.report.runs import Run
 #: Keys of the resolved configuration that vary between the seeds of one configuration.
 PER_RUN_KEYS = ("seed", "name", "log_path")
 
+#: Keys (and key prefixes) of the flattened configuration that say how, and how often, the test
+#: phase starts: the groups of one series differ only in them.
+START_CONDITION_KEYS = ("env_options", "test_env_options", "test_episodes")
+
 
 @dataclass(frozen=True)
 class Group:
@@ -24,17 +29,14 @@ class Group:
 
     label: str
     runs: list[Run]
+    #: The label without the start-condition keys: the series the group's test phase is one
+    #: condition of.
+    series: str
 
     @property
     def env(self) -> str:
         """The env id."""
         return str(self.runs[0].config.get("env", "?"))
-
-    @property
-    def series(self) -> str:
-        """The label without the env options: groups that differ only in how the env starts
-        (scenario 2's intervals and fixed states) form one series."""
-        return re.sub(r" env_options\.\S+", "", self.label)
 
     @property
     def slug(self) -> str:
@@ -49,12 +51,19 @@ def group_runs(runs: Iterable[Run]) -> list[Group]:
         by_config.setdefault(_shared_config(run.config), []).append(run)
     configs = {key: _flatten(json.loads(key)) for key in by_config}
     bases = {key: base_label(runs[0].config) for key, runs in by_config.items()}
+    trained = {key: {k: v for k, v in c.items() if not _is_start_condition(k)}
+               for key, c in configs.items()}
     groups = []
     for key, members in by_config.items():
         twins = [k for k in by_config if bases[k] == bases[key] and k != key]
         label = bases[key] + _difference(configs[key], [configs[k] for k in twins])
-        groups.append(Group(label, sorted(members, key=lambda r: (r.seed, r.name))))
+        series = bases[key] + _difference(trained[key], [trained[k] for k in twins])
+        groups.append(Group(label, sorted(members, key=lambda r: (r.seed, r.name)), series))
     return sorted(groups, key=lambda g: g.label)
+
+
+def _is_start_condition(key: str) -> bool:
+    return any(key == k or key.startswith(k + ".") for k in START_CONDITION_KEYS)
 
 
 def base_label(config: dict[str, Any]) -> str:

@@ -1,8 +1,9 @@
 """The test phase's initial states (experiments.md, scenario 2; thesis 5.2.4–5.2.5).
 
 The log holds each test episode's first state (the `state` of its step-0 transition) and the
-run's env options (`env_options` of the `iil.config` record). Runs with the same env options
-start their test episodes under one condition: a fixed state when every episode starts in the
+run's test-phase env options (`env_options` with `test_env_options`' keys replaced, from the
+`iil.config` record). Runs with the same test-phase options start their test episodes under
+one condition: a fixed state when every episode starts in the
 same state (or the options ask for one: `initial_state`, `init_range = 0`), otherwise an
 interval ±w, w the `init_range` option if the run sets it, else (the env's default interval,
 which the log does not state) the largest |component| seen over the starts rounded up to one
@@ -63,6 +64,12 @@ def _round_up(x: float) -> float:
     return float(math.ceil(round(x / scale, 9)) * scale)
 
 
+def test_options(config: dict[str, Any]) -> dict[str, Any]:
+    """The env options of a run's test phase: `env_options` with `test_env_options`' keys
+    replaced (as the Rust `RunConfig::test_options`)."""
+    return {**config.get("env_options", {}), **config.get("test_env_options", {})}
+
+
 @dataclass(frozen=True)
 class ConditionReturns:
     """The test returns of every run starting under one condition."""
@@ -73,11 +80,12 @@ class ConditionReturns:
 
 
 def by_condition(runs: Iterable[Run]) -> list[ConditionReturns]:
-    """The runs' test returns pooled per env options, in the order of their conditions."""
+    """The runs' test returns pooled per test-phase env options, in the order of their
+    conditions."""
     pooled: dict[str, list[Run]] = {}
     for run in runs:
         if run.test_starts.size:
-            options = json.dumps(run.config.get("env_options", {}), sort_keys=True)
+            options = json.dumps(test_options(run.config), sort_keys=True)
             pooled.setdefault(options, []).append(run)
     out = []
     for options, members in pooled.items():

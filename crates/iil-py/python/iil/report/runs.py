@@ -34,6 +34,8 @@ class Run:
     #: Training episode i's feedback rate and length.
     feedback_rates: FloatArray
     train_lengths: npt.NDArray[np.int64]
+    #: Env steps of the random-policy stage before teaching (TIPS' pre-training), 0 without.
+    pretrain_steps: int
     #: The test phase's returns, and each test episode's first state (rows).
     test_returns: FloatArray
     test_starts: FloatArray
@@ -49,6 +51,12 @@ class Run:
         """Taught steps up to and including the solving episode."""
         at = self.solved_at
         return int(self.train_lengths[:at].sum()) if at is not None else None
+
+    @property
+    def env_steps(self) -> npt.NDArray[np.int64]:
+        """Env steps spent before each evaluation: the pre-training stage and the training
+        episodes up to and including episode i (evaluation steps not counted, as for RL)."""
+        return self.pretrain_steps + np.cumsum(self.train_lengths)
 
     @property
     def final_eval(self) -> float | None:
@@ -72,6 +80,7 @@ def load(path: str | os.PathLike[str]) -> Run:
     log = iil.log.read(path, keep_transition=_test_start)
     episodes = log.episodes
     train = episodes[episodes["phase"] == "train"].sort_values("episode")
+    pretrain = episodes[episodes["phase"] == "pretrain"]
     test = episodes[episodes["phase"] == "test"].sort_values("episode")
     evaluations = log.evaluations.sort_values("after_episode")
     starts = log.transitions.sort_values("episode")
@@ -87,6 +96,7 @@ def load(path: str | os.PathLike[str]) -> Run:
         eval_solved=evaluations["solved"].to_numpy(dtype=np.bool_),
         feedback_rates=train["feedback_rate"].to_numpy(dtype=np.float64),
         train_lengths=train["length"].to_numpy(dtype=np.int64),
+        pretrain_steps=int(pretrain["length"].sum()),
         test_returns=test["return"].to_numpy(dtype=np.float64),
         test_starts=iil.log.stack(starts["state"]) if len(starts) else np.empty((0, 0)),
     )

@@ -8,6 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from iil.report.baselines import BaselineRun
 from iil.report.groups import Group
 from iil.report.targets import target
 
@@ -23,6 +24,28 @@ def markdown(groups: Sequence[Group]) -> str:
     """The table of `groups` (solved-at over the solved runs; `-` where nothing was
     measured)."""
     return "\n".join([HEADER, *(_row(g) for g in groups)]) + "\n"
+
+
+BASELINE_HEADER = (
+    "| RL baseline | env | seeds | reached the threshold | training env steps to it: median "
+    "(range) | best evaluation mean: median (range) |\n"
+    "|---|---|---|---|---|---|"
+)
+
+
+def baselines_markdown(baselines: Sequence[BaselineRun]) -> str:
+    """One row per RL algorithm and env: steps to the threshold over the seeds that reached
+    it, the best evaluation mean over all."""
+    keys = sorted({(b.algo, b.env) for b in baselines})
+    rows = []
+    for algo, env in keys:
+        runs = [b for b in baselines if (b.algo, b.env) == (algo, env)]
+        steps = [float(b.steps_to_solve) for b in runs if b.steps_to_solve is not None]
+        best = [float(b.means.max()) for b in runs if b.means.size]
+        cells = [runs[0].label, env, ", ".join(str(b.seed) for b in runs),
+                 f"{len(steps)}/{len(runs)}", median_range(steps, ".0f"), median_range(best)]
+        rows.append("| " + " | ".join(cells) + " |")
+    return "\n".join([BASELINE_HEADER, *rows]) + "\n"
 
 
 def median_range(values: Sequence[float | None], spec: str = ".1f") -> str:
