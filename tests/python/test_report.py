@@ -45,8 +45,8 @@ def test_report_writes_its_figures_and_table(runs, tmp_path):
     readme = (out / "README.md").read_text()
     figures = sorted(out.glob("*.png"))
     names = {f.name for f in figures}
-    assert {"learning_curves.png", "feedback_rate.png", "test_returns.png",
-            "initial_states.png"} <= names
+    assert {"learning_curves.png", "feedback_rate.png", "training_returns.png",
+            "test_returns.png", "initial_states.png"} <= names
     # One scatter per group whose test episodes start in an interval (not the zero state).
     assert len([n for n in names if n.startswith("initial_state_scatter_")]) == 4
     for f in figures:
@@ -64,6 +64,10 @@ def test_report_writes_its_figures_and_table(runs, tmp_path):
     assert cells[9].startswith("thesis: human trials median 9")
     tests = [np.mean(iil.log.read(r.path).episodes.query("phase == 'test'")["return"])
              for r in two]
+    for r in two:
+        train = iil.log.read(r.path).episodes.query("phase == 'train'").sort_values("episode")
+        np.testing.assert_array_equal(r.train_returns, train["return"])
+        assert r.train_returns.size == 3
     assert cells[6] == f"{np.median(tests):.1f} ({min(tests):.1f}–{max(tests):.1f})"
     labels = {r.split("|")[1].strip() for r in rows}
     assert ("CartPole-v0 d-coach action_corrector oracle env_options.init_range=0.01 "
@@ -109,6 +113,9 @@ def test_start_conditions():
                     for s in (0.01, 1.0, 0.1)] + [initial_states.condition(np.zeros((2, 4)), {})])
     assert [c.label for c in order] == ["±0.05", "±0.005", "±0.0005", "s0 = (0, 0, 0, 0)"]
     assert initial_states.condition(interval * 0.9, {}).label == "±0.05 (default)"
+    fixed = sorted(initial_states.condition(np.full((2, 4), v), {}) for v in (0.05, -0.0, -0.02))
+    assert [c.label for c in fixed] == ["s0 = (-0.02, -0.02, -0.02, -0.02)",
+                                        "s0 = (0, 0, 0, 0)", "s0 = (0.05, 0.05, 0.05, 0.05)"]
 
 
 def test_smoothing_and_bands():
@@ -185,7 +192,7 @@ def test_baselines_are_drawn_beside_the_taught_runs(runs, tmp_path):
     done = subprocess.run([sys.executable, "-m", "iil.report", str(runs), str(jsonl),
                            "-o", str(out)], cwd=ROOT, check=True, capture_output=True, text=True)
     assert "6 runs in 5 groups and 2 RL baseline runs" in done.stdout
-    assert "9 figures" in done.stdout
+    assert "10 figures" in done.stdout
     png = out / "env_steps.png"
     assert png.read_bytes()[:8] == PNG and png.stat().st_size > 10_000
     readme = (out / "README.md").read_text()

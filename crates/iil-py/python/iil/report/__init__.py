@@ -4,7 +4,8 @@
 
 writes `report/README.md` (one table row per run group: seeds, solved-at median and range,
 taught steps to solve, final evaluation mean, test mean, feedback rate) and the PNG figures it
-links: learning curves and feedback-rate curves (raw and smoothed, mean ± std over seeds),
+links: learning curves, feedback-rate curves and the training episodes' returns (raw and
+smoothed, mean ± std over seeds; under direct control the training returns are the teacher's),
 test-return histograms, and the initial-state plots of scenario 2 (test returns per
 initial-state interval or fixed state, one panel per series of groups that differ only in how
 their test phase starts, and, for groups tested from an interval, against each test episode's
@@ -60,6 +61,8 @@ def write(paths: Iterable[str | os.PathLike[str]], out: str | os.PathLike[str],
 
     figures.learning_curves(groups, draw("Learning curves", "learning_curves.png"), smooth)
     figures.feedback_rates(groups, draw("Feedback rate", "feedback_rate.png"), smooth)
+    figures.training_returns(groups, draw("Training episodes' returns", "training_returns.png"),
+                             smooth)
     tested = [g for g in groups if any(r.test_returns.size for r in g.runs)]
     if tested:
         figures.test_returns(tested, draw("Test-phase returns", "test_returns.png"))

@@ -35,6 +35,13 @@ def feedback_rates(groups: Sequence[Group], path: pathlib.Path, window: int) -> 
             "feedback rate (steps with feedback / steps)", "Feedback rate")
 
 
+def training_returns(groups: Sequence[Group], path: pathlib.Path, window: int) -> None:
+    """Each training episode's return — of the agent under correction, or of the teacher in
+    control (direct control, scenario 5) — laid out as the learning curves."""
+    _curves(groups, path, window, lambda r: r.train_returns,
+            "training episode return", "Training episodes' returns")
+
+
 def test_returns(groups: Sequence[Group], path: pathlib.Path) -> None:
     """Histograms of the test phase's returns, one panel per group, stacked by seed."""
     shown = [g for g in groups if any(r.test_returns.size for r in g.runs)]
@@ -142,8 +149,10 @@ def _curves(groups: Sequence[Group], path: pathlib.Path, window: int,
             values: Callable[[Run], FloatArray], ylabel: str, title: str) -> None:
     envs = sorted({g.env for g in groups})
     fig = Figure(figsize=(12.0, 3.8 * len(envs)), layout="constrained")
-    grid = np.asarray(fig.subplots(len(envs), 2, squeeze=False))
-    for row, env in zip(grid, envs):
+    # One subfigure per env: its legend goes below its two panels (group labels are long),
+    # in the layout, without widening either column.
+    for sub, env in zip(np.atleast_1d(fig.subfigures(len(envs), 1)), envs):
+        row = sub.subplots(1, 2)
         for color, group in zip(_colors(), [g for g in groups if g.env == env]):
             series = [values(r) for r in group.runs]
             for s in series:
@@ -157,8 +166,8 @@ def _curves(groups: Sequence[Group], path: pathlib.Path, window: int,
             ax.xaxis.set_major_locator(MaxNLocator(integer=True))
             ax.set_xlabel("training episode")
             ax.set_ylabel(ylabel)
-        # Below the row, not over the curves: group labels can be long.
-        row[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=2)
+        sub.legend(*row[0].get_legend_handles_labels(), loc="outside lower center", ncol=2,
+                   fontsize=7)
     fig.suptitle(title)
     fig.savefig(path, dpi=DPI, bbox_inches="tight")
 

@@ -28,12 +28,13 @@ FloatArray = npt.NDArray[np.float64]
 
 @dataclass(frozen=True, order=True)
 class StartCondition:
-    """How a test phase's episodes start; conditions sort widest interval first, fixed states
-    last."""
+    """How a test phase's episodes start; conditions sort widest interval first, then fixed
+    states by their first component."""
 
     #: 0 for an interval, 1 for a fixed state (the sort's first key).
     kind: int
-    #: Minus the interval's half-width (intervals sort widest first), 0 for a fixed state.
+    #: Minus the interval's half-width (intervals sort widest first); a fixed state's first
+    #: component.
     order: float
     label: str
 
@@ -46,8 +47,9 @@ def condition(starts: FloatArray, env_options: dict[str, Any]) -> StartCondition
     option = env_options.get("init_range")
     fixed_by_option = env_options.get("initial_state") is not None or option == 0
     if fixed_by_option or (len(starts) > 1 and np.all(starts == starts[0])):
-        state = ", ".join(f"{v:.3g}" for v in starts[0])
-        return StartCondition(1, 0.0, f"s0 = ({state})")
+        # + 0.0: a zero drawn as -0.0 is named 0.
+        state = ", ".join(f"{v + 0.0:.3g}" for v in starts[0])
+        return StartCondition(1, float(starts[0][0]) + 0.0, f"s0 = ({state})")
     if isinstance(option, (int, float)):
         width = float(option)
         return StartCondition(0, -width, f"±{width:.2g}")

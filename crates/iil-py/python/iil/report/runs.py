@@ -31,9 +31,11 @@ class Run:
     eval_means: FloatArray
     #: Whether that evaluation reached the env's threshold.
     eval_solved: npt.NDArray[np.bool_]
-    #: Training episode i's feedback rate and length.
+    #: Training episode i's feedback rate, length and return (the return of what acted: the
+    #: agent under correction, or the teacher in control).
     feedback_rates: FloatArray
     train_lengths: npt.NDArray[np.int64]
+    train_returns: FloatArray
     #: Env steps of the random-policy stage before teaching (TIPS' pre-training), 0 without.
     pretrain_steps: int
     #: The test phase's returns, and each test episode's first state (rows).
@@ -96,6 +98,7 @@ def load(path: str | os.PathLike[str]) -> Run:
         eval_solved=evaluations["solved"].to_numpy(dtype=np.bool_),
         feedback_rates=train["feedback_rate"].to_numpy(dtype=np.float64),
         train_lengths=train["length"].to_numpy(dtype=np.int64),
+        train_returns=train["return"].to_numpy(dtype=np.float64),
         pretrain_steps=int(pretrain["length"].sum()),
         test_returns=test["return"].to_numpy(dtype=np.float64),
         test_starts=iil.log.stack(starts["state"]) if len(starts) else np.empty((0, 0)),
