@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import MaxNLocator, NullFormatter
 
 from iil.report import curves, initial_states
 from iil.report.baselines import BaselineRun
@@ -100,6 +100,7 @@ def initial_state_scatter(group: Group, path: pathlib.Path) -> None:
     ax.scatter(np.where(norm > 0, norm, np.nan), returns, c=returns, s=4, cmap="viridis")
     if np.any(norm > 0):
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # they overlap on a short decade
     ax.set_xlabel("max |initial state component|")
     ax.set_ylabel("test return")
     _save(fig, path, f"Test return vs initial state: {group.label}")
