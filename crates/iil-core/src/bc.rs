@@ -53,6 +53,7 @@ impl BcConfig {
             batch_updates_half_life: None,
             interval_updates: 0,
             exploration: Exploration::Mean,
+            augment_shift: 0,
         }
     }
 

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use rand_pcg::Pcg64;
 
-use crate::nn::{Activation, Adam, CnnConfig, ConvSpec, Init, MlpConfig, Network};
+use crate::nn::{Activation, Adam, CnnConfig, ConvSpec, ImageShape, Init, MlpConfig, Network};
 use crate::{ActionSpace, CoreError, Exploration};
 
 /// A network: an optional convolutional encoder for image inputs, then an MLP with these
@@ -130,6 +130,17 @@ pub struct ImageEncoder {
     pub convs: Vec<ConvSpec>,
 }
 
+impl ImageEncoder {
+    /// The input image's shape.
+    pub fn shape(&self) -> ImageShape {
+        ImageShape {
+            height: self.height,
+            width: self.width,
+            channels: self.channels,
+        }
+    }
+}
+
 /// Adam's constants (Kingma & Ba defaults, as the thesis code).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -224,6 +235,16 @@ pub struct LearnerConfig {
     pub interval_updates: usize,
     /// Training-time action sampling (thesis 5.4.4).
     pub exploration: Exploration,
+    /// Random-shift augmentation of image observations (DrQ, [`crate::augment`]): every image
+    /// of a minibatch drawn from D is shifted by up to this many pixels per axis, edges
+    /// replicated, afresh per update. Needs `policy.image`; 0 (the default) = off, the
+    /// minibatches as stored (not in the thesis).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub augment_shift: usize,
+}
+
+fn is_zero(v: &usize) -> bool {
+    *v == 0
 }
 
 impl LearnerConfig {
@@ -240,6 +261,7 @@ impl LearnerConfig {
             batch_updates_half_life: None,
             interval_updates: 1,
             exploration: Exploration::Mean,
+            augment_shift: 0,
         }
     }
 
@@ -268,8 +290,33 @@ impl LearnerConfig {
                 "b must be ≥ 1",
             ));
         }
+        self.validate_augment_shift(field)?;
         self.exploration
             .validate(&format!("{field}.exploration"), space)
+    }
+
+    /// A shift needs an image policy and must leave part of the image in view.
+    fn validate_augment_shift(&self, field: &str) -> Result<(), CoreError> {
+        let k = self.augment_shift;
+        if k == 0 {
+            return Ok(());
+        }
+        let Some(image) = &self.policy.image else {
+            return Err(CoreError::config(
+                format!("{field}.augment_shift"),
+                format!("shifting by {k} pixels needs an image policy (policy.image)"),
+            ));
+        };
+        if k >= image.height.min(image.width) {
+            return Err(CoreError::config(
+                format!("{field}.augment_shift"),
+                format!(
+                    "{k} pixels must be below the image's {}×{}",
+                    image.height, image.width
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -1,10 +1,12 @@
 //! `PolicyLearner`: the policy, its optimiser and its demo buffer, and the updates Tables 3.1
 //! and 4.1 share — immediate updates on a new pair, minibatch updates from the buffer, the
-//! every-b-steps update. D-COACH, TIPS and HG-DAgger each own one.
+//! every-b-steps update; minibatch images randomly shifted when `augment_shift` says so.
+//! D-COACH, TIPS and HG-DAgger each own one.
 
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
+use crate::augment::random_shift_batch;
 use crate::checkpoint::{CheckpointReader, CheckpointWriter};
 use crate::config::LearnerConfig;
 use crate::nn::{Adam, fit_batch};
@@ -20,6 +22,8 @@ pub struct PolicyLearner {
     batch_states: Vec<f32>,
     batch_labels: Vec<f32>,
     label: Vec<f32>,
+    /// One image, for the random shift of minibatch images.
+    shift_scratch: Vec<f32>,
 }
 
 impl PolicyLearner {
@@ -39,6 +43,7 @@ impl PolicyLearner {
             batch_states: vec![0.0; cfg.batch_size * obs_dim],
             batch_labels: vec![0.0; cfg.batch_size * outputs],
             label: vec![0.0; outputs],
+            shift_scratch: Vec::new(),
             cfg: cfg.clone(),
         })
     }
@@ -176,6 +181,15 @@ impl PolicyLearner {
         for _ in 0..n {
             self.demos
                 .sample_into(rng, size, &mut self.batch_states, &mut self.batch_labels);
+            if let Some(image) = &self.cfg.policy.image {
+                random_shift_batch(
+                    &mut self.batch_states,
+                    image.shape(),
+                    self.cfg.augment_shift,
+                    rng,
+                    &mut self.shift_scratch,
+                );
+            }
             let l = fit_batch(
                 self.policy.network_mut(),
                 &mut self.optimizer,

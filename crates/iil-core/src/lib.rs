@@ -24,6 +24,7 @@
 mod action;
 mod action_correction;
 mod agent;
+pub mod augment;
 mod bc;
 pub mod buffers;
 pub mod checkpoint;

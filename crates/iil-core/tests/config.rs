@@ -53,6 +53,25 @@ fn dcoach_errors_name_the_field() {
 }
 
 #[test]
+fn augment_shift_needs_an_image_policy_and_a_smaller_shift() {
+    let err = dcoach_error(|c| c.learner.augment_shift = 2);
+    assert!(
+        err.contains("learner.augment_shift") && err.contains("policy.image"),
+        "{err}"
+    );
+    let discrete = ActionSpace::Discrete { n: 6 };
+    let mut kuka = DCoachConfig::kuka_reach();
+    kuka.learner.augment_shift = 4;
+    kuka.validate(&discrete).unwrap();
+    kuka.learner.augment_shift = 64;
+    let err = kuka.validate(&discrete).unwrap_err().to_string();
+    assert!(
+        err.contains("learner.augment_shift") && err.contains("64"),
+        "{err}"
+    );
+}
+
+#[test]
 fn tips_errors_name_the_field() {
     assert!(tips_error(|c| c.error_constant = vec![0.1]).contains("error_constant"));
     assert!(tips_error(|c| c.error_constant[1] = 0.0).contains("error_constant[1]"));
@@ -143,6 +162,10 @@ fn configs_round_trip_through_json_and_refuse_unknown_fields() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("batch_sise"), "{err}");
+    assert!(
+        !text.contains("augment_shift"),
+        "off is not written: {text}"
+    );
     let d = DCoachConfig::lunar_lander_continuous();
     assert_eq!(
         serde_json::from_str::<DCoachConfig>(&serde_json::to_string(&d).unwrap()).unwrap(),

@@ -2,10 +2,13 @@
 //! D-COACH CNN (the `kuka_reach` preset's policy, N and Adam) is fitted offline to the expert's
 //! labels along noisy-expert episodes (30 % random actions), then scored on held-out episodes.
 //! A target place whose held-out accuracy stays low while the training accuracy nears 1 is one
-//! the image does not show well (scenario 6 in docs/results.md).
+//! the image does not show well (scenario 6 in docs/results.md). The fitted policy then drives
+//! 40 further episodes itself: successes per target, the test phase's measure.
 //!
 //! `cargo run --release -p iil-teach --example kuka_fit -- [--episodes 60] [--updates 3000]
-//! [--camera-eye X,Y,Z]`
+//! [--camera-eye X,Y,Z] [--augment-shift K] [--seed 5]` (`--augment-shift`: the learner's
+//! random shift of minibatch images by up to K pixels; `--seed`: the noisy actions and the
+//! learner's PRNG).
 
 use iil_core::{Action, ActionSpace, DCoachConfig, Mode, PolicyLearner};
 use iil_envs::{Env, Observation, Options};
@@ -64,8 +67,42 @@ fn accuracy(learner: &mut PolicyLearner, samples: &[Sample], rng: &mut Pcg64) ->
     std::array::from_fn(|t| hits[t] as f64 / counts[t].max(1) as f64)
 }
 
+/// Closed loop: the policy (`Mode::Eval`) drives episodes with the given seeds; successes and
+/// episodes per target.
+fn rollouts(
+    env: &mut dyn Env,
+    learner: &mut PolicyLearner,
+    seeds: std::ops::Range<u64>,
+    rng: &mut Pcg64,
+) -> Result<[(usize, usize); 4], Box<dyn std::error::Error>> {
+    let mut out = [(0usize, 0usize); 4];
+    for seed in seeds {
+        let mut obs = env.reset(Some(seed), None)?;
+        let target = env.state()[20] as usize;
+        loop {
+            let Observation::Image(image) = &obs else {
+                return Err("KukaReach-v0 gave a vector observation".into());
+            };
+            let pixels: Vec<f32> = image.rgb.iter().map(|&b| f32::from(b) / 255.0).collect();
+            let Action::Discrete(a) = learner.act(&pixels, Mode::Eval, rng)? else {
+                return Err("the policy gave a continuous action".into());
+            };
+            let step = env.step(&iil_envs::Action::Discrete(a))?;
+            if step.done() {
+                let success = step.info.iter().any(|&(k, v)| k == "success" && v > 0.5);
+                out[target].0 += usize::from(success);
+                out[target].1 += 1;
+                break;
+            }
+            obs = step.obs;
+        }
+    }
+    Ok(out)
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut episodes, mut updates, mut eye) = (60u64, 3000usize, None::<String>);
+    let (mut shift, mut seed) = (0usize, 5u64);
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let mut value = || args.next().ok_or(format!("{arg} needs a value"));
@@ -73,6 +110,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--episodes" => episodes = value()?.parse()?,
             "--updates" => updates = value()?.parse()?,
             "--camera-eye" => eye = Some(value()?),
+            "--augment-shift" => shift = value()?.parse()?,
+            "--seed" => seed = value()?.parse()?,
             other => return Err(format!("unknown argument {other}").into()),
         }
     }
@@ -82,17 +121,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => Options::new(),
     };
     let mut env = iil_envs::make("KukaReach-v0", &options)?;
-    let mut rng = Pcg64::seed_from_u64(5);
+    let mut rng = Pcg64::seed_from_u64(seed);
     let train = collect(env.as_mut(), 0..episodes, &mut rng)?;
     let test = collect(env.as_mut(), 1000..1030, &mut rng)?;
-    let cfg = DCoachConfig::kuka_reach().learner;
+    let mut cfg = DCoachConfig::kuka_reach().learner;
+    cfg.augment_shift = shift;
     let space = ActionSpace::Discrete { n: 6 };
+    cfg.validate("learner", &space)?;
     let mut learner = PolicyLearner::new(64 * 64 * 3, space, &cfg, &mut rng)?;
     for (image, label, _) in &train {
         learner.store(image, &Action::Discrete(*label))?;
     }
     println!(
-        "camera_eye {}: {} training frames ({episodes} episodes), {} held-out (30 episodes)",
+        "camera_eye {}, shift {shift}, seed {seed}: {} training frames ({episodes} episodes), {} held-out (30 episodes)",
         eye.as_deref().unwrap_or("default"),
         train.len(),
         test.len()
@@ -113,5 +154,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             show(held_out)
         );
     }
+    let outcome = rollouts(env.as_mut(), &mut learner, 2000..2040, &mut rng)?;
+    let shown = outcome.map(|(s, n)| format!("{s}/{n}")).join(" ");
+    let places = outcome.iter().filter(|(s, n)| *s * 10 >= *n * 9).count();
+    println!("closed loop, 40 episodes: successes per target 0..3 {shown} ({places} of 4 ≥ 90 %)");
     Ok(())
 }
