@@ -90,21 +90,23 @@ fn tips_beats_dcoach_with_the_naive_keys_on_the_hidden_goal_reacher() {
 }
 
 #[test]
-fn kuka_dcoach_reaches_more_than_one_target_position() {
-    // Scenario 6 (90 episodes): every seed reaches 3 of 4 positions in at least half its tests;
-    // after 45 episodes seed 0 reaches all 4 at least once, seed 1 three.
+fn kuka_dcoach_reaches_three_target_positions_in_most_tests() {
+    // Scenario 6 (90 episodes, 5 updates per correction): the reduced runs of seeds 100–102
+    // succeed in 52 of 60 tests; after 45 episodes seed 0 reaches all 4 positions (15 of 20
+    // tests), seed 1 three (16 of 20); with 1 update per correction all 4 and three positions.
     let (_, log) = run(config("kuka_dcoach.toml", 45, 1, 20, 0));
     let inspection = inspect_reader(log.as_slice()).unwrap();
     let run = inspection.runs.values().next().unwrap();
-    let reached: Vec<u32> = run
+    let reached = run
         .test_targets
-        .iter()
-        .filter(|(_, o)| o.successes > 0)
-        .map(|(&t, _)| t)
-        .collect();
+        .values()
+        .filter(|o| o.successes > 0)
+        .count();
+    let successes: u64 = run.test_targets.values().map(|o| o.successes).sum();
     assert!(
-        reached.len() >= 2,
-        "KukaReach D-COACH after 45 episodes reached only the positions {reached:?} in 20 tests: {:?}",
+        reached >= 3 && successes >= 12,
+        "KukaReach D-COACH after 45 episodes reached {reached} positions, {successes} of 20 \
+         tests: {:?}",
         run.test_targets
     );
 }
