@@ -18,6 +18,14 @@ use rand_pcg::Pcg64;
 /// One labelled frame: the image (scaled to [0, 1]), the expert's action, the target index.
 type Sample = (Vec<f32>, usize, usize);
 
+/// An image observation's pixels as the policy's input (RGB bytes scaled to [0, 1]).
+fn pixels(obs: &Observation) -> Result<Vec<f32>, Box<dyn std::error::Error>> {
+    let Observation::Image(image) = obs else {
+        return Err("KukaReach-v0 gave a vector observation".into());
+    };
+    Ok(image.rgb.iter().map(|&b| f32::from(b) / 255.0).collect())
+}
+
 /// The frames of noisy-expert episodes with the given seeds.
 fn collect(
     env: &mut dyn Env,
@@ -29,17 +37,10 @@ fn collect(
         let mut obs = env.reset(Some(seed), None)?;
         let target = env.state()[20] as usize;
         loop {
-            let Observation::Image(image) = &obs else {
-                return Err("KukaReach-v0 gave a vector observation".into());
-            };
             let iil_envs::Action::Discrete(label) = env.expert() else {
                 return Err("KukaReach-v0's expert gave a continuous action".into());
             };
-            out.push((
-                image.rgb.iter().map(|&b| f32::from(b) / 255.0).collect(),
-                label,
-                target,
-            ));
+            out.push((pixels(&obs)?, label, target));
             let action = if rng.random_range(0.0..1.0) < 0.3 {
                 rng.random_range(0..6)
             } else {
@@ -80,11 +81,7 @@ fn rollouts(
         let mut obs = env.reset(Some(seed), None)?;
         let target = env.state()[20] as usize;
         loop {
-            let Observation::Image(image) = &obs else {
-                return Err("KukaReach-v0 gave a vector observation".into());
-            };
-            let pixels: Vec<f32> = image.rgb.iter().map(|&b| f32::from(b) / 255.0).collect();
-            let Action::Discrete(a) = learner.act(&pixels, Mode::Eval, rng)? else {
+            let Action::Discrete(a) = learner.act(&pixels(&obs)?, Mode::Eval, rng)? else {
                 return Err("the policy gave a continuous action".into());
             };
             let step = env.step(&iil_envs::Action::Discrete(a))?;
