@@ -167,8 +167,10 @@ def _curves(groups: Sequence[Group], path: pathlib.Path, window: int,
             ax.xaxis.set_major_locator(MaxNLocator(integer=True))
             ax.set_xlabel("training episode")
             ax.set_ylabel(ylabel)
-        sub.legend(*row[0].get_legend_handles_labels(), loc="outside lower center", ncol=2,
-                   fontsize=7)
+        handles, labels = row[0].get_legend_handles_labels()
+        # Two columns unless a label is too long for half the figure's width.
+        columns = 1 if max((len(label) for label in labels), default=0) > 110 else 2
+        sub.legend(handles, labels, loc="outside lower center", ncol=columns, fontsize=7)
     fig.suptitle(title)
     fig.savefig(path, dpi=DPI, bbox_inches="tight")
 
