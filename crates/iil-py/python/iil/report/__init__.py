@@ -44,9 +44,9 @@ def write(paths: Iterable[str | os.PathLike[str]], out: str | os.PathLike[str],
           smooth: int = 5) -> Report:
     """Reads the logs at `paths` (MCAP logs of taught runs, `.jsonl` files of RL baselines),
     writes the report into the directory `out`."""
-    paths = [pathlib.Path(p) for p in paths]
-    runs = [load(p) for p in paths if p.suffix != ".jsonl"]
-    baselines = [b for p in paths if p.suffix == ".jsonl" for b in load_baselines(p)]
+    files = [pathlib.Path(p) for p in paths]
+    runs = [load(p) for p in files if p.suffix != ".jsonl"]
+    baselines = [b for p in files if p.suffix == ".jsonl" for b in load_baselines(p)]
     if not runs:
         raise ValueError("no taught runs (MCAP logs) to report on")
     groups = group_runs(runs)

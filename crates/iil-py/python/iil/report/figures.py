@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import pathlib
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -152,7 +153,8 @@ def _curves(groups: Sequence[Group], path: pathlib.Path, window: int,
     fig = Figure(figsize=(12.0, 3.8 * len(envs)), layout="constrained")
     # One subfigure per env: its legend goes below its two panels (group labels are long),
     # in the layout, without widening either column.
-    for sub, env in zip(np.atleast_1d(fig.subfigures(len(envs), 1)), envs):
+    subs: npt.NDArray[Any] = np.asarray(fig.subfigures(len(envs), 1, squeeze=False))
+    for sub, env in zip(subs.ravel(), envs):
         row = sub.subplots(1, 2)
         for color, group in zip(_colors(), [g for g in groups if g.env == env]):
             series = [values(r) for r in group.runs]
