@@ -1,9 +1,9 @@
 //! Random-shift image augmentation (DrQ: Kostrikov, Yarats & Fergus 2020, "Image augmentation
 //! is all you need"): each image of a minibatch is padded by `k` pixels on every side with its
 //! edge pixels replicated and cropped back to its size at a uniformly random offset — a shift
-//! of the content by (dy, dx) ∈ [−k, k]², drawn afresh per image and per update. The policy
-//! then has to map nearby views of one scene to one action, which is what lets a CNN trained
-//! on few episodes generalise to frames it has not seen.
+//! of the content by (dy, dx) ∈ [−k, k]², drawn afresh per image and per update, so that the
+//! policy has to map nearby views of one scene to one action. On KukaReach-v0 it lowered both
+//! the fit and the success of D-COACH's CNN (docs/results.md, scenario 6), so it is off there.
 
 use rand::RngExt;
 use rand_pcg::Pcg64;

@@ -167,26 +167,18 @@ mod tests {
             assert_eq!(first, obs[i * 4..(i + 1) * 4]);
         }
         let mut rng = Pcg64::seed_from_u64(9);
-        let (mut rewards, mut terminated, mut truncated) =
-            (vec![0.0; n], vec![false; n], vec![false; n]);
-        let mut info = vec![Vec::new(); n];
         let mut resets = 0;
         for k in 0..3000 {
             let actions: Vec<Action> = (0..n)
                 .map(|_| Action::Discrete(usize::from(rng.random::<bool>())))
                 .collect();
-            vector
-                .step(
-                    &actions,
-                    StepRows {
-                        obs: ObsRows::Vector(&mut obs),
-                        rewards: &mut rewards,
-                        terminated: &mut terminated,
-                        truncated: &mut truncated,
-                        info: &mut info,
-                    },
-                )
-                .unwrap();
+            let rows = step_rows(vector.as_mut(), &actions).unwrap();
+            let Rows {
+                obs,
+                rewards,
+                terminated,
+                truncated,
+            } = &rows;
             for (i, want) in singles.step(&actions).into_iter().enumerate() {
                 let got = (
                     obs[i * 4..(i + 1) * 4].to_vec(),
@@ -207,24 +199,40 @@ mod tests {
         assert!(resets > 100, "{resets} episodes ended");
     }
 
-    /// One step of `vector` with `actions`: the observations, or the error.
-    fn step_obs(vector: &mut dyn VecEnv, actions: &[Action]) -> Result<Vec<f32>, EnvError> {
+    /// The rows of one vector step (without the info).
+    struct Rows {
+        obs: Vec<f32>,
+        rewards: Vec<f64>,
+        terminated: Vec<bool>,
+        truncated: Vec<bool>,
+    }
+
+    /// One step of `vector` with `actions`: its rows, or the error.
+    fn step_rows(vector: &mut dyn VecEnv, actions: &[Action]) -> Result<Rows, EnvError> {
         let n = vector.num_envs();
-        let mut obs = vec![0.0f32; n * 4];
-        let (mut rewards, mut terminated, mut truncated) =
-            (vec![0.0; n], vec![false; n], vec![false; n]);
+        let mut rows = Rows {
+            obs: vec![0.0; n * 4],
+            rewards: vec![0.0; n],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+        };
         let mut info = vec![Vec::new(); n];
         vector.step(
             actions,
             StepRows {
-                obs: ObsRows::Vector(&mut obs),
-                rewards: &mut rewards,
-                terminated: &mut terminated,
-                truncated: &mut truncated,
+                obs: ObsRows::Vector(&mut rows.obs),
+                rewards: &mut rows.rewards,
+                terminated: &mut rows.terminated,
+                truncated: &mut rows.truncated,
                 info: &mut info,
             },
         )?;
-        Ok(obs)
+        Ok(rows)
+    }
+
+    /// One step of `vector` with `actions`: the observations, or the error.
+    fn step_obs(vector: &mut dyn VecEnv, actions: &[Action]) -> Result<Vec<f32>, EnvError> {
+        step_rows(vector, actions).map(|rows| rows.obs)
     }
 
     #[test]
