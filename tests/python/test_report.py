@@ -214,3 +214,31 @@ def test_baselines_without_a_run_line_are_an_error(tmp_path):
     (tmp_path / "bad.jsonl").write_text("{not json\n")
     with pytest.raises(LogError, match="bad.jsonl:1: not a JSON line"):
         load_baselines(tmp_path / "bad.jsonl")
+
+
+def test_logs_read_in_parallel_report_as_read_one_by_one_and_their_cuts_warn(runs, tmp_path):
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    for f in sorted(runs.glob("*.mcap")):
+        (logs / f.name).write_bytes(f.read_bytes())
+    cut = logs / "cut.mcap"
+    whole = next(iter(sorted(runs.glob("*tips*.mcap")))).read_bytes()
+    cut.write_bytes(whole[: len(whole) // 2])
+    readmes = []
+    for jobs in ("1", "2"):
+        out = tmp_path / f"report-{jobs}"
+        done = subprocess.run([sys.executable, "-m", "iil.report", str(logs), "-o", str(out),
+                               "--jobs", jobs], cwd=ROOT, check=True, capture_output=True,
+                              text=True)
+        assert "7 runs in 5 groups" in done.stdout  # the cut copy joins its seed's group
+        assert f"warning: {cut} has no footer" in done.stderr
+        assert "read 7/7 logs" in done.stderr
+        readmes.append((out / "README.md").read_text().replace(str(out), "OUT"))
+    assert readmes[0] == readmes[1]
+    assert "(cut)" in readmes[0]
+
+
+def test_a_bad_jobs_count_is_named():
+    done = subprocess.run([sys.executable, "-m", "iil.report", "x.mcap", "-o", "r", "--jobs",
+                           "0"], capture_output=True, text=True)
+    assert done.returncode == 2 and "--jobs must be >= 1, got 0" in done.stderr

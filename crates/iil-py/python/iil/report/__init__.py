@@ -18,16 +18,16 @@ from __future__ import annotations
 
 import os
 import pathlib
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from iil.report import figures, initial_states, table
 from iil.report.baselines import BaselineRun, load_baselines
 from iil.report.groups import Group, group_runs
-from iil.report.runs import Run, load
+from iil.report.runs import Run, load, load_all
 
-__all__ = ["BaselineRun", "Group", "Report", "Run", "group_runs", "load", "load_baselines",
-           "write"]
+__all__ = ["BaselineRun", "Group", "Report", "Run", "group_runs", "load", "load_all",
+           "load_baselines", "write"]
 
 
 @dataclass(frozen=True)
@@ -41,11 +41,13 @@ class Report:
 
 
 def write(paths: Iterable[str | os.PathLike[str]], out: str | os.PathLike[str],
-          smooth: int = 5) -> Report:
+          smooth: int = 5, jobs: int | None = None,
+          on_loaded: Callable[[int, int], None] | None = None) -> Report:
     """Reads the logs at `paths` (MCAP logs of taught runs, `.jsonl` files of RL baselines),
-    writes the report into the directory `out`."""
+    writes the report into the directory `out`. The MCAP logs are read by `jobs` processes
+    (`load_all`; default one per CPU), `on_loaded(done, total)` called as each is read."""
     files = [pathlib.Path(p) for p in paths]
-    runs = [load(p) for p in files if p.suffix != ".jsonl"]
+    runs = load_all([p for p in files if p.suffix != ".jsonl"], jobs, on_loaded)
     baselines = [b for p in files if p.suffix == ".jsonl" for b in load_baselines(p)]
     if not runs:
         raise ValueError("no taught runs (MCAP logs) to report on")

@@ -5,6 +5,7 @@ for every `*.mcap` and `*.jsonl` under it."""
 from __future__ import annotations
 
 import argparse
+import os
 import pathlib
 import sys
 import warnings
@@ -22,16 +23,22 @@ def main(argv: list[str] | None = None) -> int:
                         help="the report's directory (created)")
     parser.add_argument("--smooth", type=int, default=5,
                         help="episodes of the trailing mean of the smoothed curves (default 5)")
+    parser.add_argument("-j", "--jobs", type=int, default=None,
+                        help="processes reading the logs at once (default: one per CPU, "
+                             f"here {os.cpu_count()})")
     args = parser.parse_args(argv)
     if args.smooth < 1:
         parser.error(f"--smooth must be >= 1, got {args.smooth}")
+    if args.jobs is not None and args.jobs < 1:
+        parser.error(f"--jobs must be >= 1, got {args.jobs}")
     paths = [p for arg in args.runs for p in _logs(arg)]
     if not paths:
         parser.error(f"no .mcap or .jsonl files in {[str(p) for p in args.runs]}")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", TruncatedLogWarning)
         try:
-            report = write(paths, args.out, smooth=args.smooth)
+            report = write(paths, args.out, smooth=args.smooth, jobs=args.jobs,
+                           on_loaded=_progress)
         except (OSError, LogError, ValueError) as e:
             print(f"error: {e}", file=sys.stderr)
             return 1
@@ -42,6 +49,15 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{taught} runs in {len(report.groups)} groups{rl}: {report.readme}, "
           f"{len(report.figures)} figures")
     return 0
+
+
+def _progress(done: int, total: int) -> None:
+    """`read 12/51 logs` on stderr, on one line rewritten in a terminal, else every tenth."""
+    line = f"read {done}/{total} logs"
+    if sys.stderr.isatty():
+        print(f"\r{line}", end="\n" if done == total else "", file=sys.stderr, flush=True)
+    elif done == total or done % max(1, total // 10) == 0:
+        print(line, file=sys.stderr, flush=True)
 
 
 def _logs(arg: pathlib.Path) -> list[pathlib.Path]:

@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import os
 import pathlib
+import warnings
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -103,6 +106,44 @@ def load(path: str | os.PathLike[str]) -> Run:
         test_returns=test["return"].to_numpy(dtype=np.float64),
         test_starts=iil.log.stack(starts["state"]) if len(starts) else np.empty((0, 0)),
     )
+
+
+def load_all(paths: Sequence[str | os.PathLike[str]], jobs: int | None = None,
+             on_loaded: Callable[[int, int], None] | None = None) -> list[Run]:
+    """The runs logged at `paths`, in their order, read by `jobs` processes at once (default:
+    one per CPU; 1 reads them in this process). `on_loaded(done, total)` follows the reading.
+    A log without footer warns (`iil.log.TruncatedLogWarning`) here, whichever process read it.
+    """
+    if jobs is not None and jobs < 1:
+        raise ValueError(f"jobs must be >= 1, got {jobs}")
+    jobs = min(jobs or os.cpu_count() or 1, len(paths))
+    runs: list[Run] = []
+
+    def loaded(run: Run, cut: list[str]) -> None:
+        for message in cut:
+            warnings.warn(message, iil.log.TruncatedLogWarning, stacklevel=3)
+        runs.append(run)
+        if on_loaded is not None:
+            on_loaded(len(runs), len(paths))
+
+    if jobs <= 1:
+        for p in paths:
+            loaded(*_load_noting_cuts(p))
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            for result in pool.map(_load_noting_cuts, paths):
+                loaded(*result)
+    return runs
+
+
+def _load_noting_cuts(path: str | os.PathLike[str]) -> tuple[Run, list[str]]:
+    """`load(path)`, and the messages of the `TruncatedLogWarning`s it issued (a worker
+    process' warnings do not reach its parent)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", iil.log.TruncatedLogWarning)
+        run = load(path)
+    return run, [str(w.message) for w in caught
+                 if issubclass(w.category, iil.log.TruncatedLogWarning)]
 
 
 def _test_start(t: dict[str, Any]) -> bool:
