@@ -1,7 +1,8 @@
 //! The convex problem the QP encoder solves on the linearised model, with clarabel in f64:
 //! the step d from the linearisation point a0 that minimises the deviation of
 //! `J d + r` (predicted features minus s_des, corrected features only) plus λ‖d‖², with
-//! `low ≤ a0 + d ≤ high`. The solver is set up once per problem shape and then only updated.
+//! `low ≤ a0 + d ≤ high`. The solver is set up once per problem shape and then only updated;
+//! a problem it does not solve gets a second solver of its own, with shorter steps.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
@@ -158,10 +159,10 @@ impl EncodingQp {
         if let Some(d) = solved_step(solver, m) {
             return Ok(d);
         }
-        // About 1 in 250,000 random problems (box, Jacobian and residual as in
-        // tests/encoders.rs) leaves the iterations cycling to the limit at the default step
-        // fraction; a solver of its own with shorter steps solved every one of them (shorter
-        // steps always would cost 44 % more iterations).
+        // The problem is equilibrated (clarabel's default): of 480,000 random problems (box,
+        // Jacobian and residual as in tests/encoders.rs) 1 still left the iterations cycling to
+        // the limit at the default step fraction (9 without equilibration); a solver of its own
+        // with shorter steps solves it, and solved all 480,000 (but in 44 % more iterations).
         let mut cautious = build(p, q, a, b, rows, 0.9)?;
         solved_step(&mut cautious, m).ok_or_else(|| {
             CoreError::Solver(format!(
