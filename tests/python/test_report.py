@@ -140,6 +140,11 @@ def test_labels_name_what_tells_twin_configurations_apart():
     other = {**base, "credit_delay": 10, "seed": 1, "name": "y"}
     labels = sorted(g.label for g in groups.group_runs([run(base), run(other), run(base)]))
     assert labels == ["E a t p credit_delay=0", "E a t p credit_delay=10"]
+    # A preset override (`teacher.person`) is named by its resolved value (`person`) alone.
+    zone = [{**base, "teacher": {"preset": "p", "person": {"dead_zone": z}},
+             "person": {"dead_zone": z, "p0": 0.6}} for z in (0.01, 0.1)]
+    labels = sorted(g.label for g in groups.group_runs([run(c) for c in zone]))
+    assert labels == ["E a t p person.dead_zone=0.01", "E a t p person.dead_zone=0.1"]
     assert re.fullmatch(r"[A-Za-z0-9.=_-]+",
                         groups.group_runs([run({**base, "env_options": {"x": [1, 2]}})])[0].slug)
 

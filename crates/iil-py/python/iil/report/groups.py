@@ -18,6 +18,10 @@ from iil.report.runs import Run
 #: Keys of the resolved configuration that vary between the seeds of one configuration.
 PER_RUN_KEYS = ("seed", "name", "log_path")
 
+#: The config's overrides of the teacher preset's person model, whose resolved values are the
+#: keys under `person.`: a label names those alone.
+PERSON_OVERRIDES = "teacher.person."
+
 #: Keys (and key prefixes) of the flattened configuration that say how, and how often, the test
 #: phase starts: the groups of one series differ only in them.
 START_CONDITION_KEYS = ("env_options", "test_env_options", "test_episodes")
@@ -82,8 +86,10 @@ def _shared_config(config: dict[str, Any]) -> str:
 def _difference(mine: dict[str, str], others: list[dict[str, str]]) -> str:
     """` key=value ...` for the keys `mine` sets differently from any of `others` (a key
     only another sets is that one's to name, so the defaults keep the plain label)."""
-    keys = sorted({k for other in others for k in mine if mine[k] != other.get(k)})
-    return "".join(f" {k}={mine[k]}" for k in keys)
+    keys = {k for other in others for k in mine if mine[k] != other.get(k)}
+    keys -= {k for k in keys
+             if k.startswith(PERSON_OVERRIDES) and "person." + k[len(PERSON_OVERRIDES):] in keys}
+    return "".join(f" {k}={mine[k]}" for k in sorted(keys))
 
 
 def _flatten(value: Any, prefix: str = "") -> dict[str, str]:
