@@ -60,7 +60,7 @@ def assert_contiguous(log):
     assert list(log.evaluations["after_episode"]) == list(range(len(log.evaluations)))
 
 
-def test_finished_run_reads_through_its_index(finished):
+def test_a_finished_run_reads_whole(finished):
     log = read_quietly(finished)
     assert log.complete and log.stopped is None
     assert log.library.startswith("iil-teach ")
@@ -83,12 +83,13 @@ def test_finished_run_reads_through_its_index(finished):
     assert set(log.schemas) >= {"iil.Transition", "iil.EpisodeSummary"}
 
 
-def test_linear_read_of_a_finished_file_equals_the_indexed_read(finished):
-    indexed, linear = read_quietly(finished), read_quietly(finished, linear=True)
+def test_the_mcap_packages_read_of_a_finished_file_equals_the_extensions_scan(finished):
+    scanned, linear = read_quietly(finished), read_quietly(finished, linear=True)
     assert linear.complete
     for name in ("transitions", "feedback", "episodes", "evaluations"):
-        pd.testing.assert_frame_equal(getattr(indexed, name), getattr(linear, name))
-    assert indexed.attachments == linear.attachments
+        pd.testing.assert_frame_equal(getattr(scanned, name), getattr(linear, name))
+    assert scanned.attachments == linear.attachments
+    assert (scanned.schemas, scanned.library) == (linear.schemas, linear.library)
 
 
 def test_keep_transition_filters_the_transitions(finished):
@@ -174,9 +175,14 @@ def test_a_file_cut_at_or_inside_a_chunk_reads_up_to_the_last_whole_chunk(finish
         at.write_bytes(data[: ends[k]])
         inside.write_bytes(data[: (ends[k] + ends[k + 1]) // 2])
         cut, cut_inside = read_quietly(at), read_quietly(inside)
-        assert not cut.complete and "cut or damaged" in cut.stopped
-        # Cut inside chunk k + 1: exactly the messages of chunks 0..k.
+        assert not cut.complete and cut.stopped
+        # Cut inside chunk k + 1: exactly the messages of chunks 0..k, and the `mcap`
+        # package's reader finds the same.
         pd.testing.assert_frame_equal(cut.transitions, cut_inside.transitions)
+        for f in (at, inside):
+            assert "cut or damaged" in read_quietly(f, linear=True).stopped
+            pd.testing.assert_frame_equal(cut.transitions,
+                                          read_quietly(f, linear=True).transitions)
         n = len(cut.transitions)
         pd.testing.assert_frame_equal(cut.transitions, full.transitions.iloc[:n])
         assert previous is None or n > previous
@@ -197,6 +203,8 @@ def test_a_damaged_chunk_ends_the_read(finished, tmp_path):
     at2 = tmp_path / "at2.mcap"
     at2.write_bytes(bytes(data[: ends[1]]))
     pd.testing.assert_frame_equal(log.transitions, read_quietly(at2).transitions)
+    pd.testing.assert_frame_equal(log.transitions,
+                                  read_quietly(damaged, linear=True).transitions)
 
 
 def test_a_killed_run_reads_by_linear_scan_and_recovers(tmp_path):
@@ -221,6 +229,7 @@ def test_a_killed_run_reads_by_linear_scan_and_recovers(tmp_path):
     assert len(log.evaluations) >= 1
     assert_contiguous(log)
     assert counts(log) == inspect(path)["channels"]
+    pd.testing.assert_frame_equal(log.transitions, read_quietly(path, linear=True).transitions)
     recovered = tmp_path / "recovered.mcap"
     iil_teach("recover", str(path), str(recovered))
     fixed = read_quietly(recovered)

@@ -8,6 +8,7 @@
 mod convert;
 mod env;
 mod error;
+mod log;
 mod py_teacher;
 mod teach;
 mod vector;
@@ -33,5 +34,6 @@ fn _iil(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(env::ids, m)?)?;
     m.add_function(wrap_pyfunction!(vector::make_vec, m)?)?;
     m.add_function(wrap_pyfunction!(teach::experiment, m)?)?;
+    m.add_function(wrap_pyfunction!(log::scan_log, m)?)?;
     Ok(())
 }

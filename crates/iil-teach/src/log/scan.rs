@@ -2,10 +2,10 @@
 //! every complete chunk and record is delivered, and reading stops cleanly at the first one
 //! that is cut or damaged (a writer that died), or at the end of the data section.
 
-use std::{borrow::Cow, io::Read};
+use std::{borrow::Cow, io::Read, sync::Arc};
 
 use mcap::{
-    Attachment, Message,
+    Attachment, Channel, Message,
     read::ChannelAccumulator,
     records::{Metadata, Record, op},
     sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions},
@@ -16,6 +16,8 @@ use super::LogError;
 /// One item of the data section, in file order.
 #[derive(Debug)]
 pub enum Item {
+    /// A channel as its record defines it, with its schema (before any of its messages).
+    Channel(Arc<Channel<'static>>),
     /// A message, linked to its channel and schema.
     Message(Message<'static>),
     /// A metadata record (`iil.config`).
@@ -176,8 +178,12 @@ fn outside_chunk(
             return Ok(());
         }
         Record::Channel(channel) => {
+            let id = channel.id;
             channels.add_channel(channel)?;
-            return Ok(());
+            match channels.get(id) {
+                Some(channel) => Item::Channel(channel),
+                None => return Err(Halt::Stop(format!("channel {id} was not kept"))),
+            }
         }
         Record::Message { header, data } => {
             let channel = channels.get(header.channel_id).ok_or_else(|| {

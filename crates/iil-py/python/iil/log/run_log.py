@@ -15,7 +15,7 @@ import numpy.typing as npt
 import pandas as pd
 
 from iil.log import frames, safetensors
-from iil.log.scan import Attachment, LogError, attachments, scan
+from iil.log.scan import MAGIC, Attachment, LogError, attachments, scan
 
 #: The metadata record holding the run's configuration.
 CONFIG_METADATA = "iil.config"
@@ -62,9 +62,10 @@ def read(
 ) -> Log:
     """The log at `path`.
 
-    A file without footer is read front to back up to its last complete record, with a
-    `TruncatedLogWarning`; `linear` reads a finished file that way too instead of through its
-    index. `keep_transition` keeps only the transitions whose JSON record (`docs/mcap.md`) it
+    The file is read front to back up to its last complete record by the extension's scan
+    (`iil.log.scan`); a file without footer issues a `TruncatedLogWarning`. `linear` reads it
+    with the `mcap` package's `StreamReader` instead (slower, an independent reader of the same
+    records). `keep_transition` keeps only the transitions whose JSON record (`docs/mcap.md`) it
     accepts, e.g. `lambda t: t["step"] == 0` for the first state of every episode (a long
     test phase has hundreds of thousands of transitions).
     """
@@ -115,7 +116,7 @@ def weights(
     else:
         path = pathlib.Path(source)
         with open(path, "rb") as f:
-            is_mcap = f.read(8) == b"\x89MCAP0\r\n"
+            is_mcap = f.read(len(MAGIC)) == MAGIC
         data = _pick(attachments(path), name, path).data if is_mcap else path.read_bytes()
     return safetensors.flatten(safetensors.parse(data))
 

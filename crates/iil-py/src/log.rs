@@ -1,0 +1,112 @@
+//! `scan_log`: the records of an iil log for `iil.log`, read by iil-teach's front-to-back scan
+//! ([`iil_teach::log::scan`]), which trusts nothing past the first cut or damaged record.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufReader;
+use std::path::PathBuf;
+
+use iil_teach::log::{Item, LogError, scan};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+
+use crate::error::Error;
+
+/// What the scan delivered, before it becomes Python objects.
+#[derive(Default)]
+struct Scanned {
+    complete: bool,
+    stopped: Option<String>,
+    /// Channel id → (topic, schema name, message encoding).
+    channels: BTreeMap<u16, (String, String, String)>,
+    /// Schema name → schema data.
+    schemas: BTreeMap<String, Vec<u8>>,
+    /// (channel id, log time, sequence, data) in file order.
+    messages: Vec<(u16, u64, u32, Vec<u8>)>,
+    metadata: Vec<(String, BTreeMap<String, String>)>,
+    /// (name, media type, log time, create time, data).
+    attachments: Vec<(String, String, u64, u64, Vec<u8>)>,
+}
+
+/// Every complete record of the log at `path`, as a dict: `complete` (the data section ended
+/// with its data end record), `stopped` (why the scan ended early, or None), `channels` (id →
+/// (topic, schema, encoding)), `schemas` (name → bytes), `messages` (a list of (channel id,
+/// log time, sequence, bytes)), `metadata` (a list of (name, dict)) and `attachments` (a list
+/// of (name, media type, log time, create time, bytes)). The GIL is released while the file is
+/// read. A file that is not MCAP raises ValueError, an unreadable one OSError.
+#[pyfunction]
+pub fn scan_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
+    let scanned = py.detach(|| read(&path))?;
+    let dict = PyDict::new(py);
+    dict.set_item("complete", scanned.complete)?;
+    dict.set_item("stopped", scanned.stopped)?;
+    dict.set_item("channels", scanned.channels)?;
+    let schemas = PyDict::new(py);
+    for (name, data) in &scanned.schemas {
+        schemas.set_item(name, PyBytes::new(py, data))?;
+    }
+    dict.set_item("schemas", schemas)?;
+    let messages = PyList::empty(py);
+    for (channel, log_time, sequence, data) in &scanned.messages {
+        messages.append((*channel, *log_time, *sequence, PyBytes::new(py, data)))?;
+    }
+    dict.set_item("messages", messages)?;
+    dict.set_item("metadata", scanned.metadata)?;
+    let attachments = PyList::empty(py);
+    for (name, media_type, log_time, create_time, data) in &scanned.attachments {
+        attachments.append((
+            name,
+            media_type,
+            *log_time,
+            *create_time,
+            PyBytes::new(py, data),
+        ))?;
+    }
+    dict.set_item("attachments", attachments)?;
+    Ok(dict)
+}
+
+fn read(path: &PathBuf) -> Result<Scanned, Error> {
+    let file = File::open(path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+    let mut scanned = Scanned::default();
+    let end = scan(BufReader::new(file), |item| {
+        match item {
+            Item::Channel(channel) => {
+                let schema = channel.schema.as_ref();
+                if let Some(s) = schema {
+                    scanned.schemas.insert(s.name.clone(), s.data.to_vec());
+                }
+                let name = schema.map(|s| s.name.clone()).unwrap_or_default();
+                let definition = (
+                    channel.topic.clone(),
+                    name,
+                    channel.message_encoding.clone(),
+                );
+                scanned.channels.insert(channel.id, definition);
+            }
+            Item::Message(m) => {
+                let data = m.data.into_owned();
+                scanned
+                    .messages
+                    .push((m.channel.id, m.log_time, m.sequence, data));
+            }
+            Item::Metadata(m) => scanned.metadata.push((m.name, m.metadata)),
+            Item::Attachment(a) => scanned.attachments.push((
+                a.name,
+                a.media_type,
+                a.log_time,
+                a.create_time,
+                a.data.into_owned(),
+            )),
+            Item::ChunkEnd => {}
+        }
+        Ok(())
+    })
+    .map_err(|e| match e {
+        LogError::Read(e) => Error::Io(format!("{}: {e}", path.display())),
+        e => Error::Value(format!("{}: {e}", path.display())),
+    })?;
+    scanned.complete = end.complete;
+    scanned.stopped = end.stopped;
+    Ok(scanned)
+}
