@@ -2,10 +2,11 @@
 
 A log is read front to back up to its last complete record, chunk CRCs checked, by iil-teach's
 scan in the extension module (`iil._iil.scan_log`; twice as fast as the `mcap` package's
-reader, 0.5 s against 1.0 s for a log of 100,000 messages). A log whose writer died has no footer: the result says so (`complete` is false,
-`stopped` names the reason, and a `TruncatedLogWarning` is issued). `linear=True` reads with the
-official `mcap` package's `StreamReader` instead, an independent reader of the same records
-(the tests compare the two). The layout is `docs/mcap.md`.
+reader, 0.5 s against 1.0 s for a log of 100,000 messages). A log whose writer died has no
+footer: the result says so (`complete` is false, `stopped` names the reason, and a
+`TruncatedLogWarning` is issued). `linear=True` reads with the official `mcap` package's
+`StreamReader` instead, an independent reader of the same records (the tests compare the two).
+The layout is `docs/mcap.md`.
 """
 
 from __future__ import annotations
