@@ -205,6 +205,12 @@ def test_a_damaged_chunk_ends_the_read(finished, tmp_path):
     pd.testing.assert_frame_equal(log.transitions, read_quietly(at2).transitions)
     pd.testing.assert_frame_equal(log.transitions,
                                   read_quietly(damaged, linear=True).transitions)
+    # Damaged, but with its footer: the same records, and the reason says so.
+    footed = tmp_path / "footed.mcap"
+    footed.write_bytes(bytes(data))
+    kept = read_quietly(footed)
+    assert kept.stopped.startswith("damaged before its footer")
+    pd.testing.assert_frame_equal(kept.transitions, log.transitions)
 
 
 def test_a_killed_run_reads_by_linear_scan_and_recovers(tmp_path):

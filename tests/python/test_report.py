@@ -236,7 +236,7 @@ def test_logs_read_in_parallel_report_as_read_one_by_one_and_their_cuts_warn(run
                                "--jobs", jobs], cwd=ROOT, check=True, capture_output=True,
                               text=True)
         assert "7 runs in 5 groups" in done.stdout  # the cut copy joins its seed's group
-        assert f"warning: {cut} has no footer" in done.stderr
+        assert f"warning: {cut} is incomplete" in done.stderr
         assert "read 7/7 logs" in done.stderr
         readmes.append((out / "README.md").read_text().replace(str(out), "OUT"))
     assert readmes[0] == readmes[1]

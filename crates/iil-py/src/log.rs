@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufReader;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use iil_teach::log::{Item, LogError, scan};
 use pyo3::prelude::*;
@@ -47,26 +47,26 @@ pub fn scan_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     }
     dict.set_item("schemas", schemas)?;
     let messages = PyList::empty(py);
-    for (channel, log_time, sequence, data) in &scanned.messages {
-        messages.append((*channel, *log_time, *sequence, PyBytes::new(py, data)))?;
+    for (channel, log_time, sequence, data) in scanned.messages {
+        messages.append((channel, log_time, sequence, PyBytes::new(py, &data)))?;
     }
     dict.set_item("messages", messages)?;
     dict.set_item("metadata", scanned.metadata)?;
     let attachments = PyList::empty(py);
-    for (name, media_type, log_time, create_time, data) in &scanned.attachments {
+    for (name, media_type, log_time, create_time, data) in scanned.attachments {
         attachments.append((
             name,
             media_type,
-            *log_time,
-            *create_time,
-            PyBytes::new(py, data),
+            log_time,
+            create_time,
+            PyBytes::new(py, &data),
         ))?;
     }
     dict.set_item("attachments", attachments)?;
     Ok(dict)
 }
 
-fn read(path: &PathBuf) -> Result<Scanned, Error> {
+fn read(path: &Path) -> Result<Scanned, Error> {
     let file = File::open(path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
     let mut scanned = Scanned::default();
     let end = scan(BufReader::new(file), |item| {
@@ -104,7 +104,7 @@ fn read(path: &PathBuf) -> Result<Scanned, Error> {
     })
     .map_err(|e| match e {
         LogError::Read(e) => Error::Io(format!("{}: {e}", path.display())),
-        e => Error::Value(format!("{}: {e}", path.display())),
+        e => Error::Value(e.to_string()),
     })?;
     scanned.complete = end.complete;
     scanned.stopped = end.stopped;

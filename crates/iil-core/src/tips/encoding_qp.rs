@@ -154,7 +154,10 @@ impl EncodingQp {
                 solver.update_b(b).map_err(bad)?;
                 solver
             }
-            slot => &mut slot.insert((shape, build(p, q, a, b, rows, 0.99)?)).1,
+            slot => {
+                let step = DefaultSettings::<f64>::default().max_step_fraction;
+                &mut slot.insert((shape, build(p, q, a, b, rows, step)?)).1
+            }
         };
         if let Some(d) = solved_step(solver, m) {
             return Ok(d);

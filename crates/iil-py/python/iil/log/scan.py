@@ -103,8 +103,8 @@ def scan(path: str | os.PathLike[str], *, linear: bool = False) -> Contents:
         contents = _linear(f, path) if linear else _scanned(f, path)
     if not contents.complete:
         warnings.warn(
-            f"{os.fspath(path)} has no footer (its writer died?): read up to its last "
-            f"complete record ({contents.stopped})",
+            f"{os.fspath(path)} is incomplete (its writer died, or it is damaged): read up to "
+            f"its last complete record ({contents.stopped})",
             TruncatedLogWarning,
             stacklevel=2,
         )
@@ -112,7 +112,8 @@ def scan(path: str | os.PathLike[str], *, linear: bool = False) -> Contents:
 
 
 def attachments(path: str | os.PathLike[str]) -> list[Attachment]:
-    """The attachments of the log at `path`, through the index when the file has one."""
+    """The attachments of the log at `path`, through the index when the file has one (a file
+    damaged before an intact footer still has its attachments listed there)."""
     with open(path, "rb") as f:
         summary = _summary(f)
         if summary is not None:
@@ -139,10 +140,13 @@ def _scanned(f: IO[bytes], path: str | os.PathLike[str]) -> Contents:
         raise LogError(f"{os.fspath(path)}: not an MCAP log ({e})") from e
     # The scan ends at the data section's end record; the writer finished the file if the
     # footer and the closing magic follow it.
-    complete = found["complete"] and _ends_with_magic(f)
+    footer = _ends_with_magic(f)
+    complete = found["complete"] and footer
     stopped = found["stopped"]
     if found["complete"] and not complete:
         stopped = "the data section is whole, but the footer is missing"
+    elif not found["complete"] and footer:
+        stopped = f"damaged before its footer: {stopped}"
     contents = Contents(complete=complete, library=_library(f, path), stopped=stopped,
                         schemas=found["schemas"],
                         metadata={name: dict(m) for name, m in found["metadata"]},

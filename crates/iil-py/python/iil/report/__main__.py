@@ -9,6 +9,7 @@ import os
 import pathlib
 import sys
 import warnings
+from concurrent.futures.process import BrokenProcessPool
 
 from iil.log import LogError, TruncatedLogWarning
 from iil.report import write
@@ -41,6 +42,10 @@ def main(argv: list[str] | None = None) -> int:
                            on_loaded=_progress)
         except (OSError, LogError, ValueError) as e:
             print(f"error: {e}", file=sys.stderr)
+            return 1
+        except BrokenProcessPool as e:
+            print(f"error: a process reading the logs died (out of memory? try --jobs 1): {e}",
+                  file=sys.stderr)
             return 1
     for w in caught:
         print(f"warning: {w.message}", file=sys.stderr)

@@ -7,7 +7,7 @@ import os
 import pathlib
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any
 
@@ -111,39 +111,41 @@ def load(path: str | os.PathLike[str]) -> Run:
 def load_all(paths: Sequence[str | os.PathLike[str]], jobs: int | None = None,
              on_loaded: Callable[[int, int], None] | None = None) -> list[Run]:
     """The runs logged at `paths`, in their order, read by `jobs` processes at once (default:
-    one per CPU; 1 reads them in this process). `on_loaded(done, total)` follows the reading.
-    A log without footer warns (`iil.log.TruncatedLogWarning`) here, whichever process read it.
+    one per CPU this process may use; 1 reads them in this process). `on_loaded(done, total)`
+    follows the reading. The warnings of reading a log (a cut log's
+    `iil.log.TruncatedLogWarning`, ...) are issued here, whichever process read it.
     """
     if jobs is not None and jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
-    jobs = min(jobs or os.cpu_count() or 1, len(paths))
-    runs: list[Run] = []
+    jobs = min(jobs or len(os.sched_getaffinity(0)), len(paths))
+    runs: dict[int, Run] = {}
 
-    def loaded(run: Run, cut: list[str]) -> None:
-        for message in cut:
-            warnings.warn(message, iil.log.TruncatedLogWarning, stacklevel=3)
-        runs.append(run)
+    def loaded(i: int, run: Run, caught: list[tuple[type[Warning], str]]) -> None:
+        for category, message in caught:
+            warnings.warn(message, category, stacklevel=3)
+        runs[i] = run
         if on_loaded is not None:
             on_loaded(len(runs), len(paths))
 
     if jobs <= 1:
-        for p in paths:
-            loaded(*_load_noting_cuts(p))
+        for i, p in enumerate(paths):
+            loaded(i, *_load_noting_warnings(p))
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for result in pool.map(_load_noting_cuts, paths):
-                loaded(*result)
-    return runs
+            pending = {pool.submit(_load_noting_warnings, p): i for i, p in enumerate(paths)}
+            for done in as_completed(pending):
+                loaded(pending[done], *done.result())
+    return [runs[i] for i in range(len(paths))]
 
 
-def _load_noting_cuts(path: str | os.PathLike[str]) -> tuple[Run, list[str]]:
-    """`load(path)`, and the messages of the `TruncatedLogWarning`s it issued (a worker
-    process' warnings do not reach its parent)."""
+def _load_noting_warnings(path: str | os.PathLike[str]
+                          ) -> tuple[Run, list[tuple[type[Warning], str]]]:
+    """`load(path)`, and the warnings it issued (a worker process' warnings do not reach its
+    parent)."""
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", iil.log.TruncatedLogWarning)
+        warnings.simplefilter("always")
         run = load(path)
-    return run, [str(w.message) for w in caught
-                 if issubclass(w.category, iil.log.TruncatedLogWarning)]
+    return run, [(w.category, str(w.message)) for w in caught]
 
 
 def _test_start(t: dict[str, Any]) -> bool:
