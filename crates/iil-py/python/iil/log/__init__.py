@@ -1,4 +1,5 @@
-"""Offline analysis of iil's MCAP logs (`docs/mcap.md`) with the official `mcap` package.
+"""Offline analysis of iil's MCAP logs (`docs/mcap.md`), read by the extension's scan (the
+official `mcap` package's reader with `linear=True`).
 
 >>> import iil.log
 >>> log = iil.log.read("runs/CartPole-v0-d-coach-action_corrector-oracle-s0.mcap")
@@ -8,8 +9,9 @@
 >>> w["policy.network.0.weight"].shape
 (16, 4)
 
-A log whose writer was killed has no footer: `read` scans it front to back up to its last
-complete record, warns (`TruncatedLogWarning`) and sets `log.complete` to False.
+`read` scans a log front to back up to its last complete record; for a log whose writer was
+killed (no footer) or that is damaged, it warns (`TruncatedLogWarning`) and sets
+`log.complete` to False.
 """
 
 from iil.log.frames import stack
