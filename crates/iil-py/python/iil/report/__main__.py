@@ -26,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="episodes of the trailing mean of the smoothed curves (default 5)")
     parser.add_argument("-j", "--jobs", type=int, default=None,
                         help="processes reading the logs at once (default: one per CPU, "
-                             f"here {os.cpu_count()})")
+                             f"here {len(os.sched_getaffinity(0))})")
     args = parser.parse_args(argv)
     if args.smooth < 1:
         parser.error(f"--smooth must be >= 1, got {args.smooth}")

@@ -133,8 +133,13 @@ def load_all(paths: Sequence[str | os.PathLike[str]], jobs: int | None = None,
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             pending = {pool.submit(_load_noting_warnings, p): i for i, p in enumerate(paths)}
-            for done in as_completed(pending):
-                loaded(pending[done], *done.result())
+            try:
+                for done in as_completed(pending):
+                    loaded(pending[done], *done.result())
+            except BaseException:
+                # A bad log (or ^C) ends the report now, not after the logs still queued.
+                pool.shutdown(cancel_futures=True)
+                raise
     return [runs[i] for i in range(len(paths))]
 
 
