@@ -180,9 +180,9 @@ def test_a_file_cut_at_or_inside_a_chunk_reads_up_to_the_last_whole_chunk(finish
         # package's reader finds the same.
         pd.testing.assert_frame_equal(cut.transitions, cut_inside.transitions)
         for f in (at, inside):
-            assert "cut or damaged" in read_quietly(f, linear=True).stopped
-            pd.testing.assert_frame_equal(cut.transitions,
-                                          read_quietly(f, linear=True).transitions)
+            linear = read_quietly(f, linear=True)
+            assert "cut or damaged" in linear.stopped
+            pd.testing.assert_frame_equal(cut.transitions, linear.transitions)
         n = len(cut.transitions)
         pd.testing.assert_frame_equal(cut.transitions, full.transitions.iloc[:n])
         assert previous is None or n > previous

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::BufReader;
+use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 use iil_teach::log::{Item, LogError, scan};
@@ -15,7 +15,11 @@ use crate::error::Error;
 /// What the scan delivered, before it becomes Python objects.
 #[derive(Default)]
 struct Scanned {
+    /// The Header record's library string.
+    library: String,
     complete: bool,
+    /// The file ends with MCAP's magic (its footer was written).
+    ends_with_magic: bool,
     stopped: Option<String>,
     /// Channel id → (topic, schema name, message encoding).
     channels: BTreeMap<u16, (String, String, String)>,
@@ -28,8 +32,9 @@ struct Scanned {
     attachments: Vec<(String, String, u64, u64, Vec<u8>)>,
 }
 
-/// Every complete record of the log at `path`, as a dict: `complete` (the data section ended
-/// with its data end record), `stopped` (why the scan ended early, or None), `channels` (id →
+/// Every complete record of the log at `path`, as a dict: `library` (the header's), `complete`
+/// (the data section ended with its data end record), `ends_with_magic` (the file's last bytes
+/// are MCAP's magic, as after a footer), `stopped` (why the scan ended early, or None), `channels` (id →
 /// (topic, schema, encoding)), `schemas` (name → bytes), `messages` (a list of (channel id,
 /// log time, sequence, bytes)), `metadata` (a list of (name, dict)) and `attachments` (a list
 /// of (name, media type, log time, create time, bytes)). The GIL is released while the file is
@@ -38,7 +43,9 @@ struct Scanned {
 pub fn scan_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     let scanned = py.detach(|| read(&path))?;
     let dict = PyDict::new(py);
+    dict.set_item("library", scanned.library)?;
     dict.set_item("complete", scanned.complete)?;
+    dict.set_item("ends_with_magic", scanned.ends_with_magic)?;
     dict.set_item("stopped", scanned.stopped)?;
     dict.set_item("channels", scanned.channels)?;
     let schemas = PyDict::new(py);
@@ -67,10 +74,12 @@ pub fn scan_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
 }
 
 fn read(path: &Path) -> Result<Scanned, Error> {
-    let file = File::open(path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+    let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
+    let mut file = BufReader::new(File::open(path).map_err(io)?);
     let mut scanned = Scanned::default();
-    let end = scan(BufReader::new(file), |item| {
+    let end = scan(&mut file, |item| {
         match item {
+            Item::Header(h) => scanned.library = h.library,
             Item::Channel(channel) => {
                 let schema = channel.schema.as_ref();
                 if let Some(s) = schema {
@@ -103,10 +112,22 @@ fn read(path: &Path) -> Result<Scanned, Error> {
         Ok(())
     })
     .map_err(|e| match e {
-        LogError::Read(e) => Error::Io(format!("{}: {e}", path.display())),
+        LogError::Read(e) => io(e),
         e => Error::Value(e.to_string()),
     })?;
     scanned.complete = end.complete;
     scanned.stopped = end.stopped;
+    scanned.ends_with_magic = ends_with_magic(file.get_mut()).map_err(io)?;
     Ok(scanned)
+}
+
+fn ends_with_magic(file: &mut File) -> std::io::Result<bool> {
+    let magic = mcap::MAGIC;
+    if file.seek(SeekFrom::End(0))? < 2 * magic.len() as u64 {
+        return Ok(false);
+    }
+    file.seek(SeekFrom::End(-(magic.len() as i64)))?;
+    let mut tail = vec![0; magic.len()];
+    file.read_exact(&mut tail)?;
+    Ok(tail == magic)
 }

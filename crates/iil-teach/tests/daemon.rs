@@ -43,7 +43,7 @@ fn serve(
     std::thread::spawn(move || daemon::serve(run, &options, stop))
 }
 
-/// Every record of a log in file order, as comparable text: channels, messages (topic,
+/// Every record of a log in file order, as comparable text: header, channels, messages (topic,
 /// sequence, times, JSON), metadata and attachments.
 fn records(bytes: &[u8]) -> Vec<String> {
     let mut out = Vec::new();
@@ -59,6 +59,7 @@ fn records(bytes: &[u8]) -> Vec<String> {
             ),
             Item::Metadata(m) => format!("metadata {} {:?}", m.name, m.metadata),
             Item::Attachment(a) => format!("attachment {} {:?}", a.name, a.data),
+            Item::Header(h) => format!("header {} {}", h.profile, h.library),
             Item::Channel(c) => format!("channel {} {}", c.id, c.topic),
             Item::ChunkEnd => "chunk end".into(),
         });

@@ -119,7 +119,7 @@ pub fn inspect_reader(input: impl Read) -> Result<Inspection, LogError> {
                     seen.agent = Some(a.data.into_owned());
                 }
             }
-            Item::Channel(_) | Item::ChunkEnd => {}
+            Item::Header(_) | Item::Channel(_) | Item::ChunkEnd => {}
         }
         Ok(())
     })?;

@@ -67,8 +67,8 @@ pub fn recover_to<R: Read, W: Write>(input: R, output: W) -> Result<(Recovery, W
                 writer.attach(&attachment)?;
                 recovery.attachments += 1;
             }
-            // The writer defines each channel with its first message.
-            Item::Channel(_) => {}
+            // The writer has its own header and defines each channel with its first message.
+            Item::Header(_) | Item::Channel(_) => {}
             // Keep the input's chunk boundaries (episode ends, the once-a-second closes).
             Item::ChunkEnd => writer.flush()?,
         }

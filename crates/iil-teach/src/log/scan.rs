@@ -7,7 +7,7 @@ use std::{borrow::Cow, io::Read, sync::Arc};
 use mcap::{
     Attachment, Channel, Message,
     read::ChannelAccumulator,
-    records::{Metadata, Record, op},
+    records::{Header, Metadata, Record, op},
     sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions},
 };
 
@@ -16,6 +16,8 @@ use super::LogError;
 /// One item of the data section, in file order.
 #[derive(Debug)]
 pub enum Item {
+    /// The file's header (profile, and the library that wrote it).
+    Header(Header),
     /// A channel as its record defines it, with its schema (before any of its messages).
     Channel(Arc<Channel<'static>>),
     /// A message, linked to its channel and schema.
@@ -197,6 +199,7 @@ fn outside_chunk(
                 data: Cow::Owned(data.into_owned()),
             })
         }
+        Record::Header(header) => Item::Header(header),
         Record::Metadata(metadata) => Item::Metadata(metadata),
         Record::Attachment { header, data, .. } => Item::Attachment(Attachment {
             log_time: header.log_time,
@@ -205,7 +208,7 @@ fn outside_chunk(
             media_type: header.media_type,
             data: Cow::Owned(data.into_owned()),
         }),
-        // Header, indexes, statistics and summary records are rebuilt by any writer.
+        // Indexes, statistics and summary records are rebuilt by any writer.
         _ => return Ok(()),
     };
     visit(item).map_err(Halt::Fail)

@@ -1,9 +1,9 @@
 """The records of an iil MCAP log.
 
 A log is read front to back up to its last complete record, chunk CRCs checked, by iil-teach's
-scan in the extension module (`iil._iil.scan_log`; twice as fast as the `mcap` package's
-reader, 0.5 s against 1.0 s for a log of 100,000 messages). A log whose writer died has no
-footer: the result says so (`complete` is false, `stopped` names the reason, and a
+scan in the extension module (`iil._iil.scan_log`; about twice as fast as the `mcap` package's
+reader, 0.26–0.37 s against 0.59–0.63 s for a log of 100,000 messages). A log whose writer died
+has no footer: the result says so (`complete` is false, `stopped` names the reason, and a
 `TruncatedLogWarning` is issued). `linear=True` reads with the official `mcap` package's
 `StreamReader` instead, an independent reader of the same records (the tests compare the two).
 The layout is `docs/mcap.md`.
@@ -99,8 +99,11 @@ def scan(path: str | os.PathLike[str], *, linear: bool = False) -> Contents:
     package's `StreamReader` when `linear` asks for it. A file without footer issues a
     `TruncatedLogWarning`.
     """
-    with open(path, "rb") as f:
-        contents = _linear(f, path) if linear else _scanned(f, path)
+    if linear:
+        with open(path, "rb") as f:
+            contents = _linear(f, path)
+    else:
+        contents = _scanned(path)
     if not contents.complete:
         warnings.warn(
             f"{os.fspath(path)} is incomplete (its writer died, or it is damaged): read up to "
@@ -133,21 +136,23 @@ def _summary(f: IO[bytes]) -> Summary | None:
         f.seek(0, io.SEEK_SET)
 
 
-def _scanned(f: IO[bytes], path: str | os.PathLike[str]) -> Contents:
+def _scanned(path: str | os.PathLike[str]) -> Contents:
     try:
         found = _iil.scan_log(os.fspath(path))
     except ValueError as e:
         raise LogError(f"{os.fspath(path)}: not an MCAP log ({e})") from e
     # The scan ends at the data section's end record; the writer finished the file if the
     # footer and the closing magic follow it.
-    footer = _ends_with_magic(f)
+    footer = found["ends_with_magic"]
     complete = found["complete"] and footer
     stopped = found["stopped"]
     if found["complete"] and not complete:
         stopped = "the data section is whole, but the footer is missing"
     elif not found["complete"] and footer:
         stopped = f"damaged before its footer: {stopped}"
-    contents = Contents(complete=complete, library=_library(f, path), stopped=stopped,
+    if not found["library"]:
+        raise LogError(f"{os.fspath(path)}: not an MCAP log (no header)")
+    contents = Contents(complete=complete, library=found["library"], stopped=stopped,
                         schemas=found["schemas"],
                         metadata={name: dict(m) for name, m in found["metadata"]},
                         attachments=[Attachment(*a) for a in found["attachments"]])
@@ -158,26 +163,6 @@ def _scanned(f: IO[bytes], path: str | os.PathLike[str]) -> Contents:
     contents.messages = [LogMessage(channels[c][0], channels[c][1], log_time, sequence, data)
                          for c, log_time, sequence, data in found["messages"]]
     return contents
-
-
-def _ends_with_magic(f: IO[bytes]) -> bool:
-    f.seek(0, io.SEEK_END)
-    if f.tell() < 2 * len(MAGIC):
-        return False
-    f.seek(-len(MAGIC), io.SEEK_END)
-    return f.read(len(MAGIC)) == MAGIC
-
-
-def _library(f: IO[bytes], path: str | os.PathLike[str]) -> str:
-    """The Header record's library string (the record after the leading magic)."""
-    f.seek(0, io.SEEK_SET)
-    try:
-        for record in StreamReader(f, validate_crcs=True).records:
-            if isinstance(record, Header):
-                return record.library
-    except CUT_OR_DAMAGED as e:
-        raise LogError(f"{os.fspath(path)}: not an MCAP log ({type(e).__name__} {e})") from e
-    raise LogError(f"{os.fspath(path)}: not an MCAP log (no header)")
 
 
 def _linear(f: IO[bytes], path: str | os.PathLike[str]) -> Contents:

@@ -5,7 +5,6 @@ for every `*.mcap` and `*.jsonl` under it."""
 from __future__ import annotations
 
 import argparse
-import os
 import pathlib
 import sys
 import warnings
@@ -13,6 +12,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from iil.log import LogError, TruncatedLogWarning
 from iil.report import write
+from iil.report.runs import default_jobs
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -26,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="episodes of the trailing mean of the smoothed curves (default 5)")
     parser.add_argument("-j", "--jobs", type=int, default=None,
                         help="processes reading the logs at once (default: one per CPU, "
-                             f"here {len(os.sched_getaffinity(0))})")
+                             f"here {default_jobs()})")
     args = parser.parse_args(argv)
     if args.smooth < 1:
         parser.error(f"--smooth must be >= 1, got {args.smooth}")

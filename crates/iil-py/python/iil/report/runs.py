@@ -108,6 +108,11 @@ def load(path: str | os.PathLike[str]) -> Run:
     )
 
 
+def default_jobs() -> int:
+    """`load_all`'s default: one process per CPU this process may use."""
+    return len(os.sched_getaffinity(0))
+
+
 def load_all(paths: Sequence[str | os.PathLike[str]], jobs: int | None = None,
              on_loaded: Callable[[int, int], None] | None = None) -> list[Run]:
     """The runs logged at `paths`, in their order, read by `jobs` processes at once (default:
@@ -117,7 +122,7 @@ def load_all(paths: Sequence[str | os.PathLike[str]], jobs: int | None = None,
     """
     if jobs is not None and jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
-    jobs = min(jobs or len(os.sched_getaffinity(0)), len(paths))
+    jobs = min(jobs or default_jobs(), len(paths))
     runs: dict[int, Run] = {}
 
     def loaded(i: int, run: Run, caught: list[tuple[type[Warning], str]]) -> None:
