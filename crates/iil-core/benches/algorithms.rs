@@ -56,11 +56,8 @@ impl StepPool {
             .map(|_| {
                 let obs = [unit(), unit(), unit(), unit()];
                 let action = Action::Continuous(vec![unit(), unit()]);
-                let h = vec![unit().signum(), unit().signum()];
-                let feedback = Feedback::Action(ActionCorrection::Shift {
-                    h,
-                    zero_uncorrected: false,
-                });
+                let h = vec![Some(unit().signum()), Some(unit().signum())];
+                let feedback = Feedback::Action(ActionCorrection::Shift { h });
                 (obs, action, feedback)
             })
             .collect();

@@ -9,13 +9,12 @@ use crate::{Action, ActionSpace, CoreError, action::clip};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ActionCorrection {
-    /// `a_target = clip(a + e·h)` (h per action dimension). With `zero_uncorrected`, the
-    /// dimensions whose h is 0 are set to 0 (Reacher's joint keys, thesis 3.3.3).
+    /// Per action dimension: `None` keeps the agent's value, `Some(0)` sets it to 0 (a
+    /// joint-based keyboard mapping, thesis 3.3.3), `Some(h)` moves it to `a + e·h` (±1 coarse,
+    /// ±fine for fine keys); the label is clipped into the box.
     Shift {
-        /// The correction per action dimension (±1 coarse, ±fine for fine keys).
-        h: Vec<f32>,
-        /// Set the dimensions whose h is 0 to 0.
-        zero_uncorrected: bool,
+        /// The correction per action dimension.
+        h: Vec<Option<f32>>,
     },
     /// The label is this discrete action (one-hot, thesis 3.3.2).
     Discrete {
@@ -46,10 +45,7 @@ impl ActionCorrection {
                 }
             }
             (
-                ActionCorrection::Shift {
-                    h,
-                    zero_uncorrected,
-                },
+                ActionCorrection::Shift { h },
                 ActionSpace::Box { low, high },
                 Action::Continuous(a),
             ) => {
@@ -63,12 +59,10 @@ impl ActionCorrection {
                 let mut target: Vec<f32> = a
                     .iter()
                     .zip(h)
-                    .map(|(&a, &h)| {
-                        if *zero_uncorrected && h == 0.0 {
-                            0.0
-                        } else {
-                            a + e * h
-                        }
+                    .map(|(&a, &h)| match h {
+                        None => a,
+                        Some(0.0) => 0.0,
+                        Some(h) => a + e * h,
                     })
                     .collect();
                 clip(&mut target, low, high);
@@ -97,8 +91,7 @@ mod tests {
     #[test]
     fn shift_adds_e_h_and_clips() {
         let c = ActionCorrection::Shift {
-            h: vec![1.0, -0.25],
-            zero_uncorrected: false,
+            h: vec![Some(1.0), Some(-0.25)],
         };
         let a = Action::Continuous(vec![0.8, 0.1]);
         assert_eq!(
@@ -110,13 +103,20 @@ mod tests {
     #[test]
     fn reacher_mapping_zeroes_the_other_joint() {
         let c = ActionCorrection::Shift {
-            h: vec![1.0, 0.0],
-            zero_uncorrected: true,
+            h: vec![Some(1.0), Some(0.0)],
         };
         let a = Action::Continuous(vec![0.2, 0.7]);
         assert_eq!(
             c.label(&a, 0.15, &unit_box()).unwrap(),
             Action::Continuous(vec![0.2f32 + 0.15, 0.0])
+        );
+        // An uncorrected dimension beside a zeroed one keeps the agent's value.
+        let c = ActionCorrection::Shift {
+            h: vec![Some(0.0), None],
+        };
+        assert_eq!(
+            c.label(&a, 0.15, &unit_box()).unwrap(),
+            Action::Continuous(vec![0.0, 0.7])
         );
     }
 
@@ -151,10 +151,7 @@ mod tests {
                 .label(&Action::Discrete(0), 1.0, &space)
                 .is_err()
         );
-        let shift = ActionCorrection::Shift {
-            h: vec![1.0],
-            zero_uncorrected: false,
-        };
+        let shift = ActionCorrection::Shift { h: vec![Some(1.0)] };
         assert!(
             shift
                 .label(&Action::Continuous(vec![0.0, 0.0]), 1.0, &unit_box())

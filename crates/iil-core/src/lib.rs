@@ -15,7 +15,7 @@
 //! let mut agent = DCoach::new(8, space, DCoachConfig::lunar_lander_continuous(), 7).unwrap();
 //! let obs = [0.0f32; 8];
 //! let proposed = agent.act(&obs, Mode::Train).unwrap();
-//! let up = Feedback::Action(ActionCorrection::Shift { h: vec![1.0, 0.0], zero_uncorrected: false });
+//! let up = Feedback::Action(ActionCorrection::Shift { h: vec![Some(1.0), None] });
 //! let report = agent.feedback(Moment { obs: &obs, action: &proposed }, &up).unwrap();
 //! assert_eq!(report.updates.immediate, 5);
 //! agent.step_done(Transition { obs: &obs, action: &report.label.action, next_obs: &obs }).unwrap();

@@ -124,8 +124,10 @@ fn teacher(kind: Kind, t: usize, s: &[f32], a: &Action) -> Option<Feedback> {
     let a = values(a);
     Some(match kind {
         Kind::DCoach => Feedback::Action(ActionCorrection::Shift {
-            h: vec![(want[0] - a[0]).signum(), (want[1] - a[1]).signum()],
-            zero_uncorrected: false,
+            h: vec![
+                Some((want[0] - a[0]).signum()),
+                Some((want[1] - a[1]).signum()),
+            ],
         }),
         Kind::TipsSampling | Kind::TipsQp => Feedback::State(vec![
             Some(-s[0].signum()),

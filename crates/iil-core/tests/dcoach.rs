@@ -9,10 +9,7 @@ use iil_core::{
 };
 
 fn shift(h: f32) -> Feedback {
-    Feedback::Action(ActionCorrection::Shift {
-        h: vec![h],
-        zero_uncorrected: false,
-    })
+    Feedback::Action(ActionCorrection::Shift { h: vec![Some(h)] })
 }
 
 fn config(n_imm: usize, n_batch: usize, n_interval: usize, batch: usize, b: usize) -> DCoachConfig {

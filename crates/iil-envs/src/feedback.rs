@@ -97,14 +97,35 @@ impl Keys {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ActionCorrection {
-    /// Move the action by `e·h` (h per action dimension, ±1 coarse, ±fine for fine keys):
-    /// label = clip(a + e·h). With `zero_uncorrected`, dimensions whose h is 0 are set to 0
-    /// in the label (Reacher's joint-based keyboard mapping).
-    Shift { h: Vec<f32>, zero_uncorrected: bool },
+    /// Per action dimension: `None` keeps the agent's value, `Some(0)` sets it to 0
+    /// (Reacher's joint-based keyboard mapping), `Some(h)` moves it by `e·h` (±1 coarse,
+    /// ±fine for fine keys); the label is clipped into the box.
+    Shift { h: Vec<Option<f32>> },
     /// The label is this discrete action (one-hot).
     Discrete { action: usize },
     /// The label is the zero action (the thesis' hold / stop key).
     Stop,
+}
+
+impl ActionCorrection {
+    /// The shift by the key axes `h`, leaving the dimensions without a key alone (`None`: no
+    /// key held).
+    pub fn moving(h: &[f32]) -> Option<Self> {
+        let h = h.iter().map(|&x| (x != 0.0).then_some(x));
+        Self::shift_if_any(h.collect())
+    }
+
+    /// The shift by the key axes `h`, setting the dimensions without a key to 0 (a joint-based
+    /// mapping: the other joints stop; `None`: no key held).
+    pub fn joints(h: &[f32]) -> Option<Self> {
+        Self::shift_if_any(h.iter().map(|&x| Some(x)).collect())
+    }
+
+    fn shift_if_any(h: Vec<Option<f32>>) -> Option<Self> {
+        h.iter()
+            .any(|x| x.is_some_and(|x| x != 0.0))
+            .then_some(ActionCorrection::Shift { h })
+    }
 }
 
 /// What held keys mean in state space: per feature of φ, the desired change in units of the

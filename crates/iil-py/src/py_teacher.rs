@@ -117,10 +117,7 @@ impl PyTeacher {
         }
         Ok(Some(match self.algorithm {
             AlgorithmName::Tips => Feedback::State(h),
-            _ => Feedback::Action(ActionCorrection::Shift {
-                h: h.into_iter().map(|x| x.unwrap_or(0.0)).collect(),
-                zero_uncorrected: false,
-            }),
+            _ => Feedback::Action(ActionCorrection::Shift { h }),
         }))
     }
 }

@@ -71,13 +71,7 @@ pub fn action_values(action: &iil_core::Action) -> Vec<f32> {
 /// What the env's key mapping means in action space, as the core's label mapping.
 pub fn action_correction(correction: iil_envs::ActionCorrection) -> ActionCorrection {
     match correction {
-        iil_envs::ActionCorrection::Shift {
-            h,
-            zero_uncorrected,
-        } => ActionCorrection::Shift {
-            h,
-            zero_uncorrected,
-        },
+        iil_envs::ActionCorrection::Shift { h } => ActionCorrection::Shift { h },
         iil_envs::ActionCorrection::Discrete { action } => ActionCorrection::Discrete { action },
         iil_envs::ActionCorrection::Stop => ActionCorrection::Stop,
     }

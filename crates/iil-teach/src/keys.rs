@@ -134,12 +134,6 @@ impl KeyTracker {
     pub fn held(&self) -> Keys {
         self.held
     }
-
-    /// Releases every key (a new episode, a client that disconnected).
-    pub fn clear(&mut self) {
-        self.held = Keys::default();
-        self.pending.clear();
-    }
 }
 
 #[cfg(test)]
@@ -247,16 +241,6 @@ mod tests {
         assert_eq!(t.tick(ms(40)), Keys::new(&[Key::Left]));
         assert_eq!(t.tick(ms(60)), Keys::new(&[Key::Right]));
         assert!(t.tick(ms(80)).is_empty());
-    }
-
-    #[test]
-    fn clear_releases_everything() {
-        let mut t = KeyTracker::new();
-        t.event(ms(1), Key::Left, KeyEvent::Press);
-        assert!(!t.tick(ms(20)).is_empty());
-        t.event(ms(30), Key::Up, KeyEvent::Press);
-        t.clear();
-        assert!(t.tick(ms(40)).is_empty());
     }
 
     #[test]

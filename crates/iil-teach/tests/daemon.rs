@@ -6,42 +6,20 @@ mod support;
 
 use std::os::unix::fs::PermissionsExt;
 use std::os::unix::net::UnixStream;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
-use std::thread::JoinHandle;
 use std::time::Duration;
 
 use iil_teach::algorithm::AlgorithmName;
-use iil_teach::daemon::{self, DaemonError, ServeOptions, Transport};
+use iil_teach::daemon::{self, ServeOptions, Transport};
 use iil_teach::log::{Item, scan};
 use iil_teach::protocol::{Clock, DaemonMessage, ErrorCode};
 use iil_teach::records::{FeedbackSource, Phase};
-use iil_teach::run_config::{ResolvedRun, RunConfig};
-use iil_teach::session::{RunSummary, Session};
+use iil_teach::run_config::ResolvedRun;
+use iil_teach::session::Session;
 use iil_teach::teacher::TeacherKind;
-use support::{Client, attachments, dir, transitions, wait_for};
-
-fn resolve(toml: &str, out: &Path) -> ResolvedRun {
-    let mut config = RunConfig::from_toml(toml).unwrap();
-    config.out_dir = out.to_path_buf();
-    config.resolve().unwrap()
-}
-
-fn serve(
-    run: ResolvedRun,
-    socket: &Path,
-    clock: Clock,
-    resume: Option<PathBuf>,
-) -> JoinHandle<Result<RunSummary, DaemonError>> {
-    let options = ServeOptions {
-        transport: Transport::Socket(socket.to_path_buf()),
-        clock,
-        resume,
-    };
-    let stop = Arc::new(AtomicBool::new(false));
-    std::thread::spawn(move || daemon::serve(run, &options, stop))
-}
+use support::{Client, attachments, dir, resolve, serve, transitions, wait_for};
 
 /// Every record of a log in file order, as comparable text: header, channels, messages (topic,
 /// sequence, times, JSON), metadata and attachments.
@@ -69,51 +47,96 @@ fn records(bytes: &[u8]) -> Vec<String> {
     out
 }
 
+/// The two teaching set-ups every pair is served with: the pair's teacher answering on time
+/// (no credit), and the `person` preset, 10 steps late, with the matching credit delay and a
+/// window (its answers after each training episode's end are credited into the episode).
+const CREDIT: [(&str, &str); 2] = [
+    ("", ""),
+    (
+        "credit_delay = 10\ncredit_window = 2\n",
+        "preset = \"person\"\n",
+    ),
+];
+
 #[test]
 fn lockstep_logs_through_the_daemon_equal_the_in_process_runs() {
     let out = dir("identical");
     let mut compared = 0;
-    for env in ["CartPole-v0", "Reacher-v5"] {
-        for algorithm in AlgorithmName::ALL {
-            for &teacher in algorithm.teachers() {
-                if teacher == TeacherKind::NaiveKeyboard && env == "CartPole-v0" {
-                    continue;
+    let (mut late, mut reacting_late) = (0, 0);
+    for (credit, preset) in CREDIT {
+        for env in ["CartPole-v0", "Reacher-v5"] {
+            for algorithm in AlgorithmName::ALL {
+                for &teacher in algorithm.teachers() {
+                    if teacher == TeacherKind::NaiveKeyboard && env == "CartPole-v0" {
+                        continue;
+                    }
+                    let toml = format!(
+                        "{credit}{}{preset}",
+                        support::pair_toml(env, algorithm, teacher)
+                    );
+                    let what = format!("{env}, {algorithm}, {teacher}, {credit:?}");
+                    let (a, b) = served_and_in_process(&resolve(&toml, &out), &out, &what);
+                    assert_eq!(a.len(), b.len(), "{what}");
+                    let mut with_feedback = 0;
+                    for (a, b) in a.iter().zip(&b) {
+                        // The one documented difference: who sent the feedback.
+                        let b = b.replace(r#""source":"protocol""#, r#""source":"scripted""#);
+                        assert_eq!(*a, b, "{what}");
+                        with_feedback += usize::from(a.contains(r#""source":"scripted""#));
+                    }
+                    assert!(with_feedback > 0, "{what}: no feedback was compared");
+                    if !preset.is_empty() && LATE_TEACHERS.contains(&teacher) {
+                        reacting_late += 1;
+                        late += usize::from(feedback_after_an_end(&a) > 0);
+                    }
+                    compared += 1;
                 }
-                let toml = support::pair_toml(env, algorithm, teacher);
-                let what = format!("{env}, {algorithm}, {teacher}");
-                let run = resolve(&toml, &out);
-                let path = run.log_path.clone();
-                let (_, in_process) = Session::scripted(run.clone(), Vec::new(), &path)
-                    .unwrap()
-                    .run()
-                    .unwrap();
-
-                let socket = out.join("teach.sock");
-                let daemon = serve(run.clone(), &socket, Clock::Lockstep, None);
-                wait_for(&socket);
-                let stream = UnixStream::connect(&socket).unwrap();
-                let taught = daemon::teach(&run, stream.try_clone().unwrap(), stream)
-                    .unwrap_or_else(|e| panic!("{what}: {e}"));
-                assert!(taught.errors.is_empty(), "{what}: {:?}", taught.errors);
-                daemon.join().unwrap().unwrap();
-                assert!(!socket.exists(), "{what}: the socket was not removed");
-
-                let a = records(&in_process);
-                let b = records(&std::fs::read(&path).unwrap());
-                assert_eq!(a.len(), b.len(), "{what}");
-                let mut with_feedback = 0;
-                for (a, b) in a.iter().zip(&b) {
-                    // The one documented difference: who sent the feedback.
-                    let b = b.replace(r#""source":"protocol""#, r#""source":"scripted""#);
-                    assert_eq!(*a, b, "{what}");
-                    with_feedback += usize::from(a.contains(r#""source":"scripted""#));
-                }
-                assert!(with_feedback > 0, "{what}: no feedback was compared");
-                compared += 1;
             }
         }
     }
-    assert_eq!(compared, 13);
+    assert_eq!(compared, 26);
+    // Every late-reacting teacher gave some of its feedback after an episode's end.
+    assert_eq!((late, reacting_late), (4, 4));
+}
+
+/// The scripted teachers whose person model still answers after an episode's end.
+const LATE_TEACHERS: [TeacherKind; 2] = [TeacherKind::ActionCorrector, TeacherKind::StateCorrector];
+
+/// The records of `run` taught in-process and through the daemon by the external scripted
+/// teacher (lockstep).
+fn served_and_in_process(run: &ResolvedRun, out: &Path, what: &str) -> (Vec<String>, Vec<String>) {
+    let path = run.log_path.clone();
+    let (_, in_process) = Session::scripted(run.clone(), Vec::new(), &path)
+        .unwrap()
+        .run()
+        .unwrap();
+    let socket = out.join("teach.sock");
+    let daemon = serve(run.clone(), &socket, Clock::Lockstep, None);
+    wait_for(&socket);
+    let stream = UnixStream::connect(&socket).unwrap();
+    let taught = daemon::teach(run, stream.try_clone().unwrap(), stream)
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+    assert!(taught.errors.is_empty(), "{what}: {:?}", taught.errors);
+    daemon.join().unwrap().unwrap();
+    assert!(!socket.exists(), "{what}: the socket was not removed");
+    (
+        records(&in_process),
+        records(&std::fs::read(&path).unwrap()),
+    )
+}
+
+/// Feedback events of a log's records that no transition carries: those given at the ticks
+/// after a training episode's end.
+fn feedback_after_an_end(records: &[String]) -> usize {
+    let count = |prefix: &str, has: &str| {
+        records
+            .iter()
+            .filter(|r| r.starts_with(prefix) && r.contains(has))
+            .count()
+    };
+    let events =
+        count("/iil/feedback ", r#""correction""#) + count("/iil/feedback ", r#""intervention""#);
+    events - count("/iil/transition ", r#""source":"scripted""#)
 }
 
 fn cartpole(out: &Path, extra: &str) -> ResolvedRun {

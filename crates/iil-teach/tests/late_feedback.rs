@@ -215,16 +215,17 @@ impl Teacher for EveryStep {
     fn feedback(&mut self, _: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError> {
         Ok(Some(plus_one()))
     }
-    fn feedback_after_end(&mut self, _: u64) -> Result<Option<Feedback>, TeacherError> {
+    fn feedback_after_end(
+        &mut self,
+        _: &dyn iil_envs::Env,
+        _: u64,
+    ) -> Result<Option<Feedback>, TeacherError> {
         Ok(Some(plus_one()))
     }
 }
 
 fn plus_one() -> Feedback {
-    Feedback::Action(ActionCorrection::Shift {
-        h: vec![1.0],
-        zero_uncorrected: false,
-    })
+    Feedback::Action(ActionCorrection::Shift { h: vec![Some(1.0)] })
 }
 
 /// What [`Spy`] saw: per training episode the observations acted on, and every learn call as

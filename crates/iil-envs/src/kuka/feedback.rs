@@ -60,13 +60,7 @@ impl FeedbackMap for KukaFeedback {
         }
         let h = directions(keys, fine);
         if self.continuous {
-            return h
-                .iter()
-                .any(|&v| v != 0.0)
-                .then(|| ActionCorrection::Shift {
-                    h: h.to_vec(),
-                    zero_uncorrected: false,
-                });
+            return ActionCorrection::moving(&h);
         }
         let mut moved = h.iter().enumerate().filter(|(_, v)| **v != 0.0);
         match (moved.next(), moved.next()) {
@@ -153,8 +147,7 @@ mod tests {
         assert_eq!(
             map.action_correction(Keys::new(&[Key::Forward, Key::FineDown]), 0.25),
             Some(ActionCorrection::Shift {
-                h: vec![0.0, 1.0, -0.25],
-                zero_uncorrected: false
+                h: vec![None, Some(1.0), Some(-0.25)],
             })
         );
         assert_eq!(

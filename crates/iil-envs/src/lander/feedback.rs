@@ -47,10 +47,7 @@ impl FeedbackMap for LanderFeedback {
                 keys.axis(Key::Down, Key::Up, fine),
                 keys.axis(Key::Left, Key::Right, fine),
             ];
-            (h.iter().any(|&x| x != 0.0)).then_some(ActionCorrection::Shift {
-                h,
-                zero_uncorrected: false,
-            })
+            ActionCorrection::moving(&h)
         } else {
             let mut arrows = keys
                 .iter()
@@ -94,27 +91,28 @@ mod tests {
     const CONTINUOUS: LanderFeedback = LanderFeedback { continuous: true };
     const DISCRETE_MAP: LanderFeedback = LanderFeedback { continuous: false };
 
-    fn shift(keys: &[Key]) -> Option<Vec<f32>> {
+    /// The shift `keys` make; an arrow-less axis is `None` (the agent's value stays).
+    fn shift(keys: &[Key]) -> Option<Vec<Option<f32>>> {
         match CONTINUOUS.action_correction(Keys::new(keys), 0.25)? {
-            ActionCorrection::Shift {
-                h,
-                zero_uncorrected,
-            } => {
-                assert!(!zero_uncorrected);
-                Some(h)
-            }
+            ActionCorrection::Shift { h } => Some(h),
             other => panic!("{other:?}"),
         }
     }
 
     #[test]
     fn continuous_keys_shift_main_and_lateral_and_combine() {
-        assert_eq!(shift(&[Key::Up]), Some(vec![1.0, 0.0]));
-        assert_eq!(shift(&[Key::Down]), Some(vec![-1.0, 0.0]));
-        assert_eq!(shift(&[Key::Left]), Some(vec![0.0, -1.0]));
-        assert_eq!(shift(&[Key::Right]), Some(vec![0.0, 1.0]));
-        assert_eq!(shift(&[Key::Up, Key::Left]), Some(vec![1.0, -1.0]));
-        assert_eq!(shift(&[Key::FineDown, Key::Right]), Some(vec![-0.25, 1.0]));
+        assert_eq!(shift(&[Key::Up]), Some(vec![Some(1.0), None]));
+        assert_eq!(shift(&[Key::Down]), Some(vec![Some(-1.0), None]));
+        assert_eq!(shift(&[Key::Left]), Some(vec![None, Some(-1.0)]));
+        assert_eq!(shift(&[Key::Right]), Some(vec![None, Some(1.0)]));
+        assert_eq!(
+            shift(&[Key::Up, Key::Left]),
+            Some(vec![Some(1.0), Some(-1.0)])
+        );
+        assert_eq!(
+            shift(&[Key::FineDown, Key::Right]),
+            Some(vec![Some(-0.25), Some(1.0)])
+        );
         assert_eq!(shift(&[]), None);
         assert_eq!(shift(&[Key::Hold]), None);
     }

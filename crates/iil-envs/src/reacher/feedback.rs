@@ -43,12 +43,7 @@ impl FeedbackMap for ReacherFeedback {
             keys.axis(Key::Right, Key::Left, fine),
             keys.axis(Key::Down, Key::Up, fine),
         ];
-        h.iter()
-            .any(|&x| x != 0.0)
-            .then_some(ActionCorrection::Shift {
-                h,
-                zero_uncorrected: true,
-            })
+        ActionCorrection::joints(&h)
     }
 
     fn feature_names(&self) -> &[&'static str] {
@@ -86,8 +81,7 @@ mod tests {
 
     fn shift(h: [f32; 2]) -> Option<ActionCorrection> {
         Some(ActionCorrection::Shift {
-            h: h.to_vec(),
-            zero_uncorrected: true,
+            h: h.iter().map(|&x| Some(x)).collect(),
         })
     }
 

@@ -99,6 +99,14 @@ pub fn teach(
                     send(&answer)?;
                 }
             }
+            DaemonMessage::Late(l) => {
+                let answer = mirror.late(env.as_ref(), teacher.as_mut(), l.step)?;
+                let given = !matches!(answer, TeacherMessage::Step { .. });
+                taught.feedback += u64::from(given);
+                if given || lockstep {
+                    send(&answer)?;
+                }
+            }
             DaemonMessage::Executed(e) => {
                 let step = env
                     .step(&e.action)
@@ -162,10 +170,28 @@ impl Mirror {
             })
             .map_err(crate::session::RunError::from)?;
         self.taught += 1;
-        let dim = crate::convert::action_values(&proposed).len();
-        Ok(match feedback {
-            Some(f) => wire::to_message(o.step, &f, dim),
-            None => TeacherMessage::Step { step: o.step },
-        })
+        Ok(answer(o.step, feedback, env.as_ref()))
+    }
+
+    /// The teacher's answer at the late tick `step` after a training episode ended.
+    fn late(
+        &self,
+        env: &dyn Env,
+        teacher: &mut dyn Teacher,
+        step: u64,
+    ) -> Result<TeacherMessage, DaemonError> {
+        let feedback = teacher
+            .feedback_after_end(env, self.taught)
+            .map_err(crate::session::RunError::from)?;
+        Ok(answer(step, feedback, env))
+    }
+}
+
+/// The message answering `step` with `feedback` (none: `step`).
+fn answer(step: u64, feedback: Option<iil_core::Feedback>, env: &dyn Env) -> TeacherMessage {
+    let dim = env.spec().action_space.flat_dim();
+    match feedback {
+        Some(f) => wire::to_message(step, &f, dim),
+        None => TeacherMessage::Step { step },
     }
 }

@@ -20,7 +20,7 @@ use crate::convert::to_core_action;
 use crate::keys::{KeyInput, KeyTracker};
 use crate::protocol::{
     Clock, DaemonMessage, ErrorCode, ErrorReply, ExecutedMessage, Expect, FeedbackSpace,
-    ObsPayload, ObservationMessage, StatusReply, TeacherMessage, decode,
+    LateMessage, ObsPayload, ObservationMessage, StatusReply, TeacherMessage, decode,
 };
 use crate::records::{FeedbackSignal, FeedbackSource, Phase};
 use crate::session::{Requests, SessionEvent, StepIndex};
@@ -70,6 +70,9 @@ pub struct RemoteTeacher {
     gone: bool,
     asked: Requests,
     global_step: u64,
+    /// Ticks so far: executed steps and the late ticks after training episodes (lockstep:
+    /// the teacher's time axis).
+    ticks: u64,
     feedback_count: u64,
 }
 
@@ -91,6 +94,7 @@ impl RemoteTeacher {
             gone: false,
             asked: Requests::default(),
             global_step: 0,
+            ticks: 0,
             feedback_count: 0,
         }
     }
@@ -103,7 +107,7 @@ impl RemoteTeacher {
     /// simulated time of the current step (lockstep).
     fn now(&self) -> Duration {
         match self.setup.clock {
-            Clock::Lockstep => self.setup.control_dt * self.global_step as u32,
+            Clock::Lockstep => self.setup.control_dt * self.ticks as u32,
             Clock::Realtime { .. } => self.start.elapsed(),
         }
     }
@@ -205,9 +209,12 @@ impl RemoteTeacher {
                     Clock::Realtime { .. } => arrived.saturating_duration_since(self.start),
                 };
                 match key {
-                    KeyInput::Restart => {
-                        self.asked.end_episode |= event == crate::keys::KeyEvent::Press
+                    // Like `reset`: the episode ends after this step, which it answers.
+                    KeyInput::Restart if event == crate::keys::KeyEvent::Press => {
+                        self.asked.end_episode = true;
+                        self.answered = true;
                     }
+                    KeyInput::Restart => {}
                     KeyInput::Feedback(k) => self.keys.event(at, k, event),
                 }
                 let signal = FeedbackSignal::Key { key, event };
@@ -255,18 +262,29 @@ impl RemoteTeacher {
     fn take(&mut self) -> Requests {
         std::mem::take(&mut self.asked)
     }
-}
 
-impl Teacher for RemoteTeacher {
-    fn kind(&self) -> TeacherKind {
-        self.setup.kind
+    /// Shows the client the tick `at` with `message` (an `observation` or a `late` tick) and,
+    /// in lockstep, waits for its answer; either way notes the keys of the tick.
+    fn tick(&mut self, at: StepIndex, message: DaemonMessage) {
+        if !self.lockstep() {
+            self.pump(false, |_| false);
+            self.step_keys = self.keys.tick(self.now());
+        }
+        self.current = Some(at);
+        self.answered = false;
+        if self.lockstep() {
+            self.answer = None;
+        }
+        self.send(&message);
+        if self.lockstep() {
+            self.pump(true, |t| t.answered);
+            self.step_keys = self.keys.tick(self.now());
+        }
     }
 
-    fn new_episode(&mut self) {
-        self.keys.clear();
-    }
-
-    fn feedback(&mut self, view: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError> {
+    /// The feedback of the current tick: the client's answer, or else its keys through the
+    /// env's key mapping.
+    fn answer_or_keys(&mut self, env: &dyn iil_envs::Env) -> Option<Feedback> {
         let feedback = match self.answer.take() {
             Some(f) => {
                 self.source = FeedbackSource::Protocol;
@@ -274,16 +292,32 @@ impl Teacher for RemoteTeacher {
             }
             None => {
                 self.source = FeedbackSource::Keyboard;
-                wire::from_keys(
-                    self.step_keys,
-                    &self.setup.feedback,
-                    view.env,
-                    self.setup.fine,
-                )
+                wire::from_keys(self.step_keys, &self.setup.feedback, env, self.setup.fine)
             }
         };
         self.feedback_count += u64::from(feedback.is_some());
-        Ok(feedback)
+        feedback
+    }
+}
+
+impl Teacher for RemoteTeacher {
+    fn kind(&self) -> TeacherKind {
+        self.setup.kind
+    }
+
+    /// A person's keys stay held across episodes: a key is held from press to release.
+    fn new_episode(&mut self) {}
+
+    fn feedback(&mut self, view: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError> {
+        Ok(self.answer_or_keys(view.env))
+    }
+
+    fn feedback_after_end(
+        &mut self,
+        env: &dyn iil_envs::Env,
+        _t: u64,
+    ) -> Result<Option<Feedback>, TeacherError> {
+        Ok(self.answer_or_keys(env))
     }
 
     fn source(&self) -> FeedbackSource {
@@ -299,31 +333,29 @@ impl Teacher for RemoteTeacher {
                 state,
                 proposed,
             } => {
-                if !self.lockstep() {
-                    self.pump(false, |_| false);
-                    self.step_keys = self.keys.tick(self.now());
-                }
-                self.current = Some(at);
-                self.answered = false;
-                if self.lockstep() {
-                    self.answer = None;
-                }
                 let obs = match image {
                     Some(image) => ObsPayload::Image(image.clone()),
                     None => ObsPayload::Vector(obs.to_vec()),
                 };
-                self.send(&DaemonMessage::Observation(ObservationMessage {
+                let message = DaemonMessage::Observation(ObservationMessage {
                     episode: at.episode,
                     step: at.step,
                     phase: at.phase,
                     obs,
                     state: state.to_vec(),
                     proposed: crate::convert::to_env_action(proposed),
-                }));
-                if self.lockstep() {
-                    self.pump(true, |t| t.answered);
-                    self.step_keys = self.keys.tick(self.now());
-                }
+                });
+                self.tick(at, message);
+            }
+            SessionEvent::Late { at, tick, ticks } => {
+                let message = DaemonMessage::Late(LateMessage {
+                    episode: at.episode,
+                    step: at.step,
+                    tick,
+                    ticks,
+                });
+                self.tick(at, message);
+                self.ticks += 1;
             }
             SessionEvent::Executed {
                 at,
@@ -333,6 +365,7 @@ impl Teacher for RemoteTeacher {
                 truncated,
             } => {
                 self.global_step += 1;
+                self.ticks += 1;
                 self.send(&DaemonMessage::Executed(ExecutedMessage {
                     episode: at.episode,
                     step: at.step,

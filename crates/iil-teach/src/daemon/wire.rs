@@ -81,10 +81,7 @@ pub fn from_h(h: &[Option<f32>], space: &FeedbackSpace) -> Option<Feedback> {
         FeedbackSpace::Action { .. } if h.iter().all(|x| *x == Some(0.0)) => {
             Feedback::Action(ActionCorrection::Stop)
         }
-        FeedbackSpace::Action { .. } => Feedback::Action(ActionCorrection::Shift {
-            h: h.iter().map(|x| x.unwrap_or(0.0)).collect(),
-            zero_uncorrected: h.contains(&Some(0.0)),
-        }),
+        FeedbackSpace::Action { .. } => Feedback::Action(ActionCorrection::Shift { h: h.to_vec() }),
         FeedbackSpace::State { .. } => Feedback::State(h.to_vec()),
         FeedbackSpace::Intervention => return None,
     })
@@ -102,13 +99,7 @@ pub fn to_message(step: u64, feedback: &Feedback, dim: usize) -> TeacherMessage 
         Feedback::State(h) => h.clone(),
         Feedback::Action(ActionCorrection::Discrete { action }) => vec![Some(*action as f32)],
         Feedback::Action(ActionCorrection::Stop) => vec![Some(0.0); dim],
-        Feedback::Action(ActionCorrection::Shift {
-            h,
-            zero_uncorrected,
-        }) => h
-            .iter()
-            .map(|&x| (x != 0.0 || *zero_uncorrected).then_some(x))
-            .collect(),
+        Feedback::Action(ActionCorrection::Shift { h }) => h.clone(),
     };
     TeacherMessage::Feedback { step, h }
 }
@@ -130,14 +121,15 @@ pub fn from_keys(keys: Keys, space: &FeedbackSpace, env: &dyn Env, fine: f32) ->
             let correction = action_correction(map.action_correction(keys, fine)?);
             let action = match (correction, &env.spec().action_space) {
                 (ActionCorrection::Discrete { action }, _) => Action::Discrete(action),
-                (ActionCorrection::Shift { h, .. }, Space::Box { low, high }) => {
-                    Action::Continuous(
-                        h.iter()
-                            .zip(low.iter().zip(high))
-                            .map(|(&h, (&l, &u))| (h * if h > 0.0 { u } else { -l }).clamp(l, u))
-                            .collect(),
-                    )
-                }
+                (ActionCorrection::Shift { h }, Space::Box { low, high }) => Action::Continuous(
+                    h.iter()
+                        .zip(low.iter().zip(high))
+                        .map(|(h, (&l, &u))| {
+                            let h = h.unwrap_or(0.0);
+                            (h * if h > 0.0 { u } else { -l }).clamp(l, u)
+                        })
+                        .collect(),
+                ),
                 (_, space) => to_core_action(&space_zero(space)),
             };
             Some(Feedback::Intervention(action))
@@ -169,12 +161,13 @@ mod tests {
         };
         let cases = [
             ActionCorrection::Shift {
-                h: vec![1.0, 0.0],
-                zero_uncorrected: false,
+                h: vec![Some(1.0), None],
             },
             ActionCorrection::Shift {
-                h: vec![-0.25, 0.0],
-                zero_uncorrected: true,
+                h: vec![Some(-0.25), Some(0.0)],
+            },
+            ActionCorrection::Shift {
+                h: vec![Some(0.0), None],
             },
             ActionCorrection::Stop,
         ];

@@ -101,6 +101,9 @@ pub enum DaemonMessage {
     Observation(ObservationMessage),
     /// Every step, after it ran: the action the env was stepped with and its result.
     Executed(ExecutedMessage),
+    /// One of the `credit_delay` ticks after a training episode's last step: a late teacher
+    /// may still correct the episode's last steps.
+    Late(LateMessage),
     /// An episode finished.
     EpisodeEnd(EpisodeSummary),
     /// The evaluation after a training episode finished.
@@ -229,6 +232,20 @@ pub struct ExecutedMessage {
     pub terminated: bool,
     /// The step limit cut the episode.
     pub truncated: bool,
+}
+
+/// The `late` message: tick `tick` of `ticks` after a training episode ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LateMessage {
+    /// The training episode that ended.
+    pub episode: u64,
+    /// The step an answer must name: the episode's last step + `tick`.
+    pub step: u64,
+    /// Which late tick, from 1.
+    pub tick: u64,
+    /// The late ticks after each training episode (the run's `credit_delay`).
+    pub ticks: u64,
 }
 
 /// The `status` reply.

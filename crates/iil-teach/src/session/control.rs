@@ -67,6 +67,16 @@ pub enum SessionEvent<'a> {
         /// The step limit cut the episode.
         truncated: bool,
     },
+    /// One of the `credit_delay` ticks after a training episode's last step; comes before
+    /// the tick's [`Teacher::feedback_after_end`](crate::teacher::Teacher::feedback_after_end).
+    Late {
+        /// The tick as a step past the episode's end (its last step + `tick`).
+        at: StepIndex,
+        /// Which late tick, from 1.
+        tick: u64,
+        /// The late ticks after each training episode.
+        ticks: u64,
+    },
     /// The teacher asked to [`hold`](Requests::hold): the session waits and asks again.
     Held,
     /// An episode finished.

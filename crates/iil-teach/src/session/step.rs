@@ -33,6 +33,8 @@ impl<W: Write> Session<W> {
         let seed = self.next_seed.take();
         let first = self.env.reset(seed, None)?;
         self.credit.clear();
+        // A `reset` asked between episodes had no episode to end.
+        self.pending.end_episode = false;
         let (mut obs, mut next_obs) = (Vec::new(), Vec::new());
         observation_vector(&first, &mut obs);
         let mut image = self.log_camera(&first)?;
@@ -155,12 +157,13 @@ impl<W: Write> Session<W> {
             image_obs = matches!(step.obs, Observation::Image(_));
             image = self.log_camera(&step.obs)?;
             std::mem::swap(&mut obs, &mut next_obs);
-            if step.done() || std::mem::take(&mut self.pending.end_episode) || self.pending.stop {
+            let reset = std::mem::take(&mut self.pending.end_episode);
+            if step.done() || reset || self.pending.stop {
                 break;
             }
         }
         if phase == Phase::Train {
-            self.feedback_after_end(summary.length)?;
+            self.feedback_after_end(index, summary.length)?;
             last = self.agent.end_episode()?;
             self.updated(last)?;
         }
@@ -220,21 +223,33 @@ impl<W: Write> Session<W> {
         Ok(())
     }
 
-    /// The `credit_delay` ticks after a training episode of `length` steps ended: a late
-    /// teacher is still reacting to its last steps. Each answer is credited into the episode
-    /// (to step length − 1 + k − d at the k-th tick, with its window) and logged as a feedback
-    /// event for step length − 1 + k; nothing is executed.
-    fn feedback_after_end(&mut self, length: u64) -> Result<(), RunError> {
-        if length == 0 {
-            return Ok(());
-        }
-        for k in 1..=self.run.credit_delay as u64 {
-            let Some(feedback) = self.teacher.feedback_after_end(self.taught_steps)? else {
+    /// The `credit_delay` ticks after training episode `episode` of `length` steps ended: a
+    /// late teacher is still reacting to its last steps. Each tick is shown as the step
+    /// length − 1 + k past the end; its answer is credited into the episode (to step
+    /// length − 1 + k − d at the k-th tick, with its window) and logged as a feedback event
+    /// for that step; nothing is executed.
+    fn feedback_after_end(&mut self, episode: u64, length: u64) -> Result<(), RunError> {
+        let ticks = self.run.credit_delay as u64;
+        for tick in (1..=ticks).take_while(|_| length > 0) {
+            if self.pending.stop {
+                break;
+            }
+            self.tick()?;
+            let at = StepIndex {
+                phase: Phase::Train,
+                episode,
+                step: length - 1 + tick,
+            };
+            self.show(SessionEvent::Late { at, tick, ticks })?;
+            let answer = self
+                .teacher
+                .feedback_after_end(self.env.as_ref(), self.taught_steps)?;
+            let Some(feedback) = answer else {
                 continue;
             };
-            let credited = self.credit.credited_after(k).unwrap_or_default();
+            let credited = self.credit.credited_after(tick).unwrap_or_default();
             self.learn_credited(&credited, &feedback)?;
-            self.log_feedback(length - 1 + k, &feedback)?;
+            self.log_feedback(at.step, &feedback)?;
         }
         Ok(())
     }
@@ -281,7 +296,7 @@ impl<W: Write> Session<W> {
 fn action_h(correction: &ActionCorrection, dim: usize) -> Vec<Option<f32>> {
     match correction {
         ActionCorrection::Discrete { action } => vec![Some(*action as f32)],
-        ActionCorrection::Shift { h, .. } => h.iter().map(|&x| (x != 0.0).then_some(x)).collect(),
+        ActionCorrection::Shift { h } => h.clone(),
         ActionCorrection::Stop => vec![Some(0.0); dim],
     }
 }

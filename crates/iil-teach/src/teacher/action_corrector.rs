@@ -1,8 +1,9 @@
 //! The action corrector (D-COACH's scripted teacher).
 
 use iil_core::{Action, ActionCorrection, Feedback};
+use iil_envs::Env;
 
-use super::{Teacher, TeacherError, TeacherKind, TeacherView, difference, discrete_n};
+use super::{Teacher, TeacherError, TeacherKind, TeacherView, corrected, difference, discrete_n};
 use crate::person::{Person, Signal, View};
 
 /// h = sign(a_expert − a_agent) per dimension outside the dead zone; in a discrete space, the
@@ -40,7 +41,11 @@ impl Teacher for ActionCorrector {
         Ok(self.person.decide(view.t, shown).map(correction))
     }
 
-    fn feedback_after_end(&mut self, t: u64) -> Result<Option<Feedback>, TeacherError> {
+    fn feedback_after_end(
+        &mut self,
+        _env: &dyn Env,
+        t: u64,
+    ) -> Result<Option<Feedback>, TeacherError> {
         Ok(self.person.decide_after_end(t).map(correction))
     }
 }
@@ -49,9 +54,6 @@ impl Teacher for ActionCorrector {
 fn correction(signal: Signal) -> Feedback {
     Feedback::Action(match signal {
         Signal::Discrete(action) => ActionCorrection::Discrete { action },
-        Signal::Signs(h) => ActionCorrection::Shift {
-            h,
-            zero_uncorrected: false,
-        },
+        Signal::Signs(h) => ActionCorrection::Shift { h: corrected(&h) },
     })
 }

@@ -93,11 +93,16 @@ pub trait Teacher: Send {
     /// The feedback for the step shown in `view`, if any.
     fn feedback(&mut self, view: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError>;
 
-    /// The feedback at one of the ticks after the episode ended (global taught step `t`): a
-    /// teacher that reacts late is still correcting the episode's last steps. The loop asks
-    /// `credit_delay` times and credits each answer into the ended episode. Default: none.
-    fn feedback_after_end(&mut self, t: u64) -> Result<Option<Feedback>, TeacherError> {
-        let _ = t;
+    /// The feedback at one of the ticks after the episode ended (`env` as the episode left
+    /// it, global taught step `t`): a teacher that reacts late is still correcting the
+    /// episode's last steps. The loop asks `credit_delay` times and credits each answer into
+    /// the ended episode. Default: none.
+    fn feedback_after_end(
+        &mut self,
+        env: &dyn Env,
+        t: u64,
+    ) -> Result<Option<Feedback>, TeacherError> {
+        let _ = (env, t);
         Ok(None)
     }
 

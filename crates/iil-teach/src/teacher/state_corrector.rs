@@ -153,7 +153,11 @@ impl Teacher for StateCorrector {
         Ok(self.state_correction(signal))
     }
 
-    fn feedback_after_end(&mut self, t: u64) -> Result<Option<Feedback>, TeacherError> {
+    fn feedback_after_end(
+        &mut self,
+        _env: &dyn Env,
+        t: u64,
+    ) -> Result<Option<Feedback>, TeacherError> {
         let signal = self.person.decide_after_end(t);
         Ok(self.state_correction(signal))
     }

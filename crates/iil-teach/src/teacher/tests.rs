@@ -68,8 +68,7 @@ fn action_corrector_signs_outside_the_dead_zone() {
     assert_eq!(
         ask(&mut t, env.as_ref(), &proposed),
         Some(Feedback::Action(ActionCorrection::Shift {
-            h: vec![1.0, 0.0],
-            zero_uncorrected: false
+            h: vec![Some(1.0), None]
         }))
     );
     assert_eq!(ask(&mut t, env.as_ref(), &expert), None);

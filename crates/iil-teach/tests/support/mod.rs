@@ -7,10 +7,17 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use iil_teach::algorithm::AlgorithmName;
+use iil_teach::daemon::{self, DaemonError, ServeOptions, Transport};
 use iil_teach::log::{Item, ScanEnd, scan};
+use iil_teach::protocol::Clock;
 use iil_teach::protocol::{DaemonMessage, ObservationMessage};
-use iil_teach::records::Transition;
+use iil_teach::records::{FeedbackEvent, FeedbackSignal, Phase, Transition};
+use iil_teach::run_config::{ResolvedRun, RunConfig};
+use iil_teach::session::RunSummary;
 use iil_teach::teacher::TeacherKind;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::thread::JoinHandle;
 
 /// A two-episode run of `algorithm` taught by `teacher` in `env` (TIPS with a short
 /// pre-training), the config of the tests over every algorithm × teacher pair.
@@ -143,6 +150,66 @@ pub fn attachments(path: &Path) -> Vec<String> {
         if let Item::Attachment(a) = item {
             out.push(a.name.clone());
         }
+        Ok(())
+    })
+    .unwrap();
+    out
+}
+
+/// `toml` resolved with its log in `out`.
+pub fn resolve(toml: &str, out: &Path) -> ResolvedRun {
+    let mut config = RunConfig::from_toml(toml).unwrap();
+    config.out_dir = out.to_path_buf();
+    config.resolve().unwrap()
+}
+
+/// The daemon serving `run` on `socket` in a thread of its own.
+pub fn serve(
+    run: ResolvedRun,
+    socket: &Path,
+    clock: Clock,
+    resume: Option<PathBuf>,
+) -> JoinHandle<Result<RunSummary, DaemonError>> {
+    let options = ServeOptions {
+        transport: Transport::Socket(socket.to_path_buf()),
+        clock,
+        resume,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    std::thread::spawn(move || daemon::serve(run, &options, stop))
+}
+
+/// The steps named by a log's correction and intervention events, per training episode. An
+/// event logged at global step g is for transition g (its step), or, at a tick after an
+/// episode's end, for the episode of transition g − 1.
+pub fn feedback_steps(path: &Path) -> Vec<Vec<u64>> {
+    let (steps, _) = transitions(path);
+    let mut out: Vec<Vec<u64>> = Vec::new();
+    let file = std::fs::File::open(path).unwrap();
+    scan(BufReader::new(file), |item| {
+        let Item::Message(m) = item else {
+            return Ok(());
+        };
+        if m.channel.topic != "/iil/feedback" {
+            return Ok(());
+        }
+        let event: FeedbackEvent = serde_json::from_slice(&m.data).unwrap();
+        let step = match event.signal {
+            FeedbackSignal::Correction { step, .. } | FeedbackSignal::Intervention { step, .. } => {
+                step
+            }
+            FeedbackSignal::Key { .. } => return Ok(()),
+        };
+        let g = event.global_step as usize;
+        let at = match steps.get(g) {
+            Some(t) if t.phase == Phase::Train && t.step == step => t,
+            _ => &steps[g - 1],
+        };
+        let episode = at.episode as usize;
+        if out.len() <= episode {
+            out.resize(episode + 1, Vec::new());
+        }
+        out[episode].push(step);
         Ok(())
     })
     .unwrap();

@@ -97,6 +97,13 @@ impl App {
                 self.keyed = KeyedSteps::default();
             }
             DaemonMessage::Observation(o) => self.observe(o, now),
+            DaemonMessage::Late(l) => {
+                self.notice = Some(format!(
+                    "episode over: late keys still count ({}/{})",
+                    l.tick, l.ticks
+                ));
+                self.owe(l.step, now);
+            }
             DaemonMessage::Executed(e) => {
                 let current = self
                     .observation
@@ -131,15 +138,7 @@ impl App {
             self.keyed.with_keys += 1;
         }
         self.key_since_observation = !self.keyboard.held().is_empty();
-        if self.ready.clock == Clock::Lockstep {
-            // One answer every period: after the previous answer's time, not after arrival,
-            // so the daemon's own time per step does not slow the pace.
-            let due = self.last_due.map_or(now + self.lockstep_period, |last| {
-                (last + self.lockstep_period).max(now)
-            });
-            self.last_due = Some(due);
-            self.owed = Some(Owed { step: o.step, due });
-        }
+        self.owe(o.step, now);
         self.arrivals.push_back(now);
         while self
             .arrivals
@@ -149,6 +148,20 @@ impl App {
             self.arrivals.pop_front();
         }
         self.observation = Some(o);
+    }
+
+    /// Lockstep: the daemon waits for an answer for `step`, shown at `now`. One answer every
+    /// period: after the previous answer's time, not after arrival, so the daemon's own time
+    /// per step does not slow the pace.
+    fn owe(&mut self, step: u64, now: Duration) {
+        if self.ready.clock != Clock::Lockstep {
+            return;
+        }
+        let due = self.last_due.map_or(now + self.lockstep_period, |last| {
+            (last + self.lockstep_period).max(now)
+        });
+        self.last_due = Some(due);
+        self.owed = Some(Owed { step, due });
     }
 
     /// A terminal key arrived at `now`; returns the messages to send.
