@@ -75,7 +75,12 @@ fn lockstep_logs_through_the_daemon_equal_the_in_process_runs() {
                         support::pair_toml(env, algorithm, teacher)
                     );
                     let what = format!("{env}, {algorithm}, {teacher}, {credit:?}");
-                    let (a, b) = served_and_in_process(&resolve(&toml, &out), &out, &what);
+                    let (a, mut b) = served_and_in_process(&resolve(&toml, &out), &out, &what);
+                    // The served log also names its client, at its first message.
+                    let client = b.iter().position(|r| r.starts_with("metadata iil.client"));
+                    let client = b.remove(client.unwrap_or_else(|| panic!("{what}: no client")));
+                    let name = format!("iil-teach teacher ({teacher}, preset ");
+                    assert!(client.contains(&name), "{what}: {client}");
                     assert_eq!(a.len(), b.len(), "{what}");
                     let mut with_feedback = 0;
                     for (a, b) in a.iter().zip(&b) {

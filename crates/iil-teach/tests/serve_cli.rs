@@ -164,3 +164,108 @@ fn help_lists_every_option_of_serve_and_teacher() {
     let top = help("");
     assert!(top.contains("serve") && top.contains("teacher"), "{top}");
 }
+
+/// The log times of a log's transitions, in file order.
+fn transition_times(path: &Path) -> Vec<u64> {
+    let mut times = Vec::new();
+    let file = std::fs::File::open(path).unwrap();
+    iil_teach::log::scan(std::io::BufReader::new(file), |item| {
+        if let iil_teach::log::Item::Message(m) = item
+            && m.channel.topic == "/iil/transition"
+        {
+            times.push(m.log_time);
+        }
+        Ok(())
+    })
+    .unwrap();
+    times
+}
+
+/// The reply of the kind `pick` accepts, skipping other messages.
+fn reply<T>(c: &mut Client, pick: impl Fn(DaemonMessage) -> Option<T>) -> T {
+    loop {
+        match c.recv() {
+            Some(DaemonMessage::Error(e)) => panic!("error reply: {e}"),
+            Some(m) => {
+                if let Some(t) = pick(m) {
+                    return t;
+                }
+            }
+            None => panic!("the daemon closed the connection"),
+        }
+    }
+}
+
+fn status(c: &mut Client) -> iil_teach::protocol::StatusReply {
+    c.send(br#"{"type":"status"}"#);
+    reply(c, |m| match m {
+        DaemonMessage::Status(s) => Some(s),
+        _ => None,
+    })
+}
+
+#[test]
+fn an_acknowledged_checkpoint_survives_sigkill_and_resume_continues_its_counters() {
+    let out = dir("checkpoint-kill");
+    let socket = out.join("k.sock");
+    let mut child = serve(&["--episodes", "2", "--name", "ck"], &out, &socket);
+    let mut c = Client::connect(&socket);
+    let mut executed = 0;
+    // Steps 0-4 of the first training episode, corrected at steps 1 and 3.
+    loop {
+        let o = c.next_observation(&mut executed).unwrap();
+        if o.step == 5 {
+            break;
+        }
+        let answer = match o.step {
+            1 | 3 => format!(r#"{{"type":"feedback","step":{},"h":[1]}}"#, o.step),
+            _ => format!(r#"{{"type":"step","step":{}}}"#, o.step),
+        };
+        c.send(answer.as_bytes());
+    }
+    // Pause after step 5, then checkpoint: the reply comes once it is in the file.
+    c.send(br#"{"type":"pause"}"#);
+    c.send(br#"{"type":"step","step":5}"#);
+    let before = status(&mut c);
+    assert!(before.paused);
+    assert_eq!((before.global_step, before.feedback_count), (6, 2));
+    c.send(br#"{"type":"checkpoint"}"#);
+    let saved = reply(&mut c, |m| match m {
+        DaemonMessage::Checkpointed(k) => Some(k),
+        _ => None,
+    });
+    assert_eq!((saved.global_step, saved.feedback_count), (6, 2));
+    // SAFETY: kill sends a signal to the child we spawned.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGKILL) }, 0);
+    child.wait().unwrap();
+
+    let path = out.join("ck.mcap");
+    let checkpoint = iil_teach::daemon::read_checkpoint(&path).unwrap();
+    assert_eq!(
+        (
+            checkpoint.progress.global_steps,
+            checkpoint.progress.feedback_count
+        ),
+        (6, 2)
+    );
+    let last_before = *transition_times(&path).last().unwrap();
+
+    let resume = path.to_str().unwrap();
+    // The killed daemon's socket file is left behind: the resumed one listens elsewhere.
+    let socket = out.join("k2.sock");
+    let mut child = serve(
+        &["--episodes", "2", "--name", "ck", "--resume", resume],
+        &out,
+        &socket,
+    );
+    let mut c = Client::connect(&socket);
+    let o = c.next_observation(&mut executed).unwrap();
+    let after = status(&mut c);
+    assert_eq!((after.global_step, after.feedback_count), (6, 2));
+    c.send(format!(r#"{{"type":"step","step":{}}}"#, o.step).as_bytes());
+    c.step_to_the_end();
+    assert!(child.wait().unwrap().success());
+    let resumed = transition_times(&out.join("ck-resumed-6.mcap"));
+    // CartPole's control period is 20 ms: the resumed log goes on one step later.
+    assert_eq!(resumed[0], last_before + 20_000_000);
+}

@@ -62,7 +62,11 @@ pub fn teach(
     };
     let hello = TeacherMessage::Hello {
         protocol: PROTOCOL_VERSION,
-        client: Some(format!("iil-teach teacher ({})", run.teacher_kind)),
+        client: Some(format!(
+            "iil-teach teacher ({}, preset {})",
+            run.teacher_kind,
+            run.teacher.preset.name()
+        )),
     };
     send(&hello)?;
     let mut taught = Taught::default();
@@ -115,7 +119,9 @@ pub fn teach(
             }
             DaemonMessage::EpisodeEnd(_) => taught.episodes += 1,
             DaemonMessage::Error(e) => taught.errors.push(e),
-            DaemonMessage::Evaluation(_) | DaemonMessage::Status(_) => {}
+            DaemonMessage::Evaluation(_)
+            | DaemonMessage::Status(_)
+            | DaemonMessage::Checkpointed(_) => {}
         }
     }
     Ok(taught)

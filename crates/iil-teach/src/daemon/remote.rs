@@ -19,11 +19,12 @@ use super::wire;
 use crate::convert::to_core_action;
 use crate::keys::{KeyInput, KeyTracker};
 use crate::protocol::{
-    Clock, DaemonMessage, ErrorCode, ErrorReply, ExecutedMessage, Expect, FeedbackSpace,
-    LateMessage, ObsPayload, ObservationMessage, StatusReply, TeacherMessage, decode,
+    CheckpointedMessage, Clock, DaemonMessage, ErrorCode, ErrorReply, ExecutedMessage, Expect,
+    FeedbackSpace, LateMessage, ObsPayload, ObservationMessage, PROTOCOL_VERSION, StatusReply,
+    TeacherMessage, decode,
 };
 use crate::records::{FeedbackSignal, FeedbackSource, Phase};
-use crate::session::{Requests, SessionEvent, StepIndex};
+use crate::session::{ClientInfo, Requests, SessionEvent, StepIndex};
 use crate::teacher::{Teacher, TeacherError, TeacherKind, TeacherView};
 
 /// How often a wait looks at the stop flag (a signal).
@@ -69,6 +70,8 @@ pub struct RemoteTeacher {
     /// The connection is gone.
     gone: bool,
     asked: Requests,
+    /// The client's first message arrived (and was recorded as [`ClientInfo`]).
+    introduced: bool,
     global_step: u64,
     /// Ticks so far: executed steps and the late ticks after training episodes (lockstep:
     /// the teacher's time axis).
@@ -93,6 +96,7 @@ impl RemoteTeacher {
             paused: false,
             gone: false,
             asked: Requests::default(),
+            introduced: false,
             global_step: 0,
             ticks: 0,
             feedback_count: 0,
@@ -184,6 +188,16 @@ impl RemoteTeacher {
     }
 
     fn apply(&mut self, line: u64, arrived: Instant, message: TeacherMessage) {
+        if !self.introduced {
+            self.introduced = true;
+            let (client, protocol) = match &message {
+                TeacherMessage::Hello { protocol, client } => {
+                    (client.clone().unwrap_or_default(), *protocol)
+                }
+                _ => (String::new(), PROTOCOL_VERSION),
+            };
+            self.asked.client = Some(ClientInfo { client, protocol });
+        }
         let taught = self.current.is_some_and(|c| c.phase == Phase::Train);
         match message {
             TeacherMessage::Hello { .. } => {}
@@ -384,6 +398,17 @@ impl Teacher for RemoteTeacher {
                     !t.paused || t.asked.stop || t.asked.checkpoint || t.asked.end_episode
                 });
                 self.asked.hold = self.paused && !self.asked.stop;
+            }
+            SessionEvent::Checkpointed(progress) => {
+                self.send(&DaemonMessage::Checkpointed(CheckpointedMessage {
+                    global_step: progress.global_steps,
+                    feedback_count: progress.feedback_count,
+                }));
+            }
+            SessionEvent::Resumed(progress) => {
+                self.global_step = progress.global_steps;
+                self.ticks = progress.global_steps;
+                self.feedback_count = progress.feedback_count;
             }
             SessionEvent::EpisodeEnd(summary) => {
                 self.send(&DaemonMessage::EpisodeEnd(summary.clone()));

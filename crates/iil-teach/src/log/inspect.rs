@@ -17,7 +17,7 @@ use super::delay::{DelayEstimate, TaughtEpisodes};
 use super::final_agent::{final_agent, policy_action};
 use super::{CONFIG_METADATA, Item, LogError, Topic, scan};
 use crate::records::{EpisodeSummary, EvaluationSummary, FeedbackEvent, Phase, Transition};
-use crate::session::AGENT_ATTACHMENT;
+use crate::session::{AGENT_ATTACHMENT, CLIENT_METADATA};
 
 /// Figures of one run in a log.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -76,6 +76,9 @@ pub struct Inspection {
     pub runs: BTreeMap<String, RunStats>,
     /// Metadata record names, in file order.
     pub metadata: Vec<String>,
+    /// The clients that taught through the daemon (`iil.client`: name, protocol version), in
+    /// file order; none for a run taught in-process by its config's teacher.
+    pub clients: Vec<(String, String)>,
     /// Attachment names and sizes in bytes, in file order.
     pub attachments: Vec<(String, usize)>,
     /// Messages on our channels that do not parse as their record type.
@@ -110,6 +113,9 @@ pub fn inspect_reader(input: impl Read) -> Result<Inspection, LogError> {
                     if let Some(config) = m.metadata.get("config") {
                         seen.configs.insert(run.clone(), config.clone());
                     }
+                }
+                if m.name == CLIENT_METADATA {
+                    out.clients.push(client_of(&m.metadata));
                 }
                 out.metadata.push(m.name);
             }
@@ -278,6 +284,15 @@ fn per_phase(counts: &BTreeMap<Phase, u64>) -> String {
     parts.join(", ")
 }
 
+/// (name, protocol version) of an `iil.client` record; a client that gave no name is "unnamed".
+fn client_of(fields: &BTreeMap<String, String>) -> (String, String) {
+    let field = |key: &str, absent: &str| {
+        let value = fields.get(key).filter(|v| !v.is_empty());
+        value.map_or(absent.to_string(), Clone::clone)
+    };
+    (field("client", "unnamed"), field("protocol", "?"))
+}
+
 fn opt(x: Option<f64>) -> String {
     x.map_or("-".into(), |x| format!("{x:.2}"))
 }
@@ -297,6 +312,20 @@ impl fmt::Display for Inspection {
             writeln!(f, "  {topic:<18} {n:>9} messages")?;
         }
         writeln!(f, "metadata:     {}", self.metadata.join(", "))?;
+        let clients: Vec<String> = self
+            .clients
+            .iter()
+            .map(|(name, protocol)| format!("{name} over the daemon (protocol {protocol})"))
+            .collect();
+        writeln!(
+            f,
+            "taught by:    {}",
+            if clients.is_empty() {
+                "the config's teacher, in-process".into()
+            } else {
+                clients.join(", ")
+            }
+        )?;
         let attachments: Vec<String> = self
             .attachments
             .iter()

@@ -58,6 +58,14 @@ pub enum Preset {
 }
 
 impl Preset {
+    /// The config / CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Oracle => "oracle",
+            Preset::Person => "person",
+        }
+    }
+
     /// The preset's person model.
     pub fn model(self) -> PersonModel {
         match self {

@@ -108,6 +108,8 @@ pub enum DaemonMessage {
     EpisodeEnd(EpisodeSummary),
     /// The evaluation after a training episode finished.
     Evaluation(EvaluationSummary),
+    /// The checkpoint asked for is in the log file (its chunk closed and flushed).
+    Checkpointed(CheckpointedMessage),
     /// A line that could not be used.
     Error(ErrorReply),
     /// The answer to `status`.
@@ -246,6 +248,16 @@ pub struct LateMessage {
     pub tick: u64,
     /// The late ticks after each training episode (the run's `credit_delay`).
     pub ticks: u64,
+}
+
+/// The `checkpointed` reply: the counters `serve --resume` continues from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckpointedMessage {
+    /// Steps over all phases at the checkpoint.
+    pub global_step: u64,
+    /// Steps with feedback at the checkpoint.
+    pub feedback_count: u64,
 }
 
 /// The `status` reply.

@@ -77,6 +77,11 @@ pub enum SessionEvent<'a> {
         /// The late ticks after each training episode.
         ticks: u64,
     },
+    /// A checkpoint the teacher asked for is in the log, on disk as far as the log's output
+    /// goes (its chunk closed and flushed).
+    Checkpointed(&'a Progress),
+    /// The session continues from a checkpoint (`serve --resume`): its counters go on.
+    Resumed(&'a Progress),
     /// The teacher asked to [`hold`](Requests::hold): the session waits and asks again.
     Held,
     /// An episode finished.
@@ -96,9 +101,35 @@ pub struct Requests {
     pub stop: bool,
     /// Do not go on yet (paused): the session shows [`SessionEvent::Held`] and asks again.
     pub hold: bool,
+    /// The client that introduced itself (`hello`), for the log's [`CLIENT_METADATA`].
+    pub client: Option<ClientInfo>,
     /// Raw feedback events received, with their arrival (ns since the session started) and
     /// sender, for `/iil/feedback`.
     pub received: Vec<(u64, FeedbackSource, FeedbackSignal)>,
+}
+
+/// The metadata record naming the client that teaches the session (the daemon takes one
+/// connection per session), written at its first message.
+pub const CLIENT_METADATA: &str = "iil.client";
+
+/// Who teaches through a connection: what its `hello` said.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClientInfo {
+    /// The client's name (`hello.client`; empty when it gave none).
+    pub client: String,
+    /// The protocol version it speaks.
+    pub protocol: u32,
+}
+
+impl ClientInfo {
+    /// The [`CLIENT_METADATA`] record's fields, with the log time it was introduced at.
+    fn metadata(&self, log_time_ns: u64) -> std::collections::BTreeMap<String, String> {
+        std::collections::BTreeMap::from([
+            ("client".to_string(), self.client.clone()),
+            ("protocol".to_string(), self.protocol.to_string()),
+            ("log_time_ns".to_string(), log_time_ns.to_string()),
+        ])
+    }
 }
 
 /// The session's counters at a checkpoint: what [`Session::resume`] restores.
@@ -113,6 +144,10 @@ pub struct Progress {
     pub global_steps: u64,
     /// Steps of taught episodes (the person model's t).
     pub taught_steps: u64,
+    /// Taught steps and ticks after an episode's end that had feedback (absent in logs
+    /// before it was kept: 0).
+    #[serde(default)]
+    pub feedback_count: u64,
     /// Pre-training transitions given to the agent.
     pub pretrain_steps: usize,
     /// The log time of the checkpoint, ns.
@@ -158,6 +193,7 @@ impl<W: Write> Session<W> {
             episodes: self.episodes,
             global_steps: self.global_steps,
             taught_steps: self.taught_steps,
+            feedback_count: self.feedback_count,
             pretrain_steps: self.pretrain_steps,
             log_time_ns: self.now_ns,
             training: self.summary.training.clone(),
@@ -167,16 +203,19 @@ impl<W: Write> Session<W> {
         }
     }
 
-    /// Attaches a checkpoint: the agent's state and the session's counters.
-    pub fn checkpoint(&mut self) -> Result<(), RunError> {
+    /// Attaches a checkpoint, the agent's state and the session's counters, and flushes the
+    /// log's output (the checkpoint survives the process being killed); returns the counters.
+    pub fn checkpoint(&mut self) -> Result<Progress, RunError> {
         let state = self.agent.save()?;
         self.log
             .attach(self.now_ns, CHECKPOINT_ATTACHMENT, &state)?;
-        let progress = serde_json::to_vec(&self.progress())
+        let progress = self.progress();
+        let json = serde_json::to_vec(&progress)
             .map_err(|e| crate::run_config::ConfigError::new("(checkpoint)", e.to_string()))?;
         self.log
-            .attach_json(self.now_ns, PROGRESS_ATTACHMENT, &progress)?;
-        Ok(())
+            .attach_json(self.now_ns, PROGRESS_ATTACHMENT, &json)?;
+        self.log.close_chunk()?;
+        Ok(progress)
     }
 
     /// Continues from a checkpoint: loads the agent's state and restores the counters. The
@@ -188,6 +227,7 @@ impl<W: Write> Session<W> {
         self.episodes = progress.episodes;
         self.global_steps = progress.global_steps;
         self.taught_steps = progress.taught_steps;
+        self.feedback_count = progress.feedback_count;
         self.pretrain_steps = progress.pretrain_steps;
         self.now_ns = progress.log_time_ns;
         self.next_seed = Some(self.run.seed.wrapping_add(progress.global_steps));
@@ -195,7 +235,7 @@ impl<W: Write> Session<W> {
         self.summary.solved_at = progress.solved_at;
         self.summary.solved_after_steps = progress.solved_after_steps;
         self.summary.test_returns.clone_from(&progress.test_returns);
-        Ok(())
+        self.show(SessionEvent::Resumed(progress))
     }
 
     /// Tells the teacher `event` and acts on what it asks, holding while it says so.
@@ -228,8 +268,14 @@ impl<W: Write> Session<W> {
             };
             self.log.feedback(self.now_ns, &event)?;
         }
+        if let Some(client) = asked.client {
+            self.log
+                .metadata(CLIENT_METADATA, client.metadata(self.now_ns))?;
+        }
         if asked.checkpoint {
-            self.checkpoint()?;
+            let progress = self.checkpoint()?;
+            let reply = self.teacher.shown(SessionEvent::Checkpointed(&progress))?;
+            self.act_on(reply)?;
         }
         self.pending.end_episode |= asked.end_episode;
         self.pending.stop |= asked.stop;

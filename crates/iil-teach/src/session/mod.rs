@@ -42,7 +42,8 @@ use std::path::Path;
 
 pub use clock::{TickStats, Ticker, realtime_priority};
 pub use control::{
-    CHECKPOINT_ATTACHMENT, PROGRESS_ATTACHMENT, Progress, Requests, SessionEvent, StepIndex,
+    CHECKPOINT_ATTACHMENT, CLIENT_METADATA, ClientInfo, PROGRESS_ATTACHMENT, Progress, Requests,
+    SessionEvent, StepIndex,
 };
 pub use credit::CreditKernel;
 pub use error::RunError;
@@ -79,6 +80,8 @@ pub struct Session<W: Write> {
     global_steps: u64,
     /// Steps of taught episodes so far (the person model's t).
     taught_steps: u64,
+    /// Taught steps and ticks after an episode's end that had feedback.
+    feedback_count: u64,
     /// The seed of the env's next reset (the run's seed at first, then none: the stream goes on).
     next_seed: Option<u64>,
     /// Pre-training transitions given to the agent.
@@ -134,6 +137,7 @@ impl<W: Write> Session<W> {
             episodes: [0; Phase::ALL.len()],
             global_steps: 0,
             taught_steps: 0,
+            feedback_count: 0,
             pretrain_steps: 0,
             pending: control::Pending::default(),
             ticker: None,

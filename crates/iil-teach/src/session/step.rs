@@ -112,6 +112,7 @@ impl<W: Write> Session<W> {
             }
             if let Some(f) = &feedback {
                 summary.feedback_count += 1;
+                self.feedback_count += 1;
                 self.log_feedback(step_index, f)?;
             }
             let record = Transition {
@@ -140,6 +141,12 @@ impl<W: Write> Session<W> {
                     .collect::<BTreeMap<_, _>>(),
             };
             self.log.transition(self.now_ns, &record)?;
+            // The step is done before the teacher hears of it: a checkpoint it asks for
+            // counts the step and continues at the next one's time.
+            if self.ticker.is_none() {
+                self.now_ns += self.dt_ns;
+            }
+            self.global_steps += 1;
             self.show(SessionEvent::Executed {
                 at,
                 action: &executed,
@@ -147,10 +154,6 @@ impl<W: Write> Session<W> {
                 terminated: step.terminated,
                 truncated: step.truncated,
             })?;
-            if self.ticker.is_none() {
-                self.now_ns += self.dt_ns;
-            }
-            self.global_steps += 1;
             summary.episode_return += step.reward;
             summary.length += 1;
             (summary.terminated, summary.truncated) = (step.terminated, step.truncated);
@@ -247,6 +250,7 @@ impl<W: Write> Session<W> {
             let Some(feedback) = answer else {
                 continue;
             };
+            self.feedback_count += 1;
             let credited = self.credit.credited_after(tick).unwrap_or_default();
             self.learn_credited(&credited, &feedback)?;
             self.log_feedback(at.step, &feedback)?;

@@ -120,6 +120,9 @@ impl App {
                 self.paused = s.paused;
                 self.status = Some(s);
             }
+            DaemonMessage::Checkpointed(c) => {
+                self.notice = Some(format!("checkpoint saved at step {}", c.global_step))
+            }
             DaemonMessage::Error(e) => self.notice = Some(format!("daemon: {e}")),
         }
     }
