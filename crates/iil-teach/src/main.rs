@@ -63,6 +63,12 @@ enum Command {
     ///
     /// Reads the file front to back, so it also works on a log whose writer died (no
     /// footer): it then reports everything up to the last complete chunk and why it stopped.
+    /// A damaged chunk or record is skipped and named (`damaged:`), everything intact before
+    /// and after it counted.
+    ///
+    /// Exit status: 0 the file is complete and intact; 3 damaged records were skipped; 4 the
+    /// file ends early (cut, as by a writer that died), nothing skipped; 1 an error (not an
+    /// MCAP file, unreadable); 2 a usage error.
     Inspect {
         /// The log to read.
         file: PathBuf,
@@ -72,10 +78,12 @@ enum Command {
     },
     /// Rebuild a log whose writer died into a clean, finished MCAP file.
     ///
-    /// Every complete chunk, metadata record and attachment of IN is copied to OUT, in order,
-    /// with the chunk boundaries of IN; reading stops at the first cut or damaged record (at
-    /// most the last second of a run, since the writer closes a chunk at least once a second).
-    /// OUT gets a summary section and footer, so any MCAP reader opens it.
+    /// Every intact chunk, metadata record and attachment of IN is copied to OUT, in order,
+    /// with the chunk boundaries of IN. A damaged chunk or record is skipped and named on
+    /// stderr (its byte range and why), and copying goes on at the next intact record; a cut
+    /// record ends it (at most the last second of a run, since the writer closes a chunk at
+    /// least once a second). OUT gets a summary section and footer, so any MCAP reader opens
+    /// it.
     Recover {
         /// The damaged log.
         #[arg(value_name = "IN")]
@@ -89,7 +97,12 @@ enum Command {
     },
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+/// `inspect`'s exit status for a file with damaged records (skipped).
+const EXIT_DAMAGED: u8 = 3;
+/// `inspect`'s exit status for a file that ends early (cut), with nothing damaged before.
+const EXIT_INCOMPLETE: u8 = 4;
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     let mut stdout = io::stdout();
     match cli.command {
         Command::Run(args) => {
@@ -112,6 +125,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             } else {
                 write!(stdout, "{inspection}")?;
             }
+            stdout.flush()?;
+            return Ok(inspect_status(&inspection));
         }
         Command::Recover {
             input,
@@ -124,15 +139,25 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let r = log::recover(&input, &output).with_context(|| {
                 format!("recovering {} into {}", input.display(), output.display())
             })?;
+            for damage in &r.end.damaged {
+                eprintln!("iil-teach: skipped damaged {damage}");
+            }
             writeln!(
                 stdout,
-                "recovered {} messages, {} metadata records, {} attachments from {} complete chunks into {}",
+                "recovered {} messages, {} metadata records, {} attachments from {} intact chunks into {}",
                 r.messages,
                 r.metadata,
                 r.attachments,
                 r.end.chunks,
                 output.display()
             )?;
+            if !r.end.damaged.is_empty() {
+                writeln!(
+                    stdout,
+                    "skipped {} damaged records (named on stderr)",
+                    r.end.damaged.len()
+                )?;
+            }
             match (&r.end.stopped, r.end.complete) {
                 (_, true) => writeln!(stdout, "the input was complete")?,
                 (Some(reason), false) => writeln!(stdout, "the input stopped early: {reason}")?,
@@ -141,12 +166,23 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
     }
     stdout.flush()?;
-    Ok(())
+    Ok(ExitCode::SUCCESS)
+}
+
+/// 0 for a complete, intact file, else [`EXIT_DAMAGED`] or [`EXIT_INCOMPLETE`].
+fn inspect_status(inspection: &log::Inspection) -> ExitCode {
+    if !inspection.damaged.is_empty() {
+        ExitCode::from(EXIT_DAMAGED)
+    } else if !inspection.complete {
+        ExitCode::from(EXIT_INCOMPLETE)
+    } else {
+        ExitCode::SUCCESS
+    }
 }
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("iil-teach: {e:#}");

@@ -1,4 +1,5 @@
-//! The `iil-teach` binary: `inspect` and `recover`, their errors, `--help`, broken pipes.
+//! The `iil-teach` binary: `inspect` and `recover`, their exit statuses and errors, `--help`,
+//! broken pipes.
 
 mod common;
 
@@ -37,6 +38,18 @@ fn logs(name: &str) -> (PathBuf, PathBuf, PathBuf) {
     (dir, complete, cut)
 }
 
+/// A copy of `complete` with a byte flipped inside chunk 2's compressed records.
+fn damaged_copy(dir: &Path, complete: &Path) -> PathBuf {
+    let mut bytes = std::fs::read(complete).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let chunk = &summary.chunk_indexes[2];
+    let at = chunk.chunk_start_offset + chunk.chunk_length - chunk.compressed_size / 2;
+    bytes[at as usize] ^= 0x55;
+    let damaged = dir.join("damaged.mcap");
+    std::fs::write(&damaged, bytes).unwrap();
+    damaged
+}
+
 fn path(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -57,7 +70,7 @@ fn inspect_prints_the_summary_of_finished_and_cut_logs() {
     );
 
     let out = run(&["inspect", "--json", path(&cut)]);
-    assert!(out.status.success());
+    assert_eq!(out.status.code(), Some(4), "{}", text(&out.stderr));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["complete"], false);
     let steps = json["channels"]["/iil/transition"].as_u64().unwrap();
@@ -99,6 +112,35 @@ fn recover_writes_a_finished_file_and_refuses_to_overwrite() {
 }
 
 #[test]
+fn inspect_exits_3_for_a_damaged_log_and_recover_names_the_damage() {
+    let (dir, complete, _) = logs("damaged");
+    let damaged = damaged_copy(&dir, &complete);
+    let out = run(&["inspect", path(&damaged)]);
+    assert_eq!(out.status.code(), Some(3), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("file:         complete")
+            && stdout.contains("damaged:      chunk 2 at bytes"),
+        "{stdout}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&run(&["inspect", "--json", path(&damaged)]).stdout).unwrap();
+    assert_eq!(json["damaged"][0]["record"], "chunk 2");
+
+    let recovered = dir.join("recovered.mcap");
+    let out = run(&["recover", "--force", path(&damaged), path(&recovered)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.starts_with("iil-teach: skipped damaged chunk 2 at bytes"),
+        "{stderr}"
+    );
+    assert!(text(&out.stdout).contains("skipped 1 damaged records"));
+    let out = run(&["inspect", path(&recovered)]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stdout));
+}
+
+#[test]
 fn errors_name_the_file_and_exit_non_zero() {
     let out = run(&["inspect", "/nonexistent/run.mcap"]);
     assert_eq!(out.status.code(), Some(1));
@@ -130,12 +172,18 @@ fn help_describes_every_subcommand_and_argument() {
         "{help}"
     );
     let inspect = text(&run(&["inspect", "--help"]).stdout);
-    assert!(
-        inspect.contains("no footer") && inspect.contains("--json") && inspect.contains("<FILE>"),
-        "{inspect}"
-    );
+    for word in [
+        "no footer",
+        "--json",
+        "<FILE>",
+        "Exit status",
+        "3 damaged",
+        "4 the file",
+    ] {
+        assert!(inspect.contains(word), "{word} missing from:\n{inspect}");
+    }
     let recover = text(&run(&["recover", "--help"]).stdout);
-    for word in ["<IN>", "<OUT>", "--force", "complete chunk"] {
+    for word in ["<IN>", "<OUT>", "--force", "intact chunk", "damaged chunk"] {
         assert!(recover.contains(word), "{word} missing from:\n{recover}");
     }
 }

@@ -5,6 +5,7 @@ mod common;
 
 use std::{io::Cursor, path::Path, time::Duration};
 
+use common::messages;
 use iil_envs::Image;
 use iil_teach::{
     log::{
@@ -13,7 +14,6 @@ use iil_teach::{
     },
     records::{Phase, Transition},
 };
-use mcap::MessageStream;
 
 const EPISODES: u64 = 3;
 const STEPS: u64 = 120;
@@ -22,17 +22,6 @@ fn written(seed: u64, policy: ChunkPolicy) -> (Vec<u8>, Vec<Transition>) {
     let mut log = RunLog::new(Vec::new(), Path::new("test.mcap"), &common::info(), policy).unwrap();
     let transitions = common::write_run(&mut log, seed, EPISODES, STEPS, |_, _| {}).unwrap();
     (log.finish().unwrap(), transitions)
-}
-
-/// (topic, log_time, data) of every message, read strictly (footer, summary, CRCs).
-fn messages(bytes: &[u8]) -> Vec<(String, u64, Vec<u8>)> {
-    MessageStream::new(bytes)
-        .unwrap()
-        .map(|m| {
-            let m = m.unwrap();
-            (m.channel.topic.clone(), m.log_time, m.data.into_owned())
-        })
-        .collect()
 }
 
 #[test]
@@ -242,27 +231,6 @@ fn recover_and_inspect_a_file_cut_at_any_offset() {
     let (recovery, _) = recover_to(Cursor::new(&bytes), Vec::new()).unwrap();
     assert!(recovery.end.complete);
     assert_eq!((recovery.metadata, recovery.attachments), (1, 1));
-}
-
-#[test]
-fn a_damaged_chunk_ends_recovery_before_it() {
-    let (mut bytes, _) = written(10, ChunkPolicy::default());
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    // Chunk 0 holds the schemas and channels; damage the third chunk.
-    let damaged = &summary.chunk_indexes[2];
-    let first_count: usize = summary.chunk_indexes[..2]
-        .iter()
-        .map(|c| summary.stream_chunk(&bytes, c).unwrap().count())
-        .sum();
-    assert!(first_count > 0);
-    // Flip a byte in the middle of its compressed data.
-    let at =
-        (damaged.chunk_start_offset + damaged.chunk_length - damaged.compressed_size / 2) as usize;
-    bytes[at] ^= 0x55;
-    let (recovery, out) = recover_to(Cursor::new(&bytes), Vec::new()).unwrap();
-    assert_eq!(recovery.messages as usize, first_count);
-    assert!(recovery.end.stopped.unwrap().contains("chunk"));
-    assert_eq!(messages(&out).len(), first_count);
 }
 
 #[test]

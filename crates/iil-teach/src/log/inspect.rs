@@ -1,6 +1,6 @@
 //! A summary of a log: runs, episodes, evaluations, feedback, per-channel message counts, and
 //! the teacher's estimated reaction delay ([`super::delay`]). Works on a file without footer
-//! too (it reads linearly, see [`scan`]).
+//! or with damaged chunks too (it reads linearly, see [`scan`]; the damage is listed).
 
 use std::{
     collections::BTreeMap,
@@ -15,7 +15,7 @@ use serde::de::DeserializeOwned;
 
 use super::delay::{DelayEstimate, TaughtEpisodes};
 use super::final_agent::{final_agent, policy_action};
-use super::{CONFIG_METADATA, Item, LogError, Topic, scan};
+use super::{CONFIG_METADATA, Damage, Item, LogError, Topic, scan};
 use crate::records::{EpisodeSummary, EvaluationSummary, FeedbackEvent, Phase, Transition};
 use crate::session::AGENT_ATTACHMENT;
 
@@ -66,10 +66,12 @@ pub struct TargetOutcome {
 pub struct Inspection {
     /// The data section ended properly (the writer finished the file).
     pub complete: bool,
-    /// Why reading stopped early (a cut or damaged file), if it did.
+    /// Why reading stopped early (a cut file), if it did.
     pub stopped: Option<String>,
-    /// Complete chunks read.
+    /// Intact chunks read.
     pub chunks: u64,
+    /// The damaged records skipped (the file's other records are all counted).
+    pub damaged: Vec<Damage>,
     /// Messages per channel topic.
     pub channels: BTreeMap<String, u64>,
     /// Figures per run name.
@@ -130,6 +132,7 @@ pub fn inspect_reader(input: impl Read) -> Result<Inspection, LogError> {
     out.complete = end.complete;
     out.stopped = end.stopped;
     out.chunks = end.chunks;
+    out.damaged = end.damaged;
     Ok(out)
 }
 
@@ -292,6 +295,9 @@ impl fmt::Display for Inspection {
             (None, false) => "incomplete".to_string(),
         };
         writeln!(f, "file:         {state}, {} chunks", self.chunks)?;
+        for damage in &self.damaged {
+            writeln!(f, "damaged:      {damage}")?;
+        }
         writeln!(f, "channels:")?;
         for (topic, n) in &self.channels {
             writeln!(f, "  {topic:<18} {n:>9} messages")?;

@@ -4,7 +4,8 @@
 //! - [`RunLog`] writes: `/iil/transition`, `/iil/feedback`, `/iil/episode`, `/iil/evaluation`,
 //!   `/iil/camera`, the `iil.config` metadata record and safetensors attachments, in zstd
 //!   chunks closed by a [`ChunkPolicy`].
-//! - [`scan`] reads any log linearly, a finished one or one whose writer died.
+//! - [`scan`] reads any log linearly, a finished one, one whose writer died or one with damaged
+//!   chunks (skipped and named).
 //! - [`recover`] rebuilds a clean file from what [`scan`] can read; [`inspect`] summarises it,
 //!   with the teacher's reaction delay estimated by [`delay`].
 //!
@@ -42,7 +43,7 @@ pub use final_agent::{final_agent, policy_action};
 pub use image::{RawImage, Time, base64};
 pub use inspect::{Inspection, RunStats, TargetOutcome, inspect, inspect_reader};
 pub use recover::{Recovery, recover, recover_to};
-pub use scan::{Item, MAX_RECORD_BYTES, ScanEnd, scan};
+pub use scan::{Damage, Item, MAX_RECORD_BYTES, ScanEnd, scan};
 pub use topic::Topic;
 pub use writer::{
     CONFIG_METADATA, JSON_MEDIA_TYPE, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write_options,

@@ -1,4 +1,5 @@
-//! Rebuilding a log whose writer died: every complete chunk and record, into a clean file.
+//! Rebuilding a log whose writer died or that is damaged: every intact chunk and record, into a
+//! clean file.
 
 use std::{
     fs::File,
@@ -20,13 +21,15 @@ pub struct Recovery {
     pub metadata: u64,
     /// Attachments copied.
     pub attachments: u64,
-    /// How reading the input ended (complete chunks read, where it stopped).
+    /// How reading the input ended (intact chunks read, the damaged records skipped, where it
+    /// stopped).
     #[serde(skip)]
     pub end: ScanEnd,
 }
 
-/// Reads `input` up to its last complete record and writes everything to `output`, a new,
-/// finished MCAP file (with summary and footer). Refuses to write over `input`.
+/// Reads every intact record of `input` (skipping damaged ones, up to its last complete
+/// record) and writes them to `output`, a new, finished MCAP file (with summary and footer).
+/// Refuses to write over `input`.
 pub fn recover(input: &Path, output: &Path) -> Result<Recovery, LogError> {
     if let (Ok(a), Ok(b)) = (input.canonicalize(), output.canonicalize())
         && a == b
@@ -47,11 +50,7 @@ pub fn recover_to<R: Read, W: Write>(input: R, output: W) -> Result<(Recovery, W
         messages: 0,
         metadata: 0,
         attachments: 0,
-        end: ScanEnd {
-            complete: false,
-            stopped: None,
-            chunks: 0,
-        },
+        end: ScanEnd::default(),
     };
     let end = scan(input, |item| {
         match item {

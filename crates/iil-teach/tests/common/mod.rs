@@ -17,6 +17,23 @@ use iil_teach::{
 /// Simulated nanoseconds per step (CartPole's 0.02 s).
 pub const DT_NS: u64 = 20_000_000;
 
+/// (topic, log time, data) of a message.
+pub type Msg = (String, u64, Vec<u8>);
+
+/// The (topic, log time, data) of `m`.
+pub fn msg(m: mcap::Message<'_>) -> Msg {
+    (m.channel.topic.clone(), m.log_time, m.data.into_owned())
+}
+
+/// (topic, log_time, data) of every message of a finished file, read strictly (footer,
+/// summary, CRCs).
+pub fn messages(bytes: &[u8]) -> Vec<Msg> {
+    mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(|m| msg(m.unwrap()))
+        .collect()
+}
+
 /// The run's name.
 pub const RUN: &str = "cartpole-dcoach-s0";
 
