@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 import iil.log
-from binaries import ROOT, iil_teach, release_binary
+from binaries import ROOT, iil_teach, inspect, release_binary
 
 BUDGET = ["--episodes", "3", "--test-episodes", "12"]
 
@@ -24,10 +24,6 @@ def finished(tmp_path_factory):
     iil_teach("run", *BUDGET, "--seed", "3", "--out", str(d))
     (path,) = d.glob("*.mcap")
     return path
-
-
-def inspect(path):
-    return json.loads(iil_teach("inspect", "--json", str(path)))
 
 
 def read_quietly(path, **kwargs):
@@ -193,24 +189,35 @@ def test_a_file_cut_at_or_inside_a_chunk_reads_up_to_the_last_whole_chunk(finish
             cut.weights()
 
 
-def test_a_damaged_chunk_ends_the_read(finished, tmp_path):
+def test_a_damaged_chunk_is_skipped_and_everything_around_it_read(finished, tmp_path):
+    from mcap.reader import make_reader
+
     data = bytearray(finished.read_bytes())
     ends = chunk_ends(finished)
     data[ends[2] - 20] ^= 0xFF  # inside chunk 2's compressed records
     damaged = tmp_path / "damaged.mcap"
-    damaged.write_bytes(bytes(data[: ends[-1]]))
-    log = read_quietly(damaged)
-    at2 = tmp_path / "at2.mcap"
-    at2.write_bytes(bytes(data[: ends[1]]))
-    pd.testing.assert_frame_equal(log.transitions, read_quietly(at2).transitions)
-    pd.testing.assert_frame_equal(log.transitions,
-                                  read_quietly(damaged, linear=True).transitions)
-    # Damaged, but with its footer: the same records, and the reason says so.
-    footed = tmp_path / "footed.mcap"
-    footed.write_bytes(bytes(data))
-    kept = read_quietly(footed)
-    assert kept.stopped.startswith("damaged before its footer")
-    pd.testing.assert_frame_equal(kept.transitions, log.transitions)
+    damaged.write_bytes(bytes(data))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        log = iil.log.read(damaged)
+    assert [w.category for w in caught] == [iil.log.DamagedLogWarning], caught
+    assert log.complete and len(log.damaged) == 1, log.damaged
+    assert log.damaged[0].startswith("chunk 2 at bytes "), log.damaged
+    # Lost: exactly chunk 2's steps (log times rise through the file); the final agent
+    # attachment is read.
+    full = read_quietly(finished)
+    with open(finished, "rb") as f:
+        chunk = make_reader(f).get_summary().chunk_indexes[2]
+    t = full.transitions
+    outside = (t.log_time < chunk.message_start_time) | (t.log_time > chunk.message_end_time)
+    assert outside.sum() < len(t)
+    pd.testing.assert_frame_equal(log.transitions, t[outside].reset_index(drop=True))
+    assert log.attachments == full.attachments
+    assert counts(log) == inspect(damaged)["channels"]
+    # The `mcap` package's reader stops at the damaged chunk.
+    linear = read_quietly(damaged, linear=True)
+    assert "cut or damaged" in linear.stopped
+    pd.testing.assert_frame_equal(linear.transitions, t[t.log_time < chunk.message_start_time])
 
 
 def test_a_killed_run_reads_by_linear_scan_and_recovers(tmp_path):

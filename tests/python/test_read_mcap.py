@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import iil.log
-from binaries import iil_teach, release_binary, run
+from binaries import iil_teach, inspect, release_binary, run
 from read_mcap import read, read_indexed
 
 
@@ -20,10 +20,6 @@ def logs(tmp_path_factory):
     d = tmp_path_factory.mktemp("logs")
     run(release_binary("examples", "sample_log"), str(d))
     return d
-
-
-def inspect(path):
-    return json.loads(iil_teach("inspect", "--json", str(path)))
 
 
 def test_complete_log_reads_and_validates(logs):

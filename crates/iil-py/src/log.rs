@@ -1,5 +1,5 @@
 //! `scan_log`: the records of an iil log for `iil.log`, read by iil-teach's front-to-back scan
-//! ([`iil_teach::log::scan`]), which trusts nothing past the first cut or damaged record.
+//! ([`iil_teach::log::scan`]), which skips (and names) damaged records and ends at a cut one.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -21,6 +21,8 @@ struct Scanned {
     /// The file ends with MCAP's magic (its footer was written).
     ends_with_magic: bool,
     stopped: Option<String>,
+    /// The damaged records skipped, each named (`Damage`'s display).
+    damaged: Vec<String>,
     /// Channel id → (topic, schema name, message encoding).
     channels: BTreeMap<u16, (String, String, String)>,
     /// Schema name → schema data.
@@ -34,7 +36,8 @@ struct Scanned {
 
 /// Every complete record of the log at `path`, as a dict: `library` (the header's), `complete`
 /// (the data section ended with its data end record), `ends_with_magic` (the file's last bytes
-/// are MCAP's magic, as after a footer), `stopped` (why the scan ended early, or None), `channels` (id →
+/// are MCAP's magic, as after a footer), `stopped` (why the scan ended early, or None),
+/// `damaged` (a list of str naming each damaged record skipped: kind, byte range, why), `channels` (id →
 /// (topic, schema, encoding)), `schemas` (name → bytes), `messages` (a list of (channel id,
 /// log time, sequence, bytes)), `metadata` (a list of (name, dict)) and `attachments` (a list
 /// of (name, media type, log time, create time, bytes)). The GIL is released while the file is
@@ -47,6 +50,7 @@ pub fn scan_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     dict.set_item("complete", scanned.complete)?;
     dict.set_item("ends_with_magic", scanned.ends_with_magic)?;
     dict.set_item("stopped", scanned.stopped)?;
+    dict.set_item("damaged", scanned.damaged)?;
     dict.set_item("channels", scanned.channels)?;
     let schemas = PyDict::new(py);
     for (name, data) in &scanned.schemas {
@@ -117,6 +121,7 @@ fn read(path: &Path) -> Result<Scanned, Error> {
     })?;
     scanned.complete = end.complete;
     scanned.stopped = end.stopped;
+    scanned.damaged = end.damaged.iter().map(ToString::to_string).collect();
     scanned.ends_with_magic = ends_with_magic(file.get_mut()).map_err(io)?;
     Ok(scanned)
 }

@@ -10,19 +10,29 @@ official `mcap` package's reader with `linear=True`).
 (16, 4)
 
 `read` scans a log front to back up to its last complete record; for a log whose writer was
-killed (no footer) or that is damaged, it warns (`TruncatedLogWarning`) and sets
-`log.complete` to False.
+killed (no footer) it warns (`TruncatedLogWarning`) and sets `log.complete` to False; damaged
+records are skipped, everything intact around them read, named in `log.damaged` with a
+`DamagedLogWarning`.
 """
 
 from iil.log.frames import stack
 from iil.log.run_log import Log, read, weights
 from iil.log.safetensors import SafeTensors, SafeTensorsError
 from iil.log.safetensors import parse as parse_safetensors
-from iil.log.scan import Attachment, Contents, LogError, LogMessage, TruncatedLogWarning, scan
+from iil.log.scan import (
+    Attachment,
+    Contents,
+    DamagedLogWarning,
+    LogError,
+    LogMessage,
+    TruncatedLogWarning,
+    scan,
+)
 
 __all__ = [
     "Attachment",
     "Contents",
+    "DamagedLogWarning",
     "Log",
     "LogError",
     "LogMessage",

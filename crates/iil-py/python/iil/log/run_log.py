@@ -32,6 +32,8 @@ class Log:
     #: record; `stopped` then says where the read ended.
     complete: bool
     stopped: str | None
+    #: The damaged records the read skipped (kind, byte range, why); the rest is all read.
+    damaged: list[str]
     #: The writer (`iil-teach <version>`).
     library: str
     #: The `iil.config` record: the run's name, seed, crate version and resolved
@@ -63,7 +65,8 @@ def read(
     """The log at `path`.
 
     The file is read front to back up to its last complete record by the extension's scan
-    (`iil.log.scan`); a file without footer issues a `TruncatedLogWarning`. `linear` reads it
+    (`iil.log.scan`); a file without footer issues a `TruncatedLogWarning`, one with damaged
+    records (skipped, the rest read) a `DamagedLogWarning`. `linear` reads it
     with the `mcap` package's `StreamReader` instead (slower, an independent reader of the same
     records). `keep_transition` keeps only the transitions whose JSON record (`docs/mcap.md`) it
     accepts, e.g. `lambda t: t["step"] == 0` for the first state of every episode (a long
@@ -85,6 +88,7 @@ def read(
         path=pathlib.Path(path),
         complete=contents.complete,
         stopped=contents.stopped,
+        damaged=contents.damaged,
         library=contents.library,
         run=run,
         seed=seed,

@@ -4,8 +4,10 @@ A log is read front to back up to its last complete record, chunk CRCs checked, 
 scan in the extension module (`iil._iil.scan_log`; about twice as fast as the `mcap` package's
 reader, 0.26–0.37 s against 0.59–0.63 s for a log of 100,000 messages). A log whose writer died
 has no footer: the result says so (`complete` is false, `stopped` names the reason, and a
-`TruncatedLogWarning` is issued). `linear=True` reads with the official `mcap` package's
-`StreamReader` instead, an independent reader of the same records (the tests compare the two).
+`TruncatedLogWarning` is issued). A damaged chunk or record is skipped, everything intact before
+and after it read: `damaged` names each one skipped, and a `DamagedLogWarning` is issued.
+`linear=True` reads with the official `mcap` package's `StreamReader` instead, an independent
+reader of the same records (the tests compare the two), which stops at the first damaged one.
 The layout is `docs/mcap.md`.
 """
 
@@ -54,6 +56,10 @@ class TruncatedLogWarning(UserWarning):
     """A log without footer (its writer died) was read up to its last complete record."""
 
 
+class DamagedLogWarning(UserWarning):
+    """A log's damaged records were skipped (`Contents.damaged` names them)."""
+
+
 @dataclass(frozen=True)
 class LogMessage:
     """One message: its channel's topic and schema name, times and JSON payload."""
@@ -92,12 +98,15 @@ class Contents:
     attachments: list[Attachment] = field(default_factory=list)
     #: Why a linear read stopped before the footer (`None` for a complete file).
     stopped: str | None = None
+    #: The damaged records skipped, each named: kind, byte range, why (the scan's; the
+    #: `linear` read stops at the first instead).
+    damaged: list[str] = field(default_factory=list)
 
 
 def scan(path: str | os.PathLike[str], *, linear: bool = False) -> Contents:
     """Every record of the log at `path`, read by the extension's scan, or by the `mcap`
     package's `StreamReader` when `linear` asks for it. A file without footer issues a
-    `TruncatedLogWarning`.
+    `TruncatedLogWarning`, one whose damaged records were skipped a `DamagedLogWarning`.
     """
     if linear:
         with open(path, "rb") as f:
@@ -109,6 +118,13 @@ def scan(path: str | os.PathLike[str], *, linear: bool = False) -> Contents:
             f"{os.fspath(path)} is incomplete (its writer died, or it is damaged): read up to "
             f"its last complete record ({contents.stopped})",
             TruncatedLogWarning,
+            stacklevel=2,
+        )
+    if contents.damaged:
+        warnings.warn(
+            f"{os.fspath(path)} is damaged: skipped {len(contents.damaged)} damaged records, "
+            f"read everything intact around them ({'; '.join(contents.damaged)})",
+            DamagedLogWarning,
             stacklevel=2,
         )
     return contents
@@ -153,7 +169,7 @@ def _scanned(path: str | os.PathLike[str]) -> Contents:
     if not found["library"]:
         raise LogError(f"{os.fspath(path)}: not an MCAP log (no header)")
     contents = Contents(complete=complete, library=found["library"], stopped=stopped,
-                        schemas=found["schemas"],
+                        damaged=found["damaged"], schemas=found["schemas"],
                         metadata={name: dict(m) for name, m in found["metadata"]},
                         attachments=[Attachment(*a) for a in found["attachments"]])
     channels = found["channels"]
