@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import iil
+import iil.log
 from iil.teach import Intervention, RunSummary, Session, TrainingRecord
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -198,3 +199,18 @@ def test_experiment_runs_every_seed_in_order():
     assert names == [f"CartPole-v0-d-coach-action_corrector-oracle-s{s}" for s in range(3)]
     single = iil.teach.run(episodes=2, test_episodes=0, seed=2, log=False)
     assert runs[2].training == single.training
+
+
+def test_a_second_run_of_the_same_name_keeps_the_first_log(tmp_path):
+    short = {"episodes": 1, "eval_episodes": 1, "test_episodes": 1, "out_dir": str(tmp_path)}
+    first = iil.teach.run(name="again", **short)
+    kept = first.log_path.read_bytes()
+    with pytest.warns(UserWarning, match=r"again\.mcap exists .*this run logs to .*again-1\.mcap"):
+        second = iil.teach.run(name="again", seed=1, **short)
+    assert first.log_path == tmp_path / "again.mcap" and first.log_path.read_bytes() == kept
+    assert second.log_path == tmp_path / "again-1.mcap" and iil.log.read(second.log_path).complete
+    # An experiment's runs too: each keeps the earlier run's file.
+    with pytest.warns(UserWarning, match=r"this run logs to .*again-s0-1\.mcap"):
+        iil.teach.experiment(name="again", seeds=1, **short)
+        (rerun,) = iil.teach.experiment(name="again", seeds=1, **short)
+    assert rerun.log_path == tmp_path / "again-s0-1.mcap"

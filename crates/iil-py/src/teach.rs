@@ -2,14 +2,15 @@
 //! all on iil-teach's one `Session` loop. Results cross as JSON of the Rust records' serde
 //! forms, which the `iil.teach` module turns into dataclasses.
 
-use std::fs::File;
+use std::ffi::CString;
 use std::io::{BufWriter, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use iil_teach::run_config::{ResolvedRun, RunConfig};
 use iil_teach::session::{RunError, Session};
+use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -76,33 +77,42 @@ impl PyRunConfig {
     }
 }
 
-/// Where a session's log goes: the run's log file (its directory created), or nowhere.
+/// Where a session's log goes: the run's log file, or nowhere.
 type LogOut = Box<dyn Write + Send>;
 
-fn log_out(run: &ResolvedRun, log: bool) -> Result<LogOut, Error> {
-    if !log {
-        return Ok(Box::new(std::io::sink()));
-    }
-    let path = &run.log_path;
-    let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    Ok(Box::new(BufWriter::new(File::create(path).map_err(io)?)))
-}
-
-/// A scripted session, or one taught by `teacher` (a Python callable).
+/// A scripted session, or one taught by `teacher` (a Python callable), logging to a new file
+/// (`ResolvedRun::create_log`: never over an existing one) or, without `log`, nowhere. With
+/// it, what to tell the user when the log did not go where asked.
 fn start(
     config: &RunConfig,
     teacher: Option<Py<PyAny>>,
     log: bool,
     failure: &Failure,
+) -> Result<(Session<LogOut>, Option<String>), Error> {
+    let mut run = config.resolve()?;
+    if !log {
+        let path = run.log_path.clone();
+        let session = begin(run, Box::new(std::io::sink()), &path, teacher, failure)?;
+        return Ok((session, None));
+    }
+    let new_log = run.create_log().map_err(|e| Error::Io(e.to_string()))?;
+    let note = new_log.note();
+    let session = new_log
+        .start(|file, path| begin(run, Box::new(BufWriter::new(file)), path, teacher, failure))?;
+    Ok((session, note))
+}
+
+/// The session of `run` logging to `out` (`path` names it), with its scripted teacher or
+/// `teacher`.
+fn begin(
+    run: ResolvedRun,
+    out: LogOut,
+    path: &Path,
+    teacher: Option<Py<PyAny>>,
+    failure: &Failure,
 ) -> Result<Session<LogOut>, Error> {
-    let run = config.resolve()?;
-    let out = log_out(&run, log)?;
-    let path = run.log_path.clone();
     Ok(match teacher {
-        None => Session::scripted(run, out, &path)?,
+        None => Session::scripted(run, out, path)?,
         Some(callback) => {
             let teacher = PyTeacher::new(
                 callback,
@@ -110,9 +120,16 @@ fn start(
                 run.algorithm.name(),
                 failure.clone(),
             );
-            Session::with_teacher(run, out, &path, |_, _| Ok(Box::new(teacher)))?
+            Session::with_teacher(run, out, path, |_, _| Ok(Box::new(teacher)))?
         }
     })
+}
+
+/// Tells the user, as a Python `UserWarning`, where a log went when its file was taken.
+fn warn_of(py: Python<'_>, note: Option<String>) -> PyResult<()> {
+    let Some(note) = note else { return Ok(()) };
+    let message = CString::new(note).map_err(|e| Error::Value(e.to_string()))?;
+    PyErr::warn(py, &py.get_type::<PyUserWarning>(), &message, 1)
 }
 
 /// A session and whether its pre-training has run.
@@ -173,9 +190,15 @@ impl PySession {
     /// `log=False` writes no log file.
     #[new]
     #[pyo3(signature = (config, teacher = None, log = true))]
-    fn new(config: &PyRunConfig, teacher: Option<Py<PyAny>>, log: bool) -> Result<Self, Error> {
+    fn new(
+        py: Python<'_>,
+        config: &PyRunConfig,
+        teacher: Option<Py<PyAny>>,
+        log: bool,
+    ) -> PyResult<Self> {
         let failure = Failure::default();
-        let session = start(&config.inner, teacher, log, &failure)?;
+        let (session, note) = start(&config.inner, teacher, log, &failure)?;
+        warn_of(py, note)?;
         Ok(PySession {
             inner: Mutex::new(Some(Running {
                 session,
@@ -261,19 +284,23 @@ pub fn experiment(
     let configs: Vec<RunConfig> = configs.into_iter().map(|c| c.inner).collect();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = jobs.unwrap_or(cores).clamp(1, configs.len().max(1));
-    let results: Vec<Result<String, Error>> = py.detach(|| {
+    // Each run's summary and the note on its log (said once the GIL is back).
+    type Ran = Result<(String, Option<String>), Error>;
+    let results: Vec<Ran> = py.detach(|| {
         let next = AtomicUsize::new(0);
-        let slots: Vec<Mutex<Option<Result<String, Error>>>> =
-            configs.iter().map(|_| Mutex::new(None)).collect();
+        let slots: Vec<Mutex<Option<Ran>>> = configs.iter().map(|_| Mutex::new(None)).collect();
         std::thread::scope(|scope| {
             for _ in 0..jobs {
                 scope.spawn(|| {
                     loop {
                         let i = next.fetch_add(1, Ordering::Relaxed);
                         let Some(config) = configs.get(i) else { break };
-                        let result = start(config, None, log, &Failure::default())
-                            .and_then(|s| s.run().map_err(Error::from))
-                            .and_then(|(summary, _)| json_text(&summary));
+                        let result = start(config, None, log, &Failure::default()).and_then(
+                            |(session, note)| {
+                                let (summary, _) = session.run()?;
+                                Ok((json_text(&summary)?, note))
+                            },
+                        );
                         if let Ok(mut slot) = slots[i].lock() {
                             *slot = Some(result);
                         }
@@ -293,6 +320,10 @@ pub fn experiment(
     });
     results
         .into_iter()
-        .map(|r| r.map_err(PyErr::from))
+        .map(|result| {
+            let (summary, note) = result?;
+            warn_of(py, note)?;
+            Ok(summary)
+        })
         .collect()
 }

@@ -30,8 +30,9 @@ enum Command {
     /// Runs the protocol of experiments.md: pre-training (TIPS), the training episodes each
     /// followed by the evaluation episodes (no teacher, no updates), the test phase. Prints a
     /// line per training episode (return, feedback rate, evaluation mean), a summary (solved-at
-    /// episode, final evaluation mean, test mean) and the log's path, `<OUT>/<name>.mcap`.
-    /// Progress goes to stderr.
+    /// episode, final evaluation mean, test mean) and the log's path, `<OUT>/<name>.mcap`
+    /// (`<name>-1.mcap`, … if that file exists: no log is ever overwritten). Progress goes to
+    /// stderr.
     Run(cli::RunArgs),
     /// Run one config for several seeds in parallel: one log per run, then the median and the
     /// range of the solved-at episode.

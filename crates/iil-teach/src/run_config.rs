@@ -25,6 +25,7 @@ use iil_envs::Options;
 use serde::{Deserialize, Serialize};
 
 use crate::algorithm::{AlgorithmConfig, AlgorithmName};
+use crate::log::{LogError, NewLog};
 use crate::person::PersonModel;
 use crate::session::CreditKernel;
 use crate::teacher::{TeacherConfig, TeacherKind};
@@ -111,7 +112,8 @@ pub struct RunConfig {
     pub credit_kernel: CreditKernel,
     /// The run's seed (agent, env, person).
     pub seed: u64,
-    /// The directory of the run's log, `<out_dir>/<name>.mcap`.
+    /// The directory of the run's log, `<out_dir>/<name>.mcap` (`<name>-1.mcap`, … when that
+    /// file exists: a log never replaces a file, [`NewLog::create`]).
     pub out_dir: PathBuf,
 }
 
@@ -169,7 +171,8 @@ pub struct ResolvedRun {
     pub credit_kernel: CreditKernel,
     /// The seed.
     pub seed: u64,
-    /// The log's path.
+    /// The log's path: `<out_dir>/<name>.mcap` until [`ResolvedRun::create_log`] finds it
+    /// taken.
     pub log_path: PathBuf,
 }
 
@@ -302,6 +305,15 @@ impl RunConfig {
 }
 
 impl ResolvedRun {
+    /// Creates the run's log file ([`NewLog::create`]: `<name>-1.mcap`, … when `log_path`
+    /// exists) and points `log_path` at it, so the run's records and summary name the file
+    /// they are in.
+    pub fn create_log(&mut self) -> Result<NewLog, LogError> {
+        let log = NewLog::create(&self.log_path)?;
+        self.log_path = log.path.clone();
+        Ok(log)
+    }
+
     /// The env options of the test phase: `env_options` with `test_env_options`' keys replaced.
     pub fn test_options(&self) -> Options {
         test_options(&self.env_options, &self.test_env_options)

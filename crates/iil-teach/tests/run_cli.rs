@@ -176,3 +176,50 @@ fn experiment_runs_every_seed_with_its_own_log() {
     assert!(stdout.contains("solved at median"), "{stdout}");
     assert!(stdout.contains("of 3 runs"), "{stdout}");
 }
+
+/// Runs `args` (into `--out out`) twice and checks that the second log got a free name, said
+/// on stderr, while the first file is as the first run left it.
+fn a_second_run_keeps_the_first_log(args: &[&str], out: &std::path::Path, name: &str) {
+    let args = [args, &["--out", out.to_str().unwrap()]].concat();
+    let first = iil_teach(&args);
+    assert!(first.status.success(), "{}", text(&first.stderr));
+    let log = out.join(format!("{name}.mcap"));
+    let bytes = std::fs::read(&log).unwrap();
+    let second = iil_teach(&args);
+    let (stdout, stderr) = (text(&second.stdout), text(&second.stderr));
+    assert!(second.status.success(), "{stderr}");
+    let moved = out.join(format!("{name}-1.mcap"));
+    assert_eq!(std::fs::read(&log).unwrap(), bytes, "the first log changed");
+    assert!(moved.exists(), "{stdout}\n{stderr}");
+    let note = format!(
+        "{} exists (an earlier run's log, kept); this run logs to {}",
+        log.display(),
+        moved.display()
+    );
+    assert!(stderr.contains(&note), "{stderr}");
+    assert!(stdout.contains(&moved.display().to_string()), "{stdout}");
+}
+
+#[test]
+fn a_run_of_the_same_name_never_overwrites_a_log() {
+    let short = [
+        "--episodes",
+        "1",
+        "--eval-episodes",
+        "1",
+        "--test-episodes",
+        "1",
+    ];
+    let run = [&["run", "--name", "again"][..], &short].concat();
+    a_second_run_keeps_the_first_log(&run, &dir("again-run"), "again");
+    let config = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/experiments/cartpole_dcoach.toml"
+    );
+    let experiment = [&["experiment", config, "--seeds", "1"][..], &short].concat();
+    a_second_run_keeps_the_first_log(
+        &experiment,
+        &dir("again-experiment"),
+        "CartPole-v0-d-coach-action_corrector-oracle-s0",
+    );
+}

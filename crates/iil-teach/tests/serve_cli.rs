@@ -164,3 +164,42 @@ fn help_lists_every_option_of_serve_and_teacher() {
     let top = help("");
     assert!(top.contains("serve") && top.contains("teacher"), "{top}");
 }
+
+#[test]
+fn a_second_served_run_of_the_same_name_keeps_the_first_log() {
+    let out = dir("served-again");
+    let socket = out.join("s.sock");
+    let args = [
+        "--episodes",
+        "1",
+        "--eval-episodes",
+        "1",
+        "--test-episodes",
+        "1",
+    ];
+    let args = [&args[..], &["--name", "again"]].concat();
+    let serve_once = || {
+        let daemon = serve(&args, &out, &socket);
+        Client::connect(&socket).step_to_the_end();
+        let o = daemon.wait_with_output().unwrap();
+        assert!(o.status.success());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let first = serve_once();
+    let log = out.join("again.mcap");
+    assert!(
+        first.contains(&format!("again on {}", socket.display())),
+        "{first}"
+    );
+    let bytes = std::fs::read(&log).unwrap();
+    let second = serve_once();
+    assert_eq!(std::fs::read(&log).unwrap(), bytes, "the first log changed");
+    let moved = out.join("again-1.mcap");
+    let note = format!(
+        "{} exists (an earlier run's log, kept); this run logs to {}",
+        log.display(),
+        moved.display()
+    );
+    assert!(second.contains(&note), "{second}");
+    assert!(transitions(&moved).1.complete);
+}

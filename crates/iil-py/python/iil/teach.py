@@ -6,6 +6,10 @@ keyword arguments with the keys of ``RunConfig`` (``env``, ``env_options``, ``al
 ``out_dir``, ``name``); a keyword replaces the file's key as a whole. ``teacher=`` takes the
 ``[teacher]`` table as a dict, or a Python teacher (a callable, below).
 
+A run logs to ``<out_dir>/<name>.mcap`` and never over an existing file: when that file is
+there (an earlier run of the same name), the log goes to ``<name>-1.mcap`` (``-2``, …), a
+``UserWarning`` says so, and ``RunSummary.log_path`` names the file.
+
 >>> import iil.teach
 >>> summary = iil.teach.run(episodes=10, test_episodes=0, log=False)   # D-COACH, oracle
 >>> summary.solved_at   # the first training episode whose evaluation reached 195

@@ -16,15 +16,17 @@ use anyhow::Context;
 use iil_teach::run_config::ResolvedRun;
 use iil_teach::session::Session;
 
-/// A session of `run` writing its log to `run.log_path` (the directory is created).
-fn session(run: ResolvedRun) -> anyhow::Result<Session<BufWriter<File>>> {
-    let path = run.log_path.clone();
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+/// A session of `run` writing its log to a new file at `run.log_path` (the directory is
+/// created; if the file exists, the log goes to a free `<name>-N.mcap`, said on stderr).
+fn session(mut run: ResolvedRun) -> anyhow::Result<Session<BufWriter<File>>> {
+    let log = run.create_log().context("creating the run's log")?;
+    if let Some(note) = log.note() {
+        eprintln!("iil-teach: {note}");
     }
-    let file = File::create(&path).with_context(|| format!("creating {}", path.display()))?;
-    Session::scripted(run, BufWriter::new(file), &path)
-        .with_context(|| format!("starting the run logged to {}", path.display()))
+    log.start(|file, path| {
+        Session::scripted(run, BufWriter::new(file), path)
+            .with_context(|| format!("starting the run logged to {}", path.display()))
+    })
 }
 
 /// `value` with one decimal, or `-`.

@@ -69,7 +69,9 @@ pub struct RunArgs {
     /// The run's seed (default 0).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// The directory of the log, written as `<OUT>/<name>.mcap` (default runs).
+    /// The directory of the log, written as `<OUT>/<name>.mcap` (default runs). An existing
+    /// file is never replaced: the log then goes to `<name>-1.mcap` (`-2`, …), and a line on
+    /// stderr says so.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// The run's name (default `<env>-<algorithm>-<teacher>-<preset>-s<seed>`).

@@ -16,7 +16,6 @@ mod resume;
 mod socket;
 pub mod wire;
 
-use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -129,28 +128,27 @@ pub fn serve(
             )
         }
     };
-    let path = run.log_path.clone();
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(DaemonError::io(format!("creating {}", dir.display())))?;
+    let log = run.create_log().map_err(RunError::from)?;
+    if let Some(note) = log.note() {
+        eprintln!("iil-teach serve: {note}");
     }
-    let file =
-        File::create(&path).map_err(DaemonError::io(format!("creating {}", path.display())))?;
     let clock = options.clock;
-    let mut session = Session::with_teacher(run, BufWriter::new(file), &path, |run, env| {
-        let setup = RemoteSetup {
-            run: run.name.clone(),
-            kind: run.teacher_kind,
-            clock,
-            feedback: wire::feedback_space(run, env),
-            action_space: env.spec().action_space.clone(),
-            fine: run.teacher.fine,
-            control_dt: Duration::from_secs_f64(env.spec().control_dt),
-        };
-        let mut link = link;
-        // A client that is already gone shows as a closed connection at the first wait.
-        let _ = link.send(&DaemonMessage::Ready(wire::ready(run, env, clock)));
-        Ok(Box::new(RemoteTeacher::new(link, setup, stop)))
+    let mut session = log.start(|file, path| {
+        Session::with_teacher(run, BufWriter::new(file), path, |run, env| {
+            let setup = RemoteSetup {
+                run: run.name.clone(),
+                kind: run.teacher_kind,
+                clock,
+                feedback: wire::feedback_space(run, env),
+                action_space: env.spec().action_space.clone(),
+                fine: run.teacher.fine,
+                control_dt: Duration::from_secs_f64(env.spec().control_dt),
+            };
+            let mut link = link;
+            // A client that is already gone shows as a closed connection at the first wait.
+            let _ = link.send(&DaemonMessage::Ready(wire::ready(run, env, clock)));
+            Ok(Box::new(RemoteTeacher::new(link, setup, stop)))
+        })
     })?;
     if let Clock::Realtime { hz } = clock {
         session.realtime(hz);

@@ -3,7 +3,8 @@
 //!
 //! - [`RunLog`] writes: `/iil/transition`, `/iil/feedback`, `/iil/episode`, `/iil/evaluation`,
 //!   `/iil/camera`, the `iil.config` metadata record and safetensors attachments, in zstd
-//!   chunks closed by a [`ChunkPolicy`].
+//!   chunks closed by a [`ChunkPolicy`], to a file [`NewLog`] creates (never over an
+//!   existing one).
 //! - [`scan`] reads any log linearly, a finished one or one whose writer died.
 //! - [`recover`] rebuilds a clean file from what [`scan`] can read; [`inspect`] summarises it,
 //!   with the teacher's reaction delay estimated by [`delay`].
@@ -27,6 +28,7 @@
 
 mod chunks;
 pub mod delay;
+mod file;
 mod final_agent;
 mod image;
 mod inspect;
@@ -38,6 +40,7 @@ mod writer;
 use std::path::{Path, PathBuf};
 
 pub use chunks::ChunkPolicy;
+pub use file::NewLog;
 pub use final_agent::{final_agent, policy_action};
 pub use image::{RawImage, Time, base64};
 pub use inspect::{Inspection, RunStats, TargetOutcome, inspect, inspect_reader};
