@@ -5,7 +5,8 @@ use std::io::{self, BufRead};
 use super::{ErrorCode, ErrorReply, MAX_LINE_BYTES};
 
 /// Reads newline-terminated lines (a final line without newline counts too; a trailing `\r`
-/// is dropped). A line longer than the limit is skipped to its end and answered with one
+/// is dropped, and not counted: the limit is on the line's text, `\n` and `\r\n` ended
+/// alike). A line longer than the limit is skipped to its end and answered with one
 /// `line_too_long` error; memory stays bounded by the limit whatever the input.
 pub struct LineReader<R> {
     inner: R,
@@ -41,6 +42,7 @@ impl<R: BufRead> LineReader<R> {
     pub fn next_line(&mut self) -> io::Result<Option<(u64, Result<&str, ErrorReply>)>> {
         self.buf.clear();
         let mut length = 0usize;
+        let mut last = None;
         let mut any = false;
         loop {
             let available = match self.inner.fill_buf() {
@@ -58,7 +60,9 @@ impl<R: BufRead> LineReader<R> {
             let newline = available.iter().position(|&b| b == b'\n');
             let content = &available[..newline.unwrap_or(available.len())];
             length += content.len();
-            if length <= self.limit {
+            last = content.last().copied().or(last);
+            // One byte over the limit is kept: it may be the `\r` of a CRLF line.
+            if length <= self.limit + 1 {
                 self.buf.extend_from_slice(content);
             }
             let used = newline.map_or(available.len(), |i| i + 1);
@@ -69,6 +73,9 @@ impl<R: BufRead> LineReader<R> {
         }
         self.number += 1;
         let line = self.number;
+        if last == Some(b'\r') {
+            length -= 1;
+        }
         if length > self.limit {
             let message = format!(
                 "line of {length} bytes is longer than the limit of {} bytes",
@@ -79,7 +86,7 @@ impl<R: BufRead> LineReader<R> {
                 Err(ErrorReply::at(line, ErrorCode::LineTooLong, message)),
             )));
         }
-        if self.buf.last() == Some(&b'\r') {
+        if last == Some(b'\r') {
             self.buf.pop();
         }
         let text = std::str::from_utf8(&self.buf).map_err(|e| {
@@ -127,6 +134,24 @@ mod tests {
             ]
         );
         assert_eq!(all(&[b'z'; 10], 10), vec![Ok("z".repeat(10))]);
+    }
+
+    #[test]
+    fn the_limit_counts_the_text_without_a_crlf_ending() {
+        let line = |ending: &[u8]| [&[b'c'; 10][..], ending].concat();
+        let want = || Ok("c".repeat(10));
+        let input = [line(b"\r\n"), line(b"\n"), line(b"\r")].concat();
+        assert_eq!(all(&input, 10), vec![want(), want(), want()]);
+        // One byte more is too long, however the line ends.
+        let input = [line(b"c\r\n"), b"ok\n".to_vec(), line(b"c\r")].concat();
+        assert_eq!(
+            all(&input, 10),
+            vec![
+                Err(ErrorCode::LineTooLong),
+                Ok("ok".into()),
+                Err(ErrorCode::LineTooLong)
+            ]
+        );
     }
 
     #[test]
