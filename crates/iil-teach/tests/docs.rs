@@ -97,29 +97,47 @@ fn daemon_examples_parse_exactly_and_cover_every_type() {
     assert_eq!(seen, all.iter().map(|s| s.to_string()).collect());
 }
 
+/// The refused-line blocks of the doc with the feedback space of the session each is for (the
+/// doc says so): D-COACH on LunarLanderContinuous (`a0`, `a1`), D-COACH on LunarLander-v3
+/// (Discrete(4)), HG-DAgger on LunarLanderContinuous.
+fn refused_blocks() -> [(&'static str, FeedbackSpace); 3] {
+    [
+        (
+            "ndjson refused",
+            FeedbackSpace::Action {
+                names: vec!["a0".into(), "a1".into()],
+            },
+        ),
+        (
+            "ndjson refused discrete_action",
+            FeedbackSpace::DiscreteAction { n: 4 },
+        ),
+        ("ndjson refused intervention", FeedbackSpace::Intervention),
+    ]
+}
+
 #[test]
 fn refused_examples_get_exactly_the_documented_reply() {
     let doc = doc();
-    let feedback = FeedbackSpace::Action {
-        names: vec!["a0".into(), "a1".into()],
-    };
     let space = Space::uniform_box(2, -1.0, 1.0);
-    let pairs = blocks(&doc, "ndjson refused").concat();
-    assert!(pairs.len() >= 20 && pairs.len() % 2 == 0);
     let mut wrong = Vec::new();
-    for pair in pairs.chunks(2) {
-        let documented: DaemonMessage = serde_json::from_str(&pair[1]).unwrap();
-        let DaemonMessage::Error(documented) = documented else {
-            panic!("{} is not an error", pair[1])
-        };
-        let line = documented.line.unwrap();
-        let got: ErrorReply = decode(line, &pair[0], &session(&feedback, &space)).unwrap_err();
-        if got != documented {
-            let actual = serde_json::to_string(&DaemonMessage::Error(got)).unwrap();
-            wrong.push(format!(
-                "{}\n  documented: {}\n  actual:     {actual}",
-                pair[0], pair[1]
-            ));
+    for (info, feedback) in refused_blocks() {
+        let pairs = blocks(&doc, info).concat();
+        assert!(pairs.len() >= 6 && pairs.len() % 2 == 0, "{info}");
+        for pair in pairs.chunks(2) {
+            let documented: DaemonMessage = serde_json::from_str(&pair[1]).unwrap();
+            let DaemonMessage::Error(documented) = documented else {
+                panic!("{} is not an error", pair[1])
+            };
+            let line = documented.line.unwrap();
+            let got: ErrorReply = decode(line, &pair[0], &session(&feedback, &space)).unwrap_err();
+            if got != documented {
+                let actual = serde_json::to_string(&DaemonMessage::Error(got)).unwrap();
+                wrong.push(format!(
+                    "{info}: {}\n  documented: {}\n  actual:     {actual}",
+                    pair[0], pair[1]
+                ));
+            }
         }
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));

@@ -233,22 +233,29 @@ fn check_h(h: &[Option<f32>], space: &FeedbackSpace) -> Result<(), Refusal> {
     }
 }
 
+/// A discrete correction is `[k]`, one action index: a wrong count is `wrong_length`, a
+/// component that is no index (`null`, a fraction, k ≥ n) `out_of_range`.
 fn check_discrete_h(h: &[Option<f32>], n: usize) -> Result<(), Refusal> {
-    let [Some(k)] = h else {
-        return Err((
-            ErrorCode::WrongLength,
-            format!(
-                "h must be [k], one action index of Discrete({n}); got {} components",
-                h.len()
-            ),
-        ));
+    let not_an_index = |shown: String| {
+        let message = format!(
+            "h = [{shown}] is not an action index of Discrete({n}); a discrete correction is [k] with k in 0..{n}"
+        );
+        Err((ErrorCode::OutOfRange, message))
     };
-    check_finite("h", [*k])?;
-    if k.fract() != 0.0 || *k < 0.0 || *k >= n as f32 {
-        return Err((
-            ErrorCode::OutOfRange,
-            format!("h = [{k}] is not an action index of Discrete({n})"),
-        ));
+    let k = match h {
+        [Some(k)] => *k,
+        [None] => return not_an_index("null".into()),
+        _ => {
+            let message = format!(
+                "h has {} components; a discrete correction is [k], one action index of Discrete({n})",
+                h.len()
+            );
+            return Err((ErrorCode::WrongLength, message));
+        }
+    };
+    check_finite("h", [k])?;
+    if k.fract() != 0.0 || k < 0.0 || k >= n as f32 {
+        return not_an_index(k.to_string());
     }
     Ok(())
 }
@@ -264,12 +271,29 @@ fn check_action(action: &Action, space: &Space) -> Result<(), Refusal> {
             ErrorCode::WrongLength,
             format!("action has {} components, expected {}", a.len(), low.len()),
         )),
-        (Space::Box { .. }, Action::Continuous(a)) => check_finite("action", a.iter().copied()),
+        (Space::Box { low, high }, Action::Continuous(a)) => {
+            check_finite("action", a.iter().copied())?;
+            check_in_box(a, low, high)
+        }
         (space, action) => Err((
             ErrorCode::BadField,
             format!("action {action} does not fit the action space {space}"),
         )),
     }
+}
+
+/// An intervention is an action the env could be stepped with: each component in its box
+/// (an action outside is refused, not clipped, so the log holds what the teacher sent).
+fn check_in_box(a: &[f32], low: &[f32], high: &[f32]) -> Result<(), Refusal> {
+    for (i, ((&x, &lo), &hi)) in a.iter().zip(low).zip(high).enumerate() {
+        if !(lo..=hi).contains(&x) {
+            return Err((
+                ErrorCode::OutOfRange,
+                format!("action[{i}] = {x} is outside the action box ([{lo}, {hi}] there)"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn check_finite(field: &str, values: impl IntoIterator<Item = f32>) -> Result<(), Refusal> {

@@ -24,7 +24,8 @@ pub enum ErrorCode {
     NotFinite,
     /// A vector has the wrong number of components.
     WrongLength,
-    /// A value is outside its range (a correction beyond ±1, an action index ≥ n).
+    /// A value is outside its range (a correction beyond ±1, a discrete correction or action
+    /// that is no action index, an intervention outside the action box).
     OutOfRange,
     /// A step number that is not the current step.
     WrongStep,
