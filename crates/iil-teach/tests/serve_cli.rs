@@ -166,6 +166,22 @@ fn help_lists_every_option_of_serve_and_teacher() {
 }
 
 #[test]
+fn a_taken_socket_path_is_one_clear_error_before_anything_is_served() {
+    let out = dir("taken-socket");
+    let socket = out.join("taken.sock");
+    std::fs::write(&socket, b"").unwrap();
+    let o = serve(&[], &out, &socket).wait_with_output().unwrap();
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let want = format!(
+        "iil-teach: binding {}: a file is there: another daemon serves it, or it is stale (remove it)\n",
+        socket.display()
+    );
+    assert_eq!(stderr, want);
+    assert!(socket.exists(), "the file at the path was removed");
+}
+
+#[test]
 fn a_second_served_run_of_the_same_name_keeps_the_first_log() {
     let out = dir("served-again");
     let socket = out.join("s.sock");

@@ -125,9 +125,6 @@ pub fn serve(args: &ServeArgs) -> anyhow::Result<()> {
             .with_context(|| format!("--rt-priority {priority}: SCHED_FIFO refused"))?;
     }
     let stop = stop_on_signals()?;
-    if let Some(path) = &args.socket {
-        eprintln!("iil-teach serve: {} on {}", run.name, path.display());
-    }
     let summary = daemon::serve(run, &options, stop)?;
     let mut err = std::io::stderr();
     writeln!(

@@ -91,7 +91,9 @@ impl DaemonError {
 
 /// Serves `run`: waits for the teacher, sends `ready`, runs the protocol of the run (from its
 /// checkpoint with `resume`) and closes the log. `stop` (set by SIGINT / SIGTERM) ends it
-/// like `shutdown`: the current step finishes, the log is closed cleanly.
+/// like `shutdown`: the current step finishes, the log is closed cleanly. Reports on stderr
+/// (stdout may be the protocol): the socket once it is bound, and where the log went when
+/// its file was taken.
 pub fn serve(
     mut run: ResolvedRun,
     options: &ServeOptions,
@@ -111,6 +113,7 @@ pub fn serve(
         Transport::Socket(path) => {
             let socket = Socket::bind(path)
                 .map_err(DaemonError::io(format!("binding {}", path.display())))?;
+            eprintln!("iil-teach serve: {} on {}", run.name, path.display());
             let stream = socket
                 .accept_one(&stop)
                 .map_err(DaemonError::io("accepting a teacher"))?

@@ -24,12 +24,10 @@ impl Socket {
     /// stale socket to remove by hand).
     pub fn bind(path: &Path) -> io::Result<Socket> {
         if path.exists() {
+            // The caller names the path.
             return Err(io::Error::new(
                 io::ErrorKind::AlreadyExists,
-                format!(
-                    "{} exists: another daemon serves it, or it is stale (remove it)",
-                    path.display()
-                ),
+                "a file is there: another daemon serves it, or it is stale (remove it)",
             ));
         }
         // The umask makes the socket 0600 from its creation, with no window for others.
