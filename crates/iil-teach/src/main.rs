@@ -30,8 +30,9 @@ enum Command {
     /// Runs the protocol of experiments.md: pre-training (TIPS), the training episodes each
     /// followed by the evaluation episodes (no teacher, no updates), the test phase. Prints a
     /// line per training episode (return, feedback rate, evaluation mean), a summary (solved-at
-    /// episode, final evaluation mean, test mean) and the log's path, `<OUT>/<name>.mcap`.
-    /// Progress goes to stderr.
+    /// episode, final evaluation mean, test mean) and the log's path, `<OUT>/<name>.mcap`
+    /// (`<name>-1.mcap`, … if that file exists: no log is ever overwritten). Progress goes to
+    /// stderr.
     Run(cli::RunArgs),
     /// Run one config for several seeds in parallel: one log per run, then the median and the
     /// range of the solved-at episode.
@@ -185,10 +186,28 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("iil-teach: {e:#}");
+            eprintln!("iil-teach: {}", report(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes, `: `-separated, each cause once: an error's message often
+/// already ends with its source's (`binding PATH: <the system's reason>`), and anyhow's `{:#}`
+/// would repeat it.
+fn report(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let message = cause.to_string();
+        if text.ends_with(&message) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&message);
+    }
+    text
 }
 
 /// A closed stdout (`iil-teach inspect f.mcap | head`) is not an error.

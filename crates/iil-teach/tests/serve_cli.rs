@@ -269,3 +269,58 @@ fn an_acknowledged_checkpoint_survives_sigkill_and_resume_continues_its_counters
     // CartPole's control period is 20 ms: the resumed log goes on one step later.
     assert_eq!(resumed[0], last_before + 20_000_000);
 }
+
+#[test]
+fn a_taken_socket_path_is_one_clear_error_before_anything_is_served() {
+    let out = dir("taken-socket");
+    let socket = out.join("taken.sock");
+    std::fs::write(&socket, b"").unwrap();
+    let o = serve(&[], &out, &socket).wait_with_output().unwrap();
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let want = format!(
+        "iil-teach: binding {}: a file is there: another daemon serves it, or it is stale (remove it)\n",
+        socket.display()
+    );
+    assert_eq!(stderr, want);
+    assert!(socket.exists(), "the file at the path was removed");
+}
+
+#[test]
+fn a_second_served_run_of_the_same_name_keeps_the_first_log() {
+    let out = dir("served-again");
+    let socket = out.join("s.sock");
+    let args = [
+        "--episodes",
+        "1",
+        "--eval-episodes",
+        "1",
+        "--test-episodes",
+        "1",
+    ];
+    let args = [&args[..], &["--name", "again"]].concat();
+    let serve_once = || {
+        let daemon = serve(&args, &out, &socket);
+        Client::connect(&socket).step_to_the_end();
+        let o = daemon.wait_with_output().unwrap();
+        assert!(o.status.success());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let first = serve_once();
+    let log = out.join("again.mcap");
+    assert!(
+        first.contains(&format!("again on {}", socket.display())),
+        "{first}"
+    );
+    let bytes = std::fs::read(&log).unwrap();
+    let second = serve_once();
+    assert_eq!(std::fs::read(&log).unwrap(), bytes, "the first log changed");
+    let moved = out.join("again-1.mcap");
+    let note = format!(
+        "{} exists (an earlier run's log, kept); this run logs to {}",
+        log.display(),
+        moved.display()
+    );
+    assert!(second.contains(&note), "{second}");
+    assert!(transitions(&moved).1.complete);
+}

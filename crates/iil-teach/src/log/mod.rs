@@ -3,7 +3,8 @@
 //!
 //! - [`RunLog`] writes: `/iil/transition`, `/iil/feedback`, `/iil/episode`, `/iil/evaluation`,
 //!   `/iil/camera`, the `iil.config` metadata record and safetensors attachments, in zstd
-//!   chunks closed by a [`ChunkPolicy`].
+//!   chunks closed by a [`ChunkPolicy`], to a file [`NewLog`] creates (never over an
+//!   existing one).
 //! - [`scan`] reads any log linearly, a finished one, one whose writer died or one with damaged
 //!   chunks (skipped and named).
 //! - [`recover`] rebuilds a clean file from what [`scan`] can read; [`inspect`] summarises it,
@@ -28,6 +29,7 @@
 
 mod chunks;
 pub mod delay;
+mod file;
 mod final_agent;
 mod image;
 mod inspect;
@@ -39,6 +41,7 @@ mod writer;
 use std::path::{Path, PathBuf};
 
 pub use chunks::ChunkPolicy;
+pub use file::NewLog;
 pub use final_agent::{final_agent, policy_action};
 pub use image::{RawImage, Time, base64};
 pub use inspect::{Inspection, RunStats, TargetOutcome, inspect, inspect_reader};
