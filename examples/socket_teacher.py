@@ -34,6 +34,9 @@ def teach(client: iil.daemon.Client) -> list[dict[str, Any]]:
                 client.answer(message, h=[wanted])
             else:
                 client.answer(message)
+        elif message["type"] == "late":
+            # A tick after a training episode's end (with `--credit-delay`): nothing to add.
+            client.answer(message)
         elif message["type"] == "evaluation":
             evaluations.append(message)
             print(f"after episode {message['after_episode'] + 1}: eval mean {message['mean']:.1f}")

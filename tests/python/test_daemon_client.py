@@ -11,6 +11,8 @@ import pytest
 import iil.daemon
 import iil.log
 from binaries import release_binary
+from iil.report.groups import group_runs
+from iil.report.runs import load
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -42,6 +44,9 @@ def test_the_example_teacher_teaches_cartpole_over_the_socket(tmp_path: pathlib.
     assert max(e["mean"] for e in evaluations) >= 195, [e["mean"] for e in evaluations]
     log = iil.log.read(next(tmp_path.glob("*.mcap")))
     assert log.complete
+    assert log.client == "test", "the log names the client that taught"
+    [group] = group_runs([load(log.path)])
+    assert group.label == "CartPole-v0 d-coach by test"
     train = log.transitions[log.transitions.phase == "train"]
     assert train.feedback_kind.notna().sum() > 0
     assert (train.feedback_source.dropna() == "protocol").all()

@@ -145,6 +145,10 @@ def test_labels_name_what_tells_twin_configurations_apart():
              "person": {"dead_zone": z, "p0": 0.6}} for z in (0.01, 0.1)]
     labels = sorted(g.label for g in groups.group_runs([run(c) for c in zone]))
     assert labels == ["E a t p person.dead_zone=0.01", "E a t p person.dead_zone=0.1"]
+    # A run taught through the daemon is labelled by its client, apart from the config's teacher.
+    served = [_FakeRun(base, "iil-teach tui"), _FakeRun(base)]
+    labels = sorted(g.label for g in groups.group_runs(served))
+    assert labels == ["E a by iil-teach tui", "E a t p"]
     assert re.fullmatch(r"[A-Za-z0-9.=_-]+",
                         groups.group_runs([run({**base, "env_options": {"x": [1, 2]}})])[0].slug)
 
@@ -152,8 +156,9 @@ def test_labels_name_what_tells_twin_configurations_apart():
 class _FakeRun:
     """The fields of `Run` that grouping reads."""
 
-    def __init__(self, config):
+    def __init__(self, config, client=None):
         self.config, self.seed, self.name = config, config["seed"], config["name"]
+        self.client = client
 
 
 def test_median_range():

@@ -4,9 +4,12 @@ its messages and answer them (`docs/protocol.md`, protocol version 1).
 ```python
 with iil.daemon.serve("--episodes", "5", socket=path) as daemon, daemon.connect() as client:
     for message in client:
-        if message["type"] == "observation":
+        if message["type"] in ("observation", "late"):
             client.answer(message, h=[...] or None)
 ```
+
+In lockstep the daemon waits for an answer to every `observation` and, with a credit delay,
+to each `late` tick after a training episode's end.
 
 The daemon is the Rust binary; this module only speaks its NDJSON protocol.
 """

@@ -19,6 +19,9 @@ from iil.log.scan import MAGIC, Attachment, LogError, attachments, scan
 
 #: The metadata record holding the run's configuration.
 CONFIG_METADATA = "iil.config"
+
+#: The metadata record naming the client that taught a run through the daemon.
+CLIENT_METADATA = "iil.client"
 #: The media type of weights attachments.
 SAFETENSORS = "application/x-safetensors"
 
@@ -42,6 +45,9 @@ class Log:
     seed: int
     crate_version: str
     config: dict[str, Any]
+    #: Who taught through the daemon (the `iil.client` record's `hello.client`, "unnamed" for
+    #: a client that gave none); None for a run taught in-process by its config's teacher.
+    client: str | None
     transitions: pd.DataFrame
     feedback: pd.DataFrame
     episodes: pd.DataFrame
@@ -94,6 +100,7 @@ def read(
         seed=seed,
         crate_version=crate_version,
         config=config,
+        client=_client(contents.metadata.get(CLIENT_METADATA)),
         transitions=frames.frame(messages, frames.TRANSITION, keep_transition),
         feedback=frames.frame(messages, frames.FEEDBACK),
         episodes=frames.frame(messages, frames.EPISODE),
@@ -102,6 +109,13 @@ def read(
         attachments=contents.attachments,
         schemas={name: json.loads(data) for name, data in contents.schemas.items()},
     )
+
+
+def _client(record: dict[str, str] | None) -> str | None:
+    """The client an `iil.client` record names (None: no record, an in-process run)."""
+    if record is None:
+        return None
+    return record.get("client") or "unnamed"
 
 
 def weights(

@@ -1,6 +1,6 @@
 """Runs grouped by configuration: the runs of one group differ only in their seed (and name and
-log path). A group is labelled `<env> <algorithm> <teacher> <preset>`, and where two groups
-share that label, by the configuration keys that tell them apart. Groups that differ only in
+log path). A group is labelled `<env> <algorithm> <teacher> <preset>` (a run taught through the daemon:
+`<env> <algorithm> by <client>`), and where two groups share that label, by the configuration keys that tell them apart. Groups that differ only in
 how their test phase starts (scenario 2's intervals and fixed states) form one series."""
 
 from __future__ import annotations
@@ -52,9 +52,9 @@ def group_runs(runs: Iterable[Run]) -> list[Group]:
     """`runs` grouped by configuration, groups ordered by label."""
     by_config: dict[str, list[Run]] = {}
     for run in runs:
-        by_config.setdefault(_shared_config(run.config), []).append(run)
-    configs = {key: _flatten(json.loads(key)) for key in by_config}
-    bases = {key: base_label(runs[0].config) for key, runs in by_config.items()}
+        by_config.setdefault(_shared_config(run), []).append(run)
+    configs = {key: _flatten(json.loads(key)["config"]) for key in by_config}
+    bases = {key: base_label(runs[0].config, runs[0].client) for key, runs in by_config.items()}
     trained = {key: {k: v for k, v in c.items() if not _is_start_condition(k)}
                for key, c in configs.items()}
     groups = []
@@ -70,17 +70,23 @@ def _is_start_condition(key: str) -> bool:
     return any(key == k or key.startswith(k + ".") for k in START_CONDITION_KEYS)
 
 
-def base_label(config: dict[str, Any]) -> str:
-    """`<env> <algorithm> <teacher> <preset>` of a resolved configuration."""
+def base_label(config: dict[str, Any], client: str | None = None) -> str:
+    """`<env> <algorithm> <teacher> <preset>` of a resolved configuration; for a run taught
+    through the daemon by `client`, `<env> <algorithm> by <client>` (the config's teacher did
+    not teach it)."""
     algorithm = config.get("algorithm", {}).get("name", "?")
+    if client is not None:
+        return f"{config.get('env', '?')} {algorithm} by {client}"
     teacher = config.get("teacher_kind", "?")
     preset = config.get("teacher", {}).get("preset", "?")
     return f"{config.get('env', '?')} {algorithm} {teacher} {preset}"
 
 
-def _shared_config(config: dict[str, Any]) -> str:
-    return json.dumps({k: v for k, v in config.items() if k not in PER_RUN_KEYS},
-                      sort_keys=True)
+def _shared_config(run: Run) -> str:
+    """What the seeds of one group share: the configuration but its per-run keys, and the
+    client that taught."""
+    config = {k: v for k, v in run.config.items() if k not in PER_RUN_KEYS}
+    return json.dumps({"config": config, "client": run.client}, sort_keys=True)
 
 
 def _difference(mine: dict[str, str], others: list[dict[str, str]]) -> str:

@@ -28,6 +28,8 @@ class Run:
     seed: int
     #: The resolved configuration (the `iil.config` record).
     config: dict[str, Any]
+    #: The client that taught the run through the daemon; None: the config's own teacher.
+    client: str | None
     #: The log had a footer (False: its writer died; the run is cut short).
     complete: bool
     #: Evaluation mean after training episode i (index i, from 0).
@@ -96,6 +98,7 @@ def load(path: str | os.PathLike[str]) -> Run:
         name=log.run,
         seed=log.seed,
         config=log.config,
+        client=log.client,
         complete=log.complete,
         eval_means=evaluations["mean"].to_numpy(dtype=np.float64),
         eval_solved=evaluations["solved"].to_numpy(dtype=np.bool_),
