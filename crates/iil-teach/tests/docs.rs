@@ -1,12 +1,18 @@
-//! `docs/protocol.md` shows what the code does: every example parses, every refused line gets
-//! exactly the documented reply, and every message type and error code is documented.
+//! `docs/protocol.md` shows what the code does: every example parses, the daemon's examples
+//! are what a real session of the env they name sends, every refused line gets exactly the
+//! documented reply, and every message type and error code is documented.
+
+mod support;
 
 use std::collections::BTreeSet;
 
 use iil_envs::Space;
+use iil_teach::algorithm::AlgorithmName;
+use iil_teach::daemon::wire;
 use iil_teach::protocol::{
     Clock, DaemonMessage, ErrorCode, ErrorReply, Expect, FeedbackSpace, TeacherMessage, decode,
 };
+use iil_teach::run_config::ResolvedRun;
 
 fn doc() -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/protocol.md");
@@ -78,23 +84,165 @@ fn teacher_examples_are_accepted_and_cover_every_type() {
 fn daemon_examples_parse_exactly_and_cover_every_type() {
     let doc = doc();
     let mut seen = BTreeSet::new();
-    for line in blocks(&doc, "json daemon").concat() {
-        let message: DaemonMessage =
-            serde_json::from_str(&line).unwrap_or_else(|e| panic!("{line}\n  {e}"));
-        let canonical = serde_json::to_string(&message).unwrap();
-        assert_eq!(canonical, line, "not in canonical form");
-        seen.insert(kind(&line));
+    for (_, lines) in daemon_blocks(&doc) {
+        for line in lines {
+            let message: DaemonMessage =
+                serde_json::from_str(&line).unwrap_or_else(|e| panic!("{line}\n  {e}"));
+            let canonical = serde_json::to_string(&message).unwrap();
+            assert_eq!(canonical, line, "not in canonical form");
+            seen.insert(kind(&line));
+        }
     }
     let all = [
         "ready",
         "observation",
         "executed",
+        "late",
         "episode_end",
         "evaluation",
+        "checkpointed",
         "error",
         "status",
     ];
     assert_eq!(seen, all.iter().map(|s| s.to_string()).collect());
+}
+
+/// The daemon's example blocks with the session each is from: ```` ```json daemon ENV
+/// ALGORITHM ```` (the env and the algorithm of the session the daemon sent them in).
+fn daemon_blocks(doc: &str) -> Vec<((String, AlgorithmName), Vec<String>)> {
+    let mut infos: Vec<&str> = doc
+        .lines()
+        .filter(|l| l.starts_with("```json daemon"))
+        .map(|l| l.trim_start_matches("```"))
+        .collect();
+    infos.sort();
+    infos.dedup();
+    let mut out = Vec::new();
+    for info in infos {
+        let line = info;
+        let words: Vec<&str> = info.split_whitespace().collect();
+        let [_, _, env, algorithm] = words[..] else {
+            panic!("`{line}`: a daemon example names its session: ```json daemon ENV ALGORITHM")
+        };
+        let algorithm = AlgorithmName::ALL
+            .into_iter()
+            .find(|a| a.to_string() == algorithm)
+            .unwrap_or_else(|| panic!("`{line}`: unknown algorithm {algorithm}"));
+        let lines = blocks(doc, info).concat();
+        out.push(((env.to_string(), algorithm), lines));
+    }
+    out
+}
+
+/// A session of `env` taught with `algorithm` (one training episode, 9 evaluations, one test
+/// episode, 2 ticks of late credit), served over a socket to a client that answers every tick
+/// with `step` and at the first observation asks for `status` and a `checkpoint`: every
+/// message the daemon sent, and the run.
+fn real_session(env: &str, algorithm: AlgorithmName) -> (Vec<DaemonMessage>, ResolvedRun) {
+    let out = support::dir(&format!("docs-{env}-{algorithm}"));
+    let tips = match algorithm {
+        AlgorithmName::Tips => "[algorithm.config.dynamics]\npretraining_steps = 60\n",
+        _ => "",
+    };
+    let toml = format!(
+        "env = \"{env}\"\nname = \"lander-dcoach-s0\"\nepisodes = 1\neval_episodes = 9\n\
+         test_episodes = 1\ncredit_delay = 2\n[algorithm]\nname = \"{algorithm}\"\n{tips}"
+    );
+    let run = support::resolve(&toml, &out);
+    let socket = out.join("d.sock");
+    let daemon = support::serve(run.clone(), &socket, Clock::Lockstep, None);
+    let mut client = support::Client::connect(&socket);
+    let mut messages = Vec::new();
+    let mut asked = false;
+    while let Some(m) = client.recv() {
+        let answer = match &m {
+            DaemonMessage::Observation(o) => Some(o.step),
+            DaemonMessage::Late(l) => Some(l.step),
+            _ => None,
+        };
+        if let Some(step) = answer {
+            if !std::mem::replace(&mut asked, true) {
+                client.send(br#"{"type":"status"}"#);
+                client.send(br#"{"type":"checkpoint"}"#);
+            }
+            client.send(format!(r#"{{"type":"step","step":{step}}}"#).as_bytes());
+        }
+        messages.push(m);
+    }
+    daemon.join().unwrap().unwrap();
+    (messages, run)
+}
+
+/// What an example must share with the real message: every field name at every level, the
+/// JSON types, the array lengths and the strings naming kinds (numbers, flags and the free
+/// text of `run` and `message` may differ).
+fn shape(value: &serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    match value {
+        Value::Number(_) => Value::from(0),
+        Value::Bool(_) => Value::Bool(false),
+        Value::Array(items) => items.iter().map(shape).collect(),
+        Value::Object(fields) => fields
+            .iter()
+            .map(|(k, v)| {
+                let free = matches!(k.as_str(), "run" | "message");
+                (k.clone(), if free { Value::from("") } else { shape(v) })
+            })
+            .collect(),
+        other => other.clone(),
+    }
+}
+
+#[test]
+fn daemon_examples_are_what_a_real_session_of_their_env_sends() {
+    let doc = doc();
+    let mut wrong = Vec::new();
+    for ((env, algorithm), lines) in daemon_blocks(&doc) {
+        let (sent, run) = real_session(&env, algorithm);
+        for line in lines {
+            let example: DaemonMessage = serde_json::from_str(&line).unwrap();
+            let real = match &example {
+                // The first message, exactly (with the example's clock).
+                DaemonMessage::Ready(r) => {
+                    let built = iil_envs::make(&run.env, &run.env_options).unwrap();
+                    Some(DaemonMessage::Ready(wire::ready(
+                        &run,
+                        built.as_ref(),
+                        r.clock,
+                    )))
+                }
+                // The decoder's replies are checked line by line below.
+                DaemonMessage::Error(_) => continue,
+                _ => sent.iter().find(|m| same_kind(m, &example)).cloned(),
+            };
+            let Some(real) = real else {
+                wrong.push(format!("{env} {algorithm}: no message like {line}"));
+                continue;
+            };
+            let (a, b) = (json(&example), json(&real));
+            let equal = match example {
+                DaemonMessage::Ready(_) => a == b,
+                _ => shape(&a) == shape(&b),
+            };
+            if !equal {
+                let real = serde_json::to_string(&real).unwrap();
+                wrong.push(format!(
+                    "{env} {algorithm}:\n  documented: {line}\n  real:       {real}"
+                ));
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+fn json(message: &DaemonMessage) -> serde_json::Value {
+    serde_json::to_value(message).unwrap()
+}
+
+/// `real` is a message of `example`'s type and, where it has one, phase.
+fn same_kind(real: &DaemonMessage, example: &DaemonMessage) -> bool {
+    let (real, example) = (json(real), json(example));
+    real["type"] == example["type"] && real["phase"] == example["phase"]
 }
 
 /// The refused-line blocks of the doc with the feedback space of the session each is for (the
