@@ -85,10 +85,12 @@ fn the_restart_key_answers_a_lockstep_step() {
 }
 
 /// A CartPole D-COACH session of two training episodes whose teacher holds `right` from
-/// before the first step to the end and answers every tick with `step`: (each training
-/// episode's length and feedback count, the steps of the feedback events after each end).
-fn right_held_over(credit_delay: usize) -> (Vec<(u64, u64)>, Vec<Vec<u64>>) {
-    let out = dir(&format!("held-d{credit_delay}"));
+/// before the first step to the end and (lockstep) answers every tick with `step`: (each
+/// training episode's length and feedback count, the steps of the feedback events after each
+/// end).
+fn right_held_over(credit_delay: usize, clock: Clock) -> (Vec<(u64, u64)>, Vec<Vec<u64>>) {
+    let lockstep = clock == Clock::Lockstep;
+    let out = dir(&format!("held-d{credit_delay}-{lockstep}"));
     let socket = out.join("h.sock");
     let run = resolve(
         &format!(
@@ -97,16 +99,16 @@ fn right_held_over(credit_delay: usize) -> (Vec<(u64, u64)>, Vec<Vec<u64>>) {
         &out,
     );
     let path = run.log_path.clone();
-    let daemon = serve(run, &socket, Clock::Lockstep, None);
+    let daemon = serve(run, &socket, clock, None);
     let mut c = Client::connect(&socket);
     c.send(br#"{"type":"key","key":"right","event":"press"}"#);
     let mut training = Vec::new();
     while let Some(m) = c.recv() {
         match m {
-            DaemonMessage::Observation(o) => {
+            DaemonMessage::Observation(o) if lockstep => {
                 c.send(format!(r#"{{"type":"step","step":{}}}"#, o.step).as_bytes())
             }
-            DaemonMessage::Late(l) => {
+            DaemonMessage::Late(l) if lockstep => {
                 c.send(format!(r#"{{"type":"step","step":{}}}"#, l.step).as_bytes())
             }
             DaemonMessage::EpisodeEnd(e) if e.phase == Phase::Train => {
@@ -127,7 +129,7 @@ fn right_held_over(credit_delay: usize) -> (Vec<(u64, u64)>, Vec<Vec<u64>>) {
 
 #[test]
 fn a_key_held_across_episodes_counts_at_every_taught_step() {
-    let (training, late) = right_held_over(0);
+    let (training, late) = right_held_over(0, Clock::Lockstep);
     assert_eq!(training.len(), 2);
     for (length, feedback) in training {
         assert_eq!(
@@ -140,8 +142,11 @@ fn a_key_held_across_episodes_counts_at_every_taught_step() {
 
 #[test]
 fn keys_at_the_ticks_after_an_end_are_credited_into_the_episode() {
-    let (training, late) = right_held_over(3);
-    for (&(length, _), late) in training.iter().zip(&late) {
-        assert_eq!(late, &[length, length + 1, length + 2]);
+    for clock in [Clock::Lockstep, Clock::Realtime { hz: 200.0 }] {
+        let (training, late) = right_held_over(3, clock);
+        assert_eq!(training.len(), 2);
+        for (&(length, _), late) in training.iter().zip(&late) {
+            assert_eq!(late, &[length, length + 1, length + 2], "{clock:?}");
+        }
     }
 }
