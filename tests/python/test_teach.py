@@ -214,3 +214,21 @@ def test_a_second_run_of_the_same_name_keeps_the_first_log(tmp_path):
         iil.teach.experiment(name="again", seeds=1, **short)
         (rerun,) = iil.teach.experiment(name="again", seeds=1, **short)
     assert rerun.log_path == tmp_path / "again-s0-1.mcap"
+
+
+def test_zero_and_none_leave_a_component_uncorrected(tmp_path):
+    def teacher(obs, proposed, episode, step):
+        return [1.0, None] if step % 2 == 0 else [0.0, None]
+
+    summary = iil.teach.run(
+        env="LunarLanderContinuous-v3", episodes=1, eval_episodes=1, test_episodes=0,
+        teacher=teacher, out_dir=str(tmp_path),
+    )
+    train = iil.log.read(summary.log_path).transitions.query("phase == 'train'")
+    corrected = train[train.feedback_kind.notna()]
+    # Only the even steps are corrected, in the main engine alone: the lateral one keeps the
+    # agent's value.
+    assert (corrected.step % 2 == 0).all() and len(corrected) == (len(train) + 1) // 2
+    for _, t in corrected.iterrows():
+        assert list(t.feedback_h) == [1.0, None]
+        assert t.label[1] == t.proposed[1]

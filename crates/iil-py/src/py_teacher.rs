@@ -101,15 +101,19 @@ impl PyTeacher {
                 action,
             })));
         }
+        // 0 and None alike leave a component uncorrected (the module's contract).
         let h: Vec<Option<f32>> = match continuous(&answer) {
             Some(h) => h.into_iter().map(|x| (x != 0.0).then_some(x)).collect(),
-            None => answer.extract::<Vec<Option<f32>>>().map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "the teacher returned {answer}; expected None, a correction h (a sequence \
+            None => answer
+                .extract::<Vec<Option<f32>>>()
+                .map(|h| h.into_iter().map(|x| x.filter(|&x| x != 0.0)).collect())
+                .map_err(|_| {
+                    PyTypeError::new_err(format!(
+                        "the teacher returned {answer}; expected None, a correction h (a sequence \
                      of floats), an int (the corrected action of a discrete space) or an \
                      iil.Intervention"
-                ))
-            })?,
+                    ))
+                })?,
         };
         if h.iter().all(Option::is_none) {
             // h = 0 everywhere corrects nothing: no feedback, as COACH defines h = 0.
