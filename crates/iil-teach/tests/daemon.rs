@@ -76,11 +76,9 @@ fn lockstep_logs_through_the_daemon_equal_the_in_process_runs() {
                     );
                     let what = format!("{env}, {algorithm}, {teacher}, {credit:?}");
                     let (a, mut b) = served_and_in_process(&resolve(&toml, &out), &out, &what);
-                    // The served log also names its client, at its first message.
+                    // The served log also names its client (checked by inspect).
                     let client = b.iter().position(|r| r.starts_with("metadata iil.client"));
-                    let client = b.remove(client.unwrap_or_else(|| panic!("{what}: no client")));
-                    let name = format!("iil-teach teacher ({teacher}, preset ");
-                    assert!(client.contains(&name), "{what}: {client}");
+                    b.remove(client.unwrap_or_else(|| panic!("{what}: no client")));
                     assert_eq!(a.len(), b.len(), "{what}");
                     let mut with_feedback = 0;
                     for (a, b) in a.iter().zip(&b) {
@@ -110,8 +108,7 @@ const LATE_TEACHERS: [TeacherKind; 2] = [TeacherKind::ActionCorrector, TeacherKi
 /// The records of `run` taught in-process and through the daemon by the external scripted
 /// teacher (lockstep).
 fn served_and_in_process(run: &ResolvedRun, out: &Path, what: &str) -> (Vec<String>, Vec<String>) {
-    let path = run.log_path.clone();
-    let (_, in_process) = Session::scripted(run.clone(), Vec::new(), &path)
+    let (_, in_process) = Session::scripted(run.clone(), Vec::new(), &run.log_path)
         .unwrap()
         .run()
         .unwrap();
@@ -122,11 +119,17 @@ fn served_and_in_process(run: &ResolvedRun, out: &Path, what: &str) -> (Vec<Stri
     let taught = daemon::teach(run, stream.try_clone().unwrap(), stream)
         .unwrap_or_else(|e| panic!("{what}: {e}"));
     assert!(taught.errors.is_empty(), "{what}: {:?}", taught.errors);
-    daemon.join().unwrap().unwrap();
+    let served = daemon.join().unwrap().unwrap().log_path;
     assert!(!socket.exists(), "{what}: the socket was not removed");
+    let clients = iil_teach::log::inspect(&served).unwrap().clients;
+    let named = format!("iil-teach teacher ({}, preset ", run.teacher_kind);
+    assert!(
+        clients.len() == 1 && clients[0].0.starts_with(&named) && clients[0].1 == "1",
+        "{what}: inspect shows {clients:?}"
+    );
     (
         records(&in_process),
-        records(&std::fs::read(&path).unwrap()),
+        records(&std::fs::read(&served).unwrap()),
     )
 }
 
