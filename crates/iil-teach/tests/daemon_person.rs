@@ -119,12 +119,35 @@ fn right_held_over(credit_delay: usize, clock: Clock) -> (Vec<(u64, u64)>, Vec<V
         }
     }
     daemon.join().unwrap().unwrap();
+    // Keys and the corrections they made arrive on one time axis: since the session started.
+    let arrivals = arrivals(&path);
+    assert!(
+        arrivals.iter().all(|&ns| ns < 60_000_000_000),
+        "{arrivals:?}"
+    );
     let late = support::feedback_steps(&path)
         .into_iter()
         .zip(&training)
         .map(|(steps, &(length, _))| steps.into_iter().filter(|&s| s >= length).collect())
         .collect();
     (training, late)
+}
+
+/// The `arrival_ns` of every `/iil/feedback` event of the log at `path`.
+fn arrivals(path: &std::path::Path) -> Vec<u64> {
+    let mut out = Vec::new();
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    iil_teach::log::scan(file, |item| {
+        if let iil_teach::log::Item::Message(m) = item
+            && m.channel.topic == "/iil/feedback"
+        {
+            let event: iil_teach::records::FeedbackEvent = serde_json::from_slice(&m.data).unwrap();
+            out.push(event.arrival_ns);
+        }
+        Ok(())
+    })
+    .unwrap();
+    out
 }
 
 #[test]

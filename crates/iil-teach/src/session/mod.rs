@@ -73,6 +73,9 @@ pub struct Session<W: Write> {
     log: RunLog<W>,
     /// Simulated time of the next step, ns.
     now_ns: u64,
+    /// The log time the session started at (0 in lockstep, the wall time with the realtime
+    /// clock): feedback arrivals count from it.
+    origin_ns: u64,
     dt_ns: u64,
     /// Episodes started per phase.
     episodes: [u64; Phase::ALL.len()],
@@ -134,6 +137,7 @@ impl<W: Write> Session<W> {
             teacher,
             log,
             now_ns: 0,
+            origin_ns: 0,
             episodes: [0; Phase::ALL.len()],
             global_steps: 0,
             taught_steps: 0,
@@ -185,6 +189,7 @@ impl<W: Write> Session<W> {
     pub fn realtime(&mut self, hz: f64) -> &Ticker {
         let ticker = Ticker::new(hz);
         self.now_ns = ticker.wall_ns(ticker.start());
+        self.origin_ns = self.now_ns;
         self.ticker.insert(ticker)
     }
 

@@ -286,7 +286,7 @@ impl<W: Write> Session<W> {
         };
         let event = FeedbackEvent {
             run: self.run.name.clone(),
-            arrival_ns: self.now_ns,
+            arrival_ns: self.now_ns.saturating_sub(self.origin_ns),
             global_step: self.global_steps,
             source: self.teacher.source(),
             signal,
