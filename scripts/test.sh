@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every test of the project, on a fresh machine: installs what the tests need (a venv with
-# Gymnasium + MuJoCo + Box2D, pytest, maturin), runs the Rust tests of the whole workspace in
-# release (learning tests need the speed; one build serves all), builds the Python bindings
-# into the venv and runs the Python tests.
+# Gymnasium + MuJoCo + Box2D, pytest, maturin), checks formatting and lints, runs the Rust
+# tests of the whole workspace in release (learning tests need the speed; one build serves
+# all), builds the Python bindings into the venv and runs the Python tests (mypy included).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -12,6 +12,10 @@ echo "== test environment: $venv"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet -r requirements-test.txt
 export IIL_PYTHON="$venv/bin/python"
+
+echo "== Rust: formatting and lints (cargo fmt --check, cargo clippy -D warnings)"
+cargo fmt --all --check
+cargo clippy --workspace --all-targets --release --locked -- -D warnings
 
 echo "== Rust: cargo test --workspace --release"
 cargo test --workspace --release --locked
