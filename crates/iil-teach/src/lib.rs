@@ -32,4 +32,5 @@ pub mod results;
 pub mod run_config;
 pub mod session;
 pub mod teacher;
+#[cfg(feature = "cli")]
 pub mod tui;
