@@ -232,3 +232,12 @@ def test_zero_and_none_leave_a_component_uncorrected(tmp_path):
     for _, t in corrected.iterrows():
         assert list(t.feedback_h) == [1.0, None]
         assert t.label[1] == t.proposed[1]
+
+
+def test_a_correction_for_an_algorithm_of_interventions_is_refused_in_python_terms():
+    def teacher(obs, proposed, episode, step):
+        return [1.0]
+
+    with pytest.raises(TypeError, match=r"learns from interventions: return iil\.Intervention"):
+        iil.teach.run(algorithm={"name": "hg-dagger"}, episodes=1, test_episodes=0,
+                      teacher=teacher, log=False)

@@ -12,6 +12,10 @@ use crate::hg_dagger::intervention_label;
 use crate::learner_agent::{Identity, load_learner_agent, save_learner_agent};
 use crate::{Action, ActionSpace, CoreError, Exploration, Feedback, Label, PolicyLearner, Updates};
 
+impl crate::Algorithm for BcConfig {
+    const FEEDBACK: crate::FeedbackKind = crate::FeedbackKind::Intervention;
+}
+
 /// BC's hyperparameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

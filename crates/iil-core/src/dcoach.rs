@@ -18,6 +18,10 @@ use crate::config::{LearnerConfig, validate_error_constant};
 use crate::learner_agent::LearnerAgent;
 use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates};
 
+impl crate::Algorithm for DCoachConfig {
+    const FEEDBACK: crate::FeedbackKind = crate::FeedbackKind::Action;
+}
+
 /// D-COACH's hyperparameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -22,6 +22,15 @@ pub enum Feedback {
 }
 
 impl Feedback {
+    /// Its feedback kind.
+    pub fn feedback_kind(&self) -> FeedbackKind {
+        match self {
+            Feedback::Action(_) => FeedbackKind::Action,
+            Feedback::State(_) => FeedbackKind::State,
+            Feedback::Intervention(_) => FeedbackKind::Intervention,
+        }
+    }
+
     /// The kind, for error messages and logs.
     pub fn kind(&self) -> &'static str {
         match self {
@@ -30,6 +39,25 @@ impl Feedback {
             Feedback::Intervention(_) => "intervention",
         }
     }
+}
+
+/// Which feedback an algorithm learns from: declared once per algorithm
+/// ([`Algorithm::FEEDBACK`]) and read by everything that builds feedback for it.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeedbackKind {
+    /// Corrections in action space ([`Feedback::Action`]).
+    Action,
+    /// Corrections in state space ([`Feedback::State`]).
+    State,
+    /// The teacher's own action ([`Feedback::Intervention`]).
+    Intervention,
+}
+
+/// An algorithm of this crate, by its configuration type.
+pub trait Algorithm {
+    /// The feedback it learns from.
+    const FEEDBACK: FeedbackKind;
 }
 
 /// The label an agent built from one feedback: the action it executes and learns.

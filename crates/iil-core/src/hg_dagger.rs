@@ -9,6 +9,10 @@ use crate::config::LearnerConfig;
 use crate::learner_agent::LearnerAgent;
 use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Updates};
 
+impl crate::Algorithm for HgDaggerConfig {
+    const FEEDBACK: crate::FeedbackKind = crate::FeedbackKind::Intervention;
+}
+
 /// HG-DAgger's hyperparameters. The learner's `interval_updates` are the minibatch updates
 /// every b steps; its `immediate_updates` and `batch_updates` (0 in the plain algorithm) are
 /// made on each intervention as in D-COACH.

@@ -49,7 +49,9 @@ pub use buffers::{DemoBuffer, ExperienceBuffer};
 pub use dcoach::{DCoach, DCoachConfig};
 pub use error::CoreError;
 pub use exploration::Exploration;
-pub use feedback::{FeatureCorrection, Feedback, FeedbackReport, Label, Updates};
+pub use feedback::{
+    Algorithm, FeatureCorrection, Feedback, FeedbackKind, FeedbackReport, Label, Updates,
+};
 pub use hg_dagger::{HgDagger, HgDaggerConfig};
 pub use learner::{Append, PolicyLearner};
 pub use policy::{Policy, argmax};

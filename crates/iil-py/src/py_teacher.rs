@@ -3,9 +3,8 @@
 
 use std::sync::{Arc, Mutex};
 
-use iil_core::{ActionCorrection, Feedback};
+use iil_core::{ActionCorrection, Feedback, FeedbackKind};
 use iil_envs::Space;
-use iil_teach::algorithm::AlgorithmName;
 use iil_teach::convert::to_env_action;
 use iil_teach::teacher::{Teacher, TeacherError, TeacherKind, TeacherView};
 use numpy::{PyArray1, PyArrayMethods};
@@ -44,7 +43,8 @@ pub type Failure = Arc<Mutex<Option<PyErr>>>;
 pub struct PyTeacher {
     callback: Py<PyAny>,
     kind: TeacherKind,
-    algorithm: AlgorithmName,
+    /// The feedback the run's algorithm learns from.
+    feedback: FeedbackKind,
     /// Training episodes begun, the current one counted from 0 (-1 before the first).
     episode: i64,
     /// Steps of the current training episode so far.
@@ -53,18 +53,19 @@ pub struct PyTeacher {
 }
 
 impl PyTeacher {
-    /// A teacher calling `callback`, for a run of `algorithm` whose teacher kind (the kind of
-    /// feedback the callback gives) is `kind`; a Python exception is left in `failure`.
+    /// A teacher calling `callback`, for a run whose algorithm learns from `feedback` and whose
+    /// teacher kind (the kind of feedback the callback gives) is `kind`; a Python exception is
+    /// left in `failure`.
     pub fn new(
         callback: Py<PyAny>,
         kind: TeacherKind,
-        algorithm: AlgorithmName,
+        feedback: FeedbackKind,
         failure: Failure,
     ) -> Self {
         PyTeacher {
             callback,
             kind,
-            algorithm,
+            feedback,
             episode: -1,
             step: 0,
             failure,
@@ -94,7 +95,7 @@ impl PyTeacher {
         }
         let discrete = matches!(spec.action_space, Space::Discrete { .. });
         if discrete
-            && self.algorithm == AlgorithmName::DCoach
+            && self.feedback == FeedbackKind::Action
             && let Ok(action) = answer.extract::<usize>()
         {
             return Ok(Some(Feedback::Action(ActionCorrection::Discrete {
@@ -119,9 +120,15 @@ impl PyTeacher {
             // h = 0 everywhere corrects nothing: no feedback, as COACH defines h = 0.
             return Ok(None);
         }
-        Ok(Some(match self.algorithm {
-            AlgorithmName::Tips => Feedback::State(h),
-            _ => Feedback::Action(ActionCorrection::Shift { h }),
+        Ok(Some(match self.feedback {
+            FeedbackKind::State => Feedback::State(h),
+            FeedbackKind::Action => Feedback::Action(ActionCorrection::Shift { h }),
+            FeedbackKind::Intervention => {
+                return Err(PyTypeError::new_err(format!(
+                    "the teacher returned {answer}, a correction; this run's algorithm learns \
+                     from interventions: return iil.Intervention(action) or None"
+                )));
+            }
         }))
     }
 }

@@ -117,7 +117,7 @@ fn begin(
             let teacher = PyTeacher::new(
                 callback,
                 run.teacher_kind,
-                run.algorithm.name(),
+                run.algorithm.name().feedback(),
                 failure.clone(),
             );
             Session::with_teacher(run, out, path, |_, _| Ok(Box::new(teacher)))?

@@ -4,8 +4,8 @@
 use std::fmt;
 
 use iil_core::{
-    Agent, BcConfig, CoreError, DCoach, DCoachConfig, HgDagger, HgDaggerConfig, Tips, TipsConfig,
-    tips::StateFeatures,
+    Agent, Algorithm, BcConfig, CoreError, DCoach, DCoachConfig, FeedbackKind, HgDagger,
+    HgDaggerConfig, Tips, TipsConfig, tips::StateFeatures,
 };
 use iil_envs::Env;
 use serde::{Deserialize, Serialize};
@@ -50,15 +50,21 @@ impl AlgorithmName {
         }
     }
 
-    /// The teacher kinds whose feedback this algorithm learns from; the first is the default.
-    pub fn teachers(self) -> &'static [TeacherKind] {
+    /// The feedback this algorithm learns from, as iil-core declares it.
+    pub fn feedback(self) -> FeedbackKind {
         match self {
-            AlgorithmName::DCoach => &[TeacherKind::ActionCorrector, TeacherKind::NaiveKeyboard],
-            AlgorithmName::Tips => &[TeacherKind::StateCorrector],
-            AlgorithmName::HgDagger | AlgorithmName::Bc => {
-                &[TeacherKind::Intervener, TeacherKind::DirectController]
-            }
+            AlgorithmName::DCoach => DCoachConfig::FEEDBACK,
+            AlgorithmName::Tips => TipsConfig::FEEDBACK,
+            AlgorithmName::HgDagger => HgDaggerConfig::FEEDBACK,
+            AlgorithmName::Bc => BcConfig::FEEDBACK,
         }
+    }
+
+    /// The teacher kinds that give the feedback this algorithm learns from; the first is the
+    /// default.
+    pub fn teachers(self) -> Vec<TeacherKind> {
+        let kinds = TeacherKind::ALL.into_iter();
+        kinds.filter(|t| t.feedback() == self.feedback()).collect()
     }
 }
 

@@ -58,6 +58,10 @@ pub enum CorrectionReference {
     PredictedNext,
 }
 
+impl crate::Algorithm for TipsConfig {
+    const FEEDBACK: crate::FeedbackKind = crate::FeedbackKind::State;
+}
+
 /// TIPS (thesis Table 4.1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -6,10 +6,9 @@
 //! joint-based keyboard mapping, thesis 3.3.3), and all `0` the hold / stop key. A discrete
 //! correction is `[k]`; a state correction is h per feature of φ as it is.
 
-use iil_core::{Action, ActionCorrection, Feedback};
+use iil_core::{Action, ActionCorrection, Feedback, FeedbackKind};
 use iil_envs::{Env, Keys, Space};
 
-use crate::algorithm::AlgorithmName;
 use crate::convert::{action_correction, to_core_action, to_env_action};
 use crate::keys::KeyInput;
 use crate::protocol::{Clock, FeedbackSpace, PROTOCOL_VERSION, Ready, TeacherMessage};
@@ -17,14 +16,14 @@ use crate::run_config::ResolvedRun;
 
 /// What `feedback` messages must look like for `run`'s algorithm in `env`.
 pub fn feedback_space(run: &ResolvedRun, env: &dyn Env) -> FeedbackSpace {
-    match run.algorithm.name() {
-        AlgorithmName::DCoach => match &env.spec().action_space {
+    match run.algorithm.name().feedback() {
+        FeedbackKind::Action => match &env.spec().action_space {
             Space::Discrete { n } => FeedbackSpace::DiscreteAction { n: *n },
             space => FeedbackSpace::Action {
                 names: (0..space_dim(space)).map(|i| format!("a{i}")).collect(),
             },
         },
-        AlgorithmName::Tips => FeedbackSpace::State {
+        FeedbackKind::State => FeedbackSpace::State {
             features: env
                 .feedback()
                 .feature_names()
@@ -32,7 +31,7 @@ pub fn feedback_space(run: &ResolvedRun, env: &dyn Env) -> FeedbackSpace {
                 .map(|s| s.to_string())
                 .collect(),
         },
-        AlgorithmName::HgDagger | AlgorithmName::Bc => FeedbackSpace::Intervention,
+        FeedbackKind::Intervention => FeedbackSpace::Intervention,
     }
 }
 

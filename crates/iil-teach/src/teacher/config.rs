@@ -3,6 +3,7 @@
 
 use std::fmt;
 
+use iil_core::FeedbackKind;
 use iil_envs::Env;
 use serde::{Deserialize, Serialize};
 
@@ -37,6 +38,15 @@ impl TeacherKind {
         TeacherKind::Intervener,
         TeacherKind::DirectController,
     ];
+
+    /// The feedback this teacher gives.
+    pub fn feedback(self) -> FeedbackKind {
+        match self {
+            TeacherKind::ActionCorrector | TeacherKind::NaiveKeyboard => FeedbackKind::Action,
+            TeacherKind::StateCorrector => FeedbackKind::State,
+            TeacherKind::Intervener | TeacherKind::DirectController => FeedbackKind::Intervention,
+        }
+    }
 
     /// The config / CLI name (`action_corrector`, ...).
     pub fn name(self) -> &'static str {
