@@ -1,4 +1,4 @@
-//! Speed of the teaching step (goals from algorithms.md):
+//! Speed of the teaching step (goals from `docs/algorithms.md`, "Speed goals"):
 //! - D-COACH feedback step, policy 4-16-16-2, 1 immediate + 1 batch update of 32: ≤ 5 µs;
 //! - TIPS encoding, LunarLanderContinuous sizes (500 candidates, FDM 10-64-64-8): ≤ 50 µs;
 //! - the QP encoding: ≤ 30 µs;

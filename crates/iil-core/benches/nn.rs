@@ -1,5 +1,6 @@
-//! Network speed (goals from algorithms.md): CNN 64×64×3 → 6 forward ≤ 200 µs and a training
-//! step on a batch of 32 ≤ 10 ms; the D-COACH feedback step's learning on 4-16-16-2 ≤ 5 µs.
+//! Network speed (goals from `docs/algorithms.md`, "Speed goals"): CNN 64×64×3 → 6 forward ≤ 200 µs
+//! and a training step on a batch of 32 ≤ 10 ms; the D-COACH feedback step's learning on 4-16-16-2
+//! ≤ 5 µs.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;

@@ -1,5 +1,5 @@
-//! The defaults table of `algorithms.md` (from the public D-COACH and TIPS code), one named
-//! constructor per env, and lookup by env id. Every value stays overridable in the config.
+//! The presets of `docs/algorithms.md`, "Presets" (from the public D-COACH and TIPS code), one
+//! named constructor per env, and lookup by env id. Every value stays overridable in the config.
 
 use crate::config::{AdamConfig, ImageEncoder, LearnerConfig, NetworkConfig};
 use crate::nn::ConvSpec;
@@ -17,12 +17,12 @@ pub const PRESET_ENVS: [&str; 5] = [
 
 /// CartPole's minibatch updates from the demo buffer after each correction (Table 3.1 line 11;
 /// thesis 1) while D is small, halving every `CARTPOLE_HALF_LIFE` pairs in D (back to 1 at about
-/// 330 pairs). `algorithms.md`: "a Rust core can afford many more updates per correction than
-/// Python can; use that" — 100 updates of N pairs cost about 0.2 ms on a 16-16 policy. Oracle,
-/// 20–40 seeds (200–239) that are not the reported ones: D-COACH's median training steps to
-/// solve fall from 1400 to 200, TIPS' from 861 to about 400; a constant 100 keeps updating that
-/// hard for good and leaves 3–4 of 20 final policies imperfect in a 300-episode test, the
-/// half-life 0–1 (`docs/results.md`, scenario 1). Kept to CartPole: the other envs keep the
+/// 330 pairs; `docs/algorithms.md`, "Updates per correction"): a Rust core can afford many more
+/// updates per correction than the thesis' Python — 100 updates of N pairs cost about 0.2 ms on a
+/// 16-16 policy. Oracle, 20–40 seeds (200–239) that are not the reported ones: D-COACH's median
+/// training steps to solve fall from 1400 to 200, TIPS' from 861 to about 400; a constant 100 keeps
+/// updating that hard for good and leaves 3–4 of 20 final policies imperfect in a 300-episode test,
+/// the half-life 0–1 (`docs/results.md`, scenario 1). Kept to CartPole: the other envs keep the
 /// thesis' counts (a CNN update on KukaReach costs milliseconds).
 const CARTPOLE_BATCH_UPDATES: usize = 100;
 /// See `CARTPOLE_BATCH_UPDATES`.

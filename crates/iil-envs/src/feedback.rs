@@ -4,8 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A key a teacher can press (`teachers.md`). `Fine*` are the thesis' two-level feedback,
-/// `Hold` its Z (stop / stay here), `Nothing` its X (an explicit "do nothing" label).
+/// A key a teacher can press (`docs/teachers.md`, "A person at the keyboard"). `Fine*` are the
+/// thesis' two-level feedback, `Hold` its Z (stop / stay here), `Nothing` its X (an explicit "do
+/// nothing" label).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Key {

@@ -1,5 +1,5 @@
 //! Which algorithm a run teaches, with its core config: the iil-core preset for the env
-//! (`algorithms.md`'s defaults) with the config file's overrides merged in.
+//! (`docs/algorithms.md`, "Presets") with the config file's overrides merged in.
 
 use std::fmt;
 

@@ -1,9 +1,9 @@
 //! A person's keys: press and release events turned into the held [`Keys`] of each control tick.
 //!
-//! The rule (`teachers.md`): a key is active from its press to its release. The feedback of a
-//! control tick is the set of keys that were held at any moment of the tick, or pressed and
-//! released within it. A short press therefore counts for exactly one tick, a long press for
-//! every tick it is held, and two arrows held at once combine.
+//! The rule (`docs/teachers.md`, "A person at the keyboard"): a key is active from its press to its
+//! release. The feedback of a control tick is the set of keys that were held at any moment of the
+//! tick, or pressed and released within it. A short press therefore counts for exactly one tick, a
+//! long press for every tick it is held, and two arrows held at once combine.
 
 use std::{collections::VecDeque, fmt, str::FromStr, time::Duration};
 

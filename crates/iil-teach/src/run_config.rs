@@ -15,9 +15,9 @@
 //! person = { error_rate = 0.2 }
 //! ```
 //!
-//! Late feedback (`algorithms.md`): `credit_delay = 10` learns each correction at the step
-//! 10 steps before it arrived; `credit_window = 2` and `credit_kernel = "triangular"` spread
-//! it over the 5 steps around that one (`session::CreditKernel`).
+//! Late feedback (`docs/algorithms.md`, "Late feedback"): `credit_delay = 10` learns each
+//! correction at the step 10 steps before it arrived; `credit_window = 2` and `credit_kernel =
+//! "triangular"` spread it over the 5 steps around that one (`session::CreditKernel`).
 
 use std::path::{Path, PathBuf};
 
@@ -103,7 +103,7 @@ pub struct RunConfig {
     /// Episodes of the test phase (frozen policy).
     pub test_episodes: usize,
     /// Late-feedback credit: learn a correction at the step this many steps before it arrived
-    /// (0: the thesis' behaviour; `algorithms.md`, "Late feedback").
+    /// (0: the thesis' behaviour; `docs/algorithms.md`, "Late feedback").
     pub credit_delay: usize,
     /// Late-feedback credit window: also learn the correction at the steps up to this many
     /// steps either side of the credited one (0: that step only).

@@ -1,8 +1,8 @@
-//! Late feedback (`algorithms.md`): on a toy task whose observation is drawn afresh every step,
-//! a correction is only informative at the step the teacher reacted to. The tests check where
-//! labels land (d = 0, 1, 10, windows, episode starts), that a delayed teacher is learned with
-//! the matching credit delay and not without it, and that the log's delay estimate finds the
-//! teacher's delay.
+//! Late feedback (`docs/algorithms.md`, "Late feedback"): on a toy task whose observation is drawn
+//! afresh every step, a correction is only informative at the step the teacher reacted to. The
+//! tests check where labels land (d = 0, 1, 10, windows, episode starts), that a delayed teacher is
+//! learned with the matching credit delay and not without it, and that the log's delay estimate
+//! finds the teacher's delay.
 
 use std::path::Path;
 use std::sync::{Arc, Mutex};

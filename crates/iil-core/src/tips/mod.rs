@@ -15,9 +15,8 @@
 //! ```
 //!
 //! Differences from the thesis code: features that a correction leaves alone stay out of the
-//! cost (`algorithms.md`) instead of being set to 0 (LunarLanderContinuous, thesis 4.4.3 B);
-//! the model sees the whole observation (the Reacher code zeroes the target's coordinates in
-//! the model's input); the encoder can be the QP on the linearised model instead of sampling;
+//! cost (`docs/algorithms.md`, "Internal cost") instead of being set to 0 (LunarLanderContinuous,
+//! thesis 4.4.3 B); the encoder can be the QP on the linearised model instead of sampling;
 //! the correction can start from the model's next state under the proposed action instead of
 //! s_t ([`CorrectionReference::PredictedNext`], for teachers that compare next states).
 

@@ -1,4 +1,4 @@
-//! The knobs of a simulated person (`teachers.md`, "Scripted teachers"), and the two presets
+//! The knobs of a simulated person (`docs/teachers.md`, "The person model"), and the two presets
 //! every scenario uses (`experiments.md`).
 
 use serde::{Deserialize, Serialize};

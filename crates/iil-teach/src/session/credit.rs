@@ -1,6 +1,6 @@
-//! Late-feedback credit (`algorithms.md`, "Late feedback"): a correction that arrives at step t
-//! is about step t − d, so it is labelled from and learned at that step (optionally at the
-//! steps of a window around it); the label of step t still acts now.
+//! Late-feedback credit (`docs/algorithms.md`, "Late feedback"): a correction that arrives at step
+//! t is about step t − d, so it is labelled from and learned at that step (optionally at the steps
+//! of a window around it); the label of step t still acts now.
 //!
 //! The credited steps of a correction at step t, with delay d and window w, are
 //! c − w … c + w, where the centre c = max(t − d, first step of the episode), clipped to the

@@ -12,7 +12,7 @@ use super::{
 };
 use crate::person::{Person, PersonModel, Preset};
 
-/// The five scripted teachers of `teachers.md`.
+/// The five scripted teachers of `docs/teachers.md`, "Scripted teachers".
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TeacherKind {

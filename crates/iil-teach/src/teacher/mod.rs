@@ -4,7 +4,7 @@
 //! step. The loop does not know whether the teacher runs in-process or behind the daemon's
 //! protocol.
 //!
-//! The scripted teachers of `teachers.md` are the env's expert seen through a [`Person`]
+//! The scripted teachers of `docs/teachers.md` are the env's expert seen through a [`Person`]
 //! model (p(t), dead zone, error rate, delay, press duration):
 //!
 //! | kind | feedback | for |

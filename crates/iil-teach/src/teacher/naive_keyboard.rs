@@ -1,4 +1,5 @@
-//! The naive keyboard corrector (teachers.md, kind 2): a non-expert at Reacher's keyboard.
+//! The naive keyboard corrector (`docs/teachers.md`, "Naive keyboard corrector"): a non-expert at
+//! Reacher's keyboard.
 
 use iil_core::Feedback;
 use iil_envs::{Env, Key, Keys};

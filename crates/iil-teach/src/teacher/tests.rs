@@ -1,5 +1,5 @@
-//! Each scripted teacher against its definition in `teachers.md`, with a person who always
-//! answers (p = 1, no dead zone, no errors, no delay) unless stated.
+//! Each scripted teacher against its definition in `docs/teachers.md`, "Scripted teachers", with a
+//! person who always answers (p = 1, no dead zone, no errors, no delay) unless stated.
 
 use iil_core::{Action, ActionCorrection, Feedback};
 use iil_envs::{Env, Key, Keys, Options, make};

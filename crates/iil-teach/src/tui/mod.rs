@@ -1,4 +1,4 @@
-//! `iil-teach tui`: the terminal client for a person teaching an agent (`teachers.md`, "A
+//! `iil-teach tui`: the terminal client for a person teaching an agent (`docs/teachers.md`, "A
 //! person at the keyboard"; `docs/teaching.md`, "Teaching as a person").
 //!
 //! It connects to `iil-teach serve --socket PATH`, reads `ready` (env, key map, clock) and

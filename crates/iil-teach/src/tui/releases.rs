@@ -6,7 +6,8 @@
 //! protocol's press/release pairs:
 //!
 //! - an event of a key that is not held is a **tap**: `press` and `release` at once, so the
-//!   daemon counts it for exactly one tick (`teachers.md`, the short press);
+//!   daemon counts it for exactly one tick (`docs/teachers.md`, "A person at the keyboard": the
+//!   short press);
 //! - an event that follows the previous event of the same key within `repeat_gap` is key
 //!   repeat: the key is **held** from then on (one `press`);
 //! - a held key whose events stop for longer than `repeat_gap` is **released**.
