@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# One scenario of experiments.md: scripts/scenario.sh N   (N = 1..8)
+# One scenario of docs/experiments.md: scripts/scenario.sh N   (N = 1..8)
 #
 # Each experiment is one `iil-teach experiment CONFIG` call over its seeds, for both teachers
 # (oracle, person). Writes

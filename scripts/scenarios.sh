@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every scenario of experiments.md, one after the other: scripts/scenarios.sh [N...]
+# Every scenario of docs/experiments.md, one after the other: scripts/scenarios.sh [N...]
 # (default 1 2 3 4 5 6 7 8; scenario 2 needs scenario 1's summaries). See scripts/scenario.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."

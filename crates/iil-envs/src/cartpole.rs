@@ -52,7 +52,7 @@
 //! | `initial_state` | `[f32; 4]` or null | null | a fixed start `[x, x_dot, theta, theta_dot]`, overriding `init_range` |
 //!
 //! **Difference from Gymnasium's physics** (measured by `tests::fidelity_*`, 50 steps from the
-//! same states and actions, against the exact ODE of `envs.md` integrated by RK4 at dt/10):
+//! same states and actions, against the exact ODE of `docs/envs.md` integrated by RK4 at dt/10):
 //!
 //! | Cases | this port: θ, x (ẋ, θ̇) | Gymnasium's explicit Euler: θ, x (ẋ, θ̇) |
 //! |---|---|---|

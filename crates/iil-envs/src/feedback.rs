@@ -133,7 +133,7 @@ impl ActionCorrection {
 /// `Some(0.0)`: "stay here").
 pub type FeatureCorrection = Vec<Option<f32>>;
 
-/// An env's feedback mappings (`envs.md`, "Feedback mappings").
+/// An env's feedback mappings (`docs/envs.md`, "Feedback mappings").
 pub trait FeedbackMap: Send + Sync {
     /// The keys this env gives a meaning to, for key maps shown to clients.
     fn keys(&self) -> &[Key];

@@ -27,7 +27,7 @@ enum Command {
     /// Teach one agent in-process with a scripted teacher (default: CartPole-v0, D-COACH, the
     /// action corrector with the oracle preset, seed 0).
     ///
-    /// Runs the protocol of experiments.md: pre-training (TIPS), the training episodes each
+    /// Runs the protocol of docs/experiments.md: pre-training (TIPS), the training episodes each
     /// followed by the evaluation episodes (no teacher, no updates), the test phase. Prints a
     /// line per training episode (return, feedback rate, evaluation mean), a summary (solved-at
     /// episode, final evaluation mean, test mean) and the log's path, `<OUT>/<name>.mcap`

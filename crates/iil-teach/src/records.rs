@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::keys::{KeyEvent, KeyInput};
 
-/// The phase of a run a step or an episode belongs to (`experiments.md`).
+/// The phase of a run a step or an episode belongs to
+/// (`docs/experiments.md`, "The protocol of a run").
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phase {

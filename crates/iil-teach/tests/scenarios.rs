@@ -1,7 +1,8 @@
-//! Regression tests per scenario family of experiments.md at reduced budgets (`issues show 7`),
-//! on the real envs with the oracle teacher, from the scenario configs in `data/experiments/`.
-//! Each bound is set from the full runs of `docs/results.md` with a margin. Run in release
-//! (`cargo test -p iil-teach --release --test scenarios`). CartPole's is in `learning.rs`.
+//! Regression tests per scenario family of `docs/experiments.md` at reduced budgets
+//! (`issues show 7`), on the real envs with the oracle teacher, from the scenario configs in
+//! `data/experiments/`. Each bound is set from the full runs of `docs/results.md` with a margin.
+//! Run in release (`cargo test -p iil-teach --release --test scenarios`). CartPole's is in
+//! `learning.rs`.
 
 use std::path::Path;
 

@@ -1,5 +1,5 @@
-//! The cart-pole's feedback mappings (`envs.md`): LEFT/RIGHT are the two actions in action space
-//! and a push of the pole tip's horizontal velocity in state space.
+//! The cart-pole's feedback mappings (`docs/envs.md`, "Feedback mappings"): LEFT/RIGHT are the
+//! two actions in action space and a push of the pole tip's horizontal velocity in state space.
 
 use crate::feedback::{ActionCorrection, FeatureCorrection, FeedbackMap, Key, Keys};
 

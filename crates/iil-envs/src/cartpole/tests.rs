@@ -2,10 +2,10 @@
 
 use super::*;
 
-/// The fidelity bar of `envs.md`: 0.01 rad and 0.01 m over 50 steps.
+/// The fidelity bar of `docs/envs.md` ("CartPole"): 0.01 rad and 0.01 m over 50 steps.
 const TOLERANCE: f64 = 0.01;
 
-/// The frictionless cart-pole ODE of `envs.md` (Gymnasium's model) in f64.
+/// The frictionless cart-pole ODE of `docs/envs.md` (Gymnasium's model) in f64.
 fn derivative(s: [f64; 4], force: f64) -> [f64; 4] {
     let (g, m_cart, m_pole, l) = (9.8, 1.0, 0.1, 0.5);
     let total = m_cart + m_pole;

@@ -1,4 +1,4 @@
-//! The lander's feedback mappings (`envs.md`, "Feedback mappings").
+//! The lander's feedback mappings (`docs/envs.md`, "Feedback mappings").
 //!
 //! Action space: continuous — UP/DOWN shift the main throttle by ±1, LEFT/RIGHT the lateral
 //! one by ∓/±1, two keys combine; discrete — DOWN → 0 (nothing), LEFT → 1, UP → 2, RIGHT → 3.

@@ -1,5 +1,5 @@
-//! Reacher's feedback mappings (`envs.md`): the thesis' joint-based keyboard mapping in action
-//! space, and the fingertip position in state space.
+//! Reacher's feedback mappings (`docs/envs.md`, "Feedback mappings"): the thesis' joint-based
+//! keyboard mapping in action space, and the fingertip position in state space.
 
 use super::arm::fingertip_from_trig;
 use crate::{ActionCorrection, FeatureCorrection, FeedbackMap, Key, Keys};

@@ -1,4 +1,4 @@
-//! The teaching daemon (`iil-teach serve`, `daemon.md`): a teaching [`Session`] whose teacher
+//! The teaching daemon (`iil-teach serve`, `docs/daemon.md`): a teaching [`Session`] whose teacher
 //! is outside the process, speaking the NDJSON protocol ([`crate::protocol`],
 //! `docs/protocol.md`) over stdin/stdout or a Unix socket.
 //!

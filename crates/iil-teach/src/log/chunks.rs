@@ -50,7 +50,7 @@ impl ChunkPolicy {
 }
 
 impl Default for ChunkPolicy {
-    /// Once a second (`daemon.md`).
+    /// Once a second (`docs/mcap.md`, "Layout").
     fn default() -> Self {
         ChunkPolicy::new(Duration::from_secs(1))
     }

@@ -1,5 +1,5 @@
 //! The knobs of a simulated person (`teachers.md`, "Scripted teachers"), and the two presets
-//! every scenario uses (`experiments.md`).
+//! every scenario uses (`docs/experiments.md`, "The two teachers").
 
 use serde::{Deserialize, Serialize};
 
@@ -47,7 +47,7 @@ impl Default for PersonModel {
     }
 }
 
-/// The named person models of `experiments.md`.
+/// The named person models of `docs/experiments.md` ("The two teachers").
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Preset {

@@ -116,7 +116,7 @@ pub enum DaemonMessage {
     Status(StatusReply),
 }
 
-/// The session's clock (`daemon.md`, "Clocks").
+/// The session's clock (`docs/daemon.md`, "Clocks").
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Clock {

@@ -1,4 +1,4 @@
-"""RL baselines on our envs (experiments.md, scenario 7): stable-baselines3 PPO, A2C, DQN and
+"""RL baselines on our envs (docs/experiments.md, scenario 7): stable-baselines3 PPO, A2C, DQN and
 SAC through the Gymnasium registration, under the teaching runs' protocol — after every
 training episode 9 evaluation episodes with the deterministic policy; the run ends at the
 first evaluation whose mean reaches the env's threshold, and reports the env steps and

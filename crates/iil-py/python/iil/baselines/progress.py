@@ -1,7 +1,7 @@
 """The experiment protocol's bookkeeping for an RL learner, kept apart from the learner: count
 training env steps and episodes, evaluate after each training episode with the frozen policy,
-and stop at the first evaluation whose mean reaches the env's threshold (experiments.md,
-"The protocol"; scenario 7). Nothing here needs stable-baselines3.
+and stop at the first evaluation whose mean reaches the env's threshold
+(docs/experiments.md, "The protocol of a run"; scenario 7). Nothing here needs stable-baselines3.
 """
 
 from __future__ import annotations

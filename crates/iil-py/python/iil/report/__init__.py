@@ -1,4 +1,4 @@
-"""The report of a set of runs (experiments.md, "The report"), from their MCAP logs alone.
+"""The report of a set of runs (docs/experiments.md, "The report"), from their MCAP logs alone.
 
     python -m iil.report runs/*.mcap [baselines.jsonl ...] -o report/
 

@@ -1,4 +1,4 @@
-"""The test phase's initial states (experiments.md, scenario 2; thesis 5.2.4–5.2.5).
+"""The test phase's initial states (docs/experiments.md, scenario 2; thesis 5.2.4–5.2.5).
 
 The log holds each test episode's first state (the `state` of its step-0 transition) and the
 run's test-phase env options (`env_options` with `test_env_options`' keys replaced, from the

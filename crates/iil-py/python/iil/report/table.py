@@ -1,6 +1,6 @@
 """The report's Markdown table: one row per run group, medians and ranges over its seeds
-(experiments.md: "report median and spread, never a single best seed"), beside the thesis'
-numbers and our goal for its env and algorithm."""
+(docs/experiments.md, "The protocol of a run": median and spread, never a single best seed),
+beside the thesis' numbers and our goal for its env and algorithm."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
-"""The thesis' numbers and our goals beside which the table puts each group (experiments.md,
-"What the thesis and its sources report"), by env and algorithm."""
+"""The thesis' numbers and our goals beside which the table puts each group, by env and
+algorithm (docs/experiments.md, "Goals"; the same goals as the tables of docs/results.md)."""
 
 from __future__ import annotations
 
