@@ -102,12 +102,18 @@ impl PyTeacher {
                 action,
             })));
         }
-        // 0 and None alike leave a component uncorrected (the module's contract).
+        // A 0 in a sequence of floats leaves its component uncorrected (COACH's h = 0); beside
+        // a None it is "stay here" for a state correction, and uncorrected in action space.
         let h: Vec<Option<f32>> = match continuous(&answer) {
             Some(h) => h.into_iter().map(|x| (x != 0.0).then_some(x)).collect(),
             None => answer
                 .extract::<Vec<Option<f32>>>()
-                .map(|h| h.into_iter().map(|x| x.filter(|&x| x != 0.0)).collect())
+                .map(|h| match self.feedback {
+                    FeedbackKind::Action => {
+                        h.into_iter().map(|x| x.filter(|&x| x != 0.0)).collect()
+                    }
+                    _ => h,
+                })
                 .map_err(|_| {
                     PyTypeError::new_err(format!(
                         "the teacher returned {answer}; expected None, a correction h (a sequence \

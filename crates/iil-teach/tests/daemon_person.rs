@@ -173,3 +173,38 @@ fn keys_at_the_ticks_after_an_end_are_credited_into_the_episode() {
         }
     }
 }
+
+#[test]
+fn a_pause_during_the_late_ticks_holds_the_session_after_the_tick() {
+    let out = dir("late-pause");
+    let socket = out.join("p.sock");
+    let run = resolve(
+        "episodes = 1\neval_episodes = 1\ntest_episodes = 0\ncredit_delay = 3\n",
+        &out,
+    );
+    let daemon = serve(run, &socket, Clock::Lockstep, None);
+    let mut c = Client::connect(&socket);
+    let first = loop {
+        match next(&mut c) {
+            DaemonMessage::Observation(o) => {
+                c.send(format!(r#"{{"type":"step","step":{}}}"#, o.step).as_bytes())
+            }
+            DaemonMessage::Late(l) => break l,
+            _ => {}
+        }
+    };
+    c.send(br#"{"type":"pause"}"#);
+    c.send(format!(r#"{{"type":"step","step":{}}}"#, first.step).as_bytes());
+    assert!(
+        c.recv_within(Duration::from_millis(300)).is_none(),
+        "the session went on while paused"
+    );
+    c.send(br#"{"type":"resume"}"#);
+    let DaemonMessage::Late(second) = next(&mut c) else {
+        panic!("expected the second late tick")
+    };
+    assert_eq!((second.tick, second.step), (2, first.step + 1));
+    c.send(br#"{"type":"shutdown"}"#);
+    while c.recv().is_some() {}
+    daemon.join().unwrap().unwrap();
+}

@@ -135,7 +135,7 @@ fn daemon_blocks(doc: &str) -> Vec<((String, AlgorithmName), Vec<String>)> {
 }
 
 /// A session of `env` taught with `algorithm` (one training episode, 9 evaluations, one test
-/// episode, 2 ticks of late credit), served over a socket to a client that answers every tick
+/// episode, 10 ticks of late credit), served over a socket to a client that answers every tick
 /// with `step` and at the first observation asks for `status` and a `checkpoint`: every
 /// message the daemon sent, and the run.
 fn real_session(env: &str, algorithm: AlgorithmName) -> (Vec<DaemonMessage>, ResolvedRun) {
@@ -146,7 +146,7 @@ fn real_session(env: &str, algorithm: AlgorithmName) -> (Vec<DaemonMessage>, Res
     };
     let toml = format!(
         "env = \"{env}\"\nname = \"lander-dcoach-s0\"\nepisodes = 1\neval_episodes = 9\n\
-         test_episodes = 1\ncredit_delay = 2\n[algorithm]\nname = \"{algorithm}\"\n{tips}"
+         test_episodes = 1\ncredit_delay = 10\n[algorithm]\nname = \"{algorithm}\"\n{tips}"
     );
     let run = support::resolve(&toml, &out);
     let socket = out.join("d.sock");

@@ -4,9 +4,9 @@ use iil_envs::{Action, Key, Space};
 use iil_teach::{
     keys::{KeyEvent, KeyInput},
     protocol::{
-        Clock, DaemonMessage, ErrorCode, ErrorReply, Expect, FeedbackSpace, ImageRef, Inbox,
-        MAX_LINE_BYTES, ObsPayload, ObservationMessage, PROTOCOL_VERSION, Ready, StatusReply,
-        TeacherMessage, decode,
+        CheckpointedMessage, Clock, DaemonMessage, ErrorCode, ErrorReply, Expect, FeedbackSpace,
+        ImageRef, Inbox, LateMessage, MAX_LINE_BYTES, ObsPayload, ObservationMessage,
+        PROTOCOL_VERSION, Ready, StatusReply, TeacherMessage, decode,
     },
     records::{EpisodeSummary, EvaluationSummary, Phase},
 };
@@ -102,6 +102,17 @@ fn every_daemon_message_round_trips() {
                 KeyInput::Restart,
             ],
             clock: Clock::Realtime { hz: 50.0 },
+            late_ticks: 10,
+        }),
+        DaemonMessage::Late(LateMessage {
+            episode: 2,
+            step: 40,
+            tick: 1,
+            ticks: 10,
+        }),
+        DaemonMessage::Checkpointed(CheckpointedMessage {
+            global_step: 1022,
+            feedback_count: 311,
         }),
         DaemonMessage::Observation(ObservationMessage {
             episode: 2,

@@ -22,9 +22,9 @@ H×W×3 float32 array scaled to [0, 1], as the agent sees it) and its proposed a
 or a float32 array). It returns the feedback:
 
 - ``None``: no feedback;
-- a correction ``h``, a sequence of floats (0 or None: that component not corrected; an h
-  correcting nothing is no feedback): in action space for D-COACH, in state space (the
-  env's φ) for TIPS;
+- a correction ``h``, a sequence of floats (0 or None: that component not corrected, but
+  in state space a 0 beside a None is "stay here"; an h correcting nothing is no
+  feedback): in action space for D-COACH, in state space (the env's φ) for TIPS;
 - an int: D-COACH in a discrete action space, the corrected action;
 - ``Intervention(action)``: the teacher takes over (HG-DAgger, BC).
 

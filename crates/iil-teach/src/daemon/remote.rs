@@ -73,9 +73,6 @@ pub struct RemoteTeacher {
     /// The client's first message arrived (and was recorded as [`ClientInfo`]).
     introduced: bool,
     global_step: u64,
-    /// Ticks so far: executed steps and the late ticks after training episodes (lockstep:
-    /// the teacher's time axis).
-    ticks: u64,
     feedback_count: u64,
 }
 
@@ -98,7 +95,6 @@ impl RemoteTeacher {
             asked: Requests::default(),
             introduced: false,
             global_step: 0,
-            ticks: 0,
             feedback_count: 0,
         }
     }
@@ -108,10 +104,11 @@ impl RemoteTeacher {
     }
 
     /// Now on the teacher's time axis: wall time since the start (realtime), or the
-    /// simulated time of the current step (lockstep).
+    /// simulated time of the current step (lockstep; the late ticks after an episode share
+    /// the time of the step after its last, as the log's records do).
     fn now(&self) -> Duration {
         match self.setup.clock {
-            Clock::Lockstep => self.setup.control_dt * self.ticks as u32,
+            Clock::Lockstep => self.setup.control_dt * self.global_step as u32,
             Clock::Realtime { .. } => self.start.elapsed(),
         }
     }
@@ -286,7 +283,9 @@ impl RemoteTeacher {
         }
         self.current = Some(at);
         self.answered = false;
-        if self.lockstep() {
+        // Lockstep: the answer comes now. Realtime: the answer that arrived since the last
+        // tick acts at this one, if it takes feedback; it does not wait for the next that does.
+        if self.lockstep() || at.phase != Phase::Train {
             self.answer = None;
         }
         self.send(&message);
@@ -369,7 +368,8 @@ impl Teacher for RemoteTeacher {
                     ticks,
                 });
                 self.tick(at, message);
-                self.ticks += 1;
+                // A `pause` during the late ticks holds the session after this one.
+                self.asked.hold = self.paused && !self.asked.stop;
             }
             SessionEvent::Executed {
                 at,
@@ -379,7 +379,6 @@ impl Teacher for RemoteTeacher {
                 truncated,
             } => {
                 self.global_step += 1;
-                self.ticks += 1;
                 self.send(&DaemonMessage::Executed(ExecutedMessage {
                     episode: at.episode,
                     step: at.step,
@@ -407,7 +406,6 @@ impl Teacher for RemoteTeacher {
             }
             SessionEvent::Resumed(progress) => {
                 self.global_step = progress.global_steps;
-                self.ticks = progress.global_steps;
                 self.feedback_count = progress.feedback_count;
             }
             SessionEvent::EpisodeEnd(summary) => {

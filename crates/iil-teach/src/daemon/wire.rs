@@ -55,6 +55,7 @@ pub fn ready(run: &ResolvedRun, env: &dyn Env, clock: Clock) -> Ready {
         feedback: feedback_space(run, env),
         keys: keys.chain(std::iter::once(KeyInput::Restart)).collect(),
         clock,
+        late_ticks: run.credit_delay as u64,
     }
 }
 

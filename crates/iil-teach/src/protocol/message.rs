@@ -172,6 +172,8 @@ pub struct Ready {
     pub keys: Vec<KeyInput>,
     /// The session's clock.
     pub clock: Clock,
+    /// The `late` ticks after each training episode (the run's credit delay; 0: none).
+    pub late_ticks: u64,
 }
 
 /// An image observation is not sent inline: this names the logged image instead.

@@ -16,8 +16,8 @@ use crate::protocol::{DaemonMessage, LineReader, Ready, TeacherMessage};
 /// What came from the daemon.
 #[derive(Debug)]
 pub enum Incoming {
-    /// A message.
-    Message(DaemonMessage),
+    /// A message (boxed: `ready` is large beside the other variants).
+    Message(Box<DaemonMessage>),
     /// A line that is no message of the protocol (shown to the person, then ignored).
     Unreadable(String),
     /// The daemon closed the connection.
@@ -47,7 +47,7 @@ impl Connection {
             loop {
                 let item = match lines.next_line() {
                     Ok(Some((_, Ok(text)))) => match serde_json::from_str(text) {
-                        Ok(message) => Incoming::Message(message),
+                        Ok(message) => Incoming::Message(Box::new(message)),
                         Err(e) => Incoming::Unreadable(format!("unreadable daemon line: {e}")),
                     },
                     Ok(Some((_, Err(reply)))) => Incoming::Unreadable(reply.to_string()),
@@ -69,9 +69,11 @@ impl Connection {
     /// Waits up to `timeout` for the daemon's `ready`, which must come first.
     pub fn ready(&self, timeout: Duration) -> Result<Ready, TuiError> {
         match self.incoming.recv_timeout(timeout) {
-            Ok(Incoming::Message(DaemonMessage::Ready(ready))) => Ok(ready),
-            Ok(Incoming::Message(DaemonMessage::Error(reply))) => Err(TuiError::Refused(reply)),
-            Ok(Incoming::Message(other)) => Err(TuiError::NotReady(format!("{other:?}"))),
+            Ok(Incoming::Message(message)) => match *message {
+                DaemonMessage::Ready(ready) => Ok(ready),
+                DaemonMessage::Error(reply) => Err(TuiError::Refused(reply)),
+                other => Err(TuiError::NotReady(format!("{other:?}"))),
+            },
             Ok(Incoming::Unreadable(problem)) => Err(TuiError::NotReady(problem)),
             Ok(Incoming::Failed(e)) => Err(TuiError::Io(e)),
             Ok(Incoming::Closed) | Err(RecvTimeoutError::Disconnected) => Err(TuiError::Closed),

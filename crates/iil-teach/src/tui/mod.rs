@@ -109,7 +109,7 @@ pub fn run(options: &TuiOptions) -> Result<Outcome, TuiError> {
     loop {
         while let Some(item) = connection.try_next() {
             match item {
-                Incoming::Message(message) => app.daemon(message, start.elapsed()),
+                Incoming::Message(message) => app.daemon(*message, start.elapsed()),
                 Incoming::Unreadable(problem) => app.notify(problem),
                 Incoming::Closed => return Ok(Outcome::DaemonClosed),
                 Incoming::Failed(e) => return Err(TuiError::Io(e)),

@@ -178,6 +178,7 @@ mod tests {
                 KeyInput::Restart,
             ],
             clock: Clock::Realtime { hz: 50.0 },
+            late_ticks: 0,
         };
         let mut app = App::new(
             ready,

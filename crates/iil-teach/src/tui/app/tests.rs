@@ -22,6 +22,7 @@ fn ready(clock: Clock) -> Ready {
         feedback: FeedbackSpace::DiscreteAction { n: 2 },
         keys: vec![LEFT, KeyInput::Feedback(Key::Right), KeyInput::Restart],
         clock,
+        late_ticks: 0,
     }
 }
 

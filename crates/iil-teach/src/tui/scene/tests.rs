@@ -26,6 +26,7 @@ fn ready(env: &str, names: &[&str]) -> Ready {
         feedback: FeedbackSpace::DiscreteAction { n: 2 },
         keys: vec![],
         clock: Clock::Lockstep,
+        late_ticks: 0,
     }
 }
 
