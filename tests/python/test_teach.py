@@ -241,3 +241,16 @@ def test_a_correction_for_an_algorithm_of_interventions_is_refused_in_python_ter
     with pytest.raises(TypeError, match=r"learns from interventions: return iil\.Intervention"):
         iil.teach.run(algorithm={"name": "hg-dagger"}, episodes=1, test_episodes=0,
                       teacher=teacher, log=False)
+
+
+def test_errors_speak_python_not_rust_types():
+    with pytest.raises(ValueError, match=r"expected an algorithm table: \{ name = \"d-coach\"") as e:
+        iil.teach.run(algorithm="d-coach", episodes=1, log=False)
+    assert "AlgorithmChoice" not in str(e.value)
+
+    def teacher(obs, proposed, episode, step):
+        return [1.0]
+
+    with pytest.raises(TypeError, match=r"an int in 0\.\.2") as e:
+        iil.teach.run(episodes=1, test_episodes=0, teacher=teacher, log=False)
+    assert "Shift" not in str(e.value) and "Discrete {" not in str(e.value)

@@ -93,11 +93,15 @@ impl PyTeacher {
                 iil_teach::convert::to_core_action(&action),
             )));
         }
-        let discrete = matches!(spec.action_space, Space::Discrete { .. });
-        if discrete
+        if let Space::Discrete { n } = spec.action_space
             && self.feedback == FeedbackKind::Action
-            && let Ok(action) = answer.extract::<usize>()
         {
+            let Ok(action) = answer.extract::<usize>() else {
+                return Err(PyTypeError::new_err(format!(
+                    "the teacher returned {answer}; expected None or, in this discrete action \
+                     space, the corrected action: an int in 0..{n}"
+                )));
+            };
             return Ok(Some(Feedback::Action(ActionCorrection::Discrete {
                 action,
             })));

@@ -52,7 +52,10 @@ impl ConfigError {
 
 /// The `[algorithm]` table: a name and overrides of its preset.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "an algorithm table: { name = \"d-coach\" | \"tips\" | \"hg-dagger\" | \"bc\", config = { ... } }"
+)]
 pub struct AlgorithmChoice {
     /// The algorithm (default d-coach).
     #[serde(default = "default_algorithm")]
