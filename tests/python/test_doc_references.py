@@ -50,7 +50,8 @@ def repository_files() -> list[pathlib.Path]:
             cwd=ROOT, capture_output=True, check=True,
         ).stdout
     except (OSError, subprocess.CalledProcessError):
-        pytest.skip("not a git checkout: the repository's file list is unknown")
+        pytest.fail("the check lists the repository's files with `git ls-files`: run it in a "
+                    "git checkout")
     files = []
     for name in out.decode().split("\0"):
         path = ROOT / name

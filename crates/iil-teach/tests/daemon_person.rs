@@ -135,19 +135,8 @@ fn right_held_over(credit_delay: usize, clock: Clock) -> (Vec<(u64, u64)>, Vec<V
 
 /// The `arrival_ns` of every `/iil/feedback` event of the log at `path`.
 fn arrivals(path: &std::path::Path) -> Vec<u64> {
-    let mut out = Vec::new();
-    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
-    iil_teach::log::scan(file, |item| {
-        if let iil_teach::log::Item::Message(m) = item
-            && m.channel.topic == "/iil/feedback"
-        {
-            let event: iil_teach::records::FeedbackEvent = serde_json::from_slice(&m.data).unwrap();
-            out.push(event.arrival_ns);
-        }
-        Ok(())
-    })
-    .unwrap();
-    out
+    let events = support::topic::<iil_teach::records::FeedbackEvent>(path, "/iil/feedback");
+    events.into_iter().map(|(_, e)| e.arrival_ns).collect()
 }
 
 #[test]

@@ -173,25 +173,8 @@ fn real_session(env: &str, algorithm: AlgorithmName) -> (Vec<DaemonMessage>, Res
     (messages, run)
 }
 
-/// What an example must share with the real message: every field name at every level, the
-/// JSON types, the array lengths and the strings naming kinds (numbers, flags and the free
-/// text of `run` and `message` may differ).
-fn shape(value: &serde_json::Value) -> serde_json::Value {
-    use serde_json::Value;
-    match value {
-        Value::Number(_) => Value::from(0),
-        Value::Bool(_) => Value::Bool(false),
-        Value::Array(items) => items.iter().map(shape).collect(),
-        Value::Object(fields) => fields
-            .iter()
-            .map(|(k, v)| {
-                let free = matches!(k.as_str(), "run" | "message");
-                (k.clone(), if free { Value::from("") } else { shape(v) })
-            })
-            .collect(),
-        other => other.clone(),
-    }
-}
+/// Fields whose text is free in a daemon example: the run's name, an error's message.
+const FREE_STRINGS: [&str; 2] = ["run", "message"];
 
 #[test]
 fn daemon_examples_are_what_a_real_session_of_their_env_sends() {
@@ -220,14 +203,16 @@ fn daemon_examples_are_what_a_real_session_of_their_env_sends() {
                 continue;
             };
             let (a, b) = (json(&example), json(&real));
-            let equal = match example {
-                DaemonMessage::Ready(_) => a == b,
-                _ => shape(&a) == shape(&b),
-            };
-            if !equal {
+            let mut differences = Vec::new();
+            match example {
+                DaemonMessage::Ready(_) if a != b => differences.push("not equal".to_string()),
+                DaemonMessage::Ready(_) => {}
+                _ => support::shape::differences(&a, &b, &FREE_STRINGS, "", &mut differences),
+            }
+            if !differences.is_empty() {
                 let real = serde_json::to_string(&real).unwrap();
                 wrong.push(format!(
-                    "{env} {algorithm}:\n  documented: {line}\n  real:       {real}"
+                    "{env} {algorithm}: {differences:?}\n  documented: {line}\n  real:       {real}"
                 ));
             }
         }

@@ -219,63 +219,6 @@ fn counterpart<'a>(example: &Example, records: &'a [(String, Value)]) -> Option<
 /// value and must be the real one, unless both are numbers (a metadata record's fields).
 const FREE_STRINGS: [&str; 2] = ["run", "client"];
 
-/// Where `example` differs in shape from `real`: field names, JSON types (integer and
-/// fractional numbers told apart), array lengths and enum strings; `at` is the path so far.
-fn shape_differences(example: &Value, real: &Value, at: &str, out: &mut Vec<String>) {
-    match (example, real) {
-        (Value::Object(e), Value::Object(r)) => {
-            let (ek, rk): (Vec<_>, Vec<_>) = (e.keys().collect(), r.keys().collect());
-            if ek != rk {
-                out.push(format!("{at}: fields {ek:?}, the log has {rk:?}"));
-            }
-            for (key, value) in e {
-                if let Some(other) = r.get(key) {
-                    shape_differences(value, other, &format!("{at}/{key}"), out);
-                }
-            }
-        }
-        (Value::Array(e), Value::Array(r)) => {
-            if e.len() != r.len() {
-                out.push(format!(
-                    "{at}: {} elements, the log has {}",
-                    e.len(),
-                    r.len()
-                ));
-            }
-            for (i, (e, r)) in e.iter().zip(r).enumerate() {
-                shape_differences(e, r, &format!("{at}/{i}"), out);
-            }
-        }
-        (Value::String(e), Value::String(r)) => {
-            let free = FREE_STRINGS.iter().any(|f| at.ends_with(&format!("/{f}")));
-            let numbers = e.parse::<f64>().is_ok() && r.parse::<f64>().is_ok();
-            if !free && !numbers && e != r {
-                out.push(format!("{at}: {e:?}, the log has {r:?}"));
-            }
-        }
-        _ if json_type(example) != json_type(real) => out.push(format!(
-            "{at}: {} {example}, the log has {} {real}",
-            json_type(example),
-            json_type(real)
-        )),
-        _ => {}
-    }
-}
-
-/// The JSON type of `v`, an integer told apart from a fractional number (as serde writes an
-/// integer and a float field).
-fn json_type(v: &Value) -> &'static str {
-    match v {
-        Value::Null => "null",
-        Value::Bool(_) => "boolean",
-        Value::Number(n) if n.is_f64() => "fractional number",
-        Value::Number(_) => "integer",
-        Value::String(_) => "string",
-        Value::Array(_) => "array",
-        Value::Object(_) => "object",
-    }
-}
-
 /// Where a transition breaks the rules of the doc's text (for the examples' sessions, which
 /// have no credit delay or window).
 fn transition_rules(t: &Value) -> Vec<String> {
@@ -363,7 +306,7 @@ fn check(example: &Example, records: &[(String, Value)]) -> Vec<String> {
         return vec![format!("the log has no such {} record", example.record)];
     };
     let mut out = Vec::new();
-    shape_differences(&example.value, real, "", &mut out);
+    support::shape::differences(&example.value, real, &FREE_STRINGS, "", &mut out);
     if example.record == "/iil/transition" {
         for broken in transition_rules(&example.value) {
             out.push(format!("the example breaks the rule: {broken}"));

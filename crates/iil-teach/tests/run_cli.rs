@@ -1,5 +1,7 @@
 //! `iil-teach run` and `iil-teach experiment`: output, logs, flags over the config, errors.
 
+mod support;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -202,14 +204,7 @@ fn a_second_run_keeps_the_first_log(args: &[&str], out: &std::path::Path, name: 
 
 #[test]
 fn a_run_of_the_same_name_never_overwrites_a_log() {
-    let short = [
-        "--episodes",
-        "1",
-        "--eval-episodes",
-        "1",
-        "--test-episodes",
-        "1",
-    ];
+    let short = support::ONE_EPISODE_EACH;
     let run = [&["run", "--name", "again"][..], &short].concat();
     a_second_run_keeps_the_first_log(&run, &dir("again-run"), "again");
     let config = concat!(

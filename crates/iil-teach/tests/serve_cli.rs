@@ -167,18 +167,8 @@ fn help_lists_every_option_of_serve_and_teacher() {
 
 /// The log times of a log's transitions, in file order.
 fn transition_times(path: &Path) -> Vec<u64> {
-    let mut times = Vec::new();
-    let file = std::fs::File::open(path).unwrap();
-    iil_teach::log::scan(std::io::BufReader::new(file), |item| {
-        if let iil_teach::log::Item::Message(m) = item
-            && m.channel.topic == "/iil/transition"
-        {
-            times.push(m.log_time);
-        }
-        Ok(())
-    })
-    .unwrap();
-    times
+    let records = support::topic::<serde_json::Value>(path, "/iil/transition");
+    records.into_iter().map(|(time, _)| time).collect()
 }
 
 /// The reply of the kind `pick` accepts, skipping other messages.
@@ -290,15 +280,7 @@ fn a_taken_socket_path_is_one_clear_error_before_anything_is_served() {
 fn a_second_served_run_of_the_same_name_keeps_the_first_log() {
     let out = dir("served-again");
     let socket = out.join("s.sock");
-    let args = [
-        "--episodes",
-        "1",
-        "--eval-episodes",
-        "1",
-        "--test-episodes",
-        "1",
-    ];
-    let args = [&args[..], &["--name", "again"]].concat();
+    let args = [&support::ONE_EPISODE_EACH[..], &["--name", "again"]].concat();
     let serve_once = || {
         let daemon = serve(&args, &out, &socket);
         Client::connect(&socket).step_to_the_end();

@@ -296,6 +296,16 @@ fn client_of(fields: &BTreeMap<String, String>) -> (String, String) {
     (field("client", "unnamed"), field("protocol", "?"))
 }
 
+/// `items` joined by commas, or `none` when there are none.
+fn listed(items: impl Iterator<Item = String>, none: &str) -> String {
+    let items: Vec<String> = items.collect();
+    if items.is_empty() {
+        none.to_string()
+    } else {
+        items.join(", ")
+    }
+}
+
 fn opt(x: Option<f64>) -> String {
     x.map_or("-".into(), |x| format!("{x:.2}"))
 }
@@ -318,34 +328,20 @@ impl fmt::Display for Inspection {
             writeln!(f, "  {topic:<18} {n:>9} messages")?;
         }
         writeln!(f, "metadata:     {}", self.metadata.join(", "))?;
-        let clients: Vec<String> = self
+        let clients = self
             .clients
             .iter()
-            .map(|(name, protocol)| format!("{name} over the daemon (protocol {protocol})"))
-            .collect();
+            .map(|(name, protocol)| format!("{name} over the daemon (protocol {protocol})"));
         writeln!(
             f,
             "taught by:    {}",
-            if clients.is_empty() {
-                "the config's teacher, in-process".into()
-            } else {
-                clients.join(", ")
-            }
+            listed(clients, "the config's teacher, in-process")
         )?;
-        let attachments: Vec<String> = self
+        let attachments = self
             .attachments
             .iter()
-            .map(|(name, n)| format!("{name} ({n} bytes)"))
-            .collect();
-        writeln!(
-            f,
-            "attachments:  {}",
-            if attachments.is_empty() {
-                "none".into()
-            } else {
-                attachments.join(", ")
-            }
-        )?;
+            .map(|(name, n)| format!("{name} ({n} bytes)"));
+        writeln!(f, "attachments:  {}", listed(attachments, "none"))?;
         for (name, run) in &self.runs {
             writeln!(f, "run {name}:")?;
             writeln!(f, "  steps:          {}", per_phase(&run.steps))?;

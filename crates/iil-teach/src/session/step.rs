@@ -232,8 +232,11 @@ impl<W: Write> Session<W> {
     /// length − 1 + k − d at the k-th tick, with its window) and logged as a feedback event
     /// for that step; nothing is executed.
     fn feedback_after_end(&mut self, episode: u64, length: u64) -> Result<(), RunError> {
+        if length == 0 {
+            return Ok(());
+        }
         let ticks = self.run.credit_delay as u64;
-        for tick in (1..=ticks).take_while(|_| length > 0) {
+        for tick in 1..=ticks {
             if self.pending.stop {
                 break;
             }

@@ -1,6 +1,8 @@
 //! A raw protocol client and log readers for the daemon's tests.
 #![allow(dead_code)]
 
+pub mod shape;
+
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::net::UnixStream;
 use std::path::{Path, PathBuf};
@@ -185,20 +187,12 @@ pub fn serve(
 pub fn feedback_steps(path: &Path) -> Vec<Vec<u64>> {
     let (steps, _) = transitions(path);
     let mut out: Vec<Vec<u64>> = Vec::new();
-    let file = std::fs::File::open(path).unwrap();
-    scan(BufReader::new(file), |item| {
-        let Item::Message(m) = item else {
-            return Ok(());
-        };
-        if m.channel.topic != "/iil/feedback" {
-            return Ok(());
-        }
-        let event: FeedbackEvent = serde_json::from_slice(&m.data).unwrap();
+    for (_, event) in topic::<FeedbackEvent>(path, "/iil/feedback") {
         let step = match event.signal {
             FeedbackSignal::Correction { step, .. } | FeedbackSignal::Intervention { step, .. } => {
                 step
             }
-            FeedbackSignal::Key { .. } => return Ok(()),
+            FeedbackSignal::Key { .. } => continue,
         };
         let g = event.global_step as usize;
         let at = match steps.get(g) {
@@ -210,8 +204,32 @@ pub fn feedback_steps(path: &Path) -> Vec<Vec<u64>> {
             out.resize(episode + 1, Vec::new());
         }
         out[episode].push(step);
+    }
+    out
+}
+
+/// Every message on `topic` of the log at `path` as (log time, record), in file order.
+pub fn topic<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> Vec<(u64, T)> {
+    let mut out = Vec::new();
+    let file = std::fs::File::open(path).unwrap();
+    scan(BufReader::new(file), |item| {
+        if let Item::Message(m) = item
+            && m.channel.topic == topic
+        {
+            out.push((m.log_time, serde_json::from_slice(&m.data).unwrap()));
+        }
         Ok(())
     })
     .unwrap();
     out
 }
+
+/// The flags of a short served or in-process run: one episode of each phase.
+pub const ONE_EPISODE_EACH: [&str; 6] = [
+    "--episodes",
+    "1",
+    "--eval-episodes",
+    "1",
+    "--test-episodes",
+    "1",
+];
