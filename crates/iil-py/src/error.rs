@@ -1,8 +1,8 @@
 //! The one mapping from Rust errors to Python exceptions.
 
 use iil_envs::EnvError;
-use iil_teach::run_config::ConfigError;
-use iil_teach::session::RunError;
+use iil_teach::contract::ConfigError;
+use iil_teach::contract::RunError;
 use pyo3::PyErr;
 use pyo3::exceptions::{PyKeyError, PyOSError, PyRuntimeError, PyValueError};
 

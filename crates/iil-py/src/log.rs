@@ -6,7 +6,9 @@ use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
-use iil_teach::log::{Item, LogError, scan};
+use iil_teach::log::{Item, scan};
+
+use iil_teach::contract::LogError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 

@@ -5,8 +5,8 @@ use std::sync::{Arc, Mutex};
 
 use iil_core::{ActionCorrection, Feedback, FeedbackKind};
 use iil_envs::Space;
+use iil_teach::contract::{Observer, Teacher, TeacherError, TeacherView};
 use iil_teach::convert::to_env_action;
-use iil_teach::teacher::{Teacher, TeacherError, TeacherKind, TeacherView};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -42,7 +42,6 @@ pub type Failure = Arc<Mutex<Option<PyErr>>>;
 /// discrete action space: the corrected action) or a [`PyIntervention`].
 pub struct PyTeacher {
     callback: Py<PyAny>,
-    kind: TeacherKind,
     /// The feedback the run's algorithm learns from.
     feedback: FeedbackKind,
     /// Training episodes begun, the current one counted from 0 (-1 before the first).
@@ -53,18 +52,11 @@ pub struct PyTeacher {
 }
 
 impl PyTeacher {
-    /// A teacher calling `callback`, for a run whose algorithm learns from `feedback` and whose
-    /// teacher kind (the kind of feedback the callback gives) is `kind`; a Python exception is
-    /// left in `failure`.
-    pub fn new(
-        callback: Py<PyAny>,
-        kind: TeacherKind,
-        feedback: FeedbackKind,
-        failure: Failure,
-    ) -> Self {
+    /// A teacher calling `callback`, for a run whose algorithm learns from `feedback`; a
+    /// Python exception is left in `failure`.
+    pub fn new(callback: Py<PyAny>, feedback: FeedbackKind, failure: Failure) -> Self {
         PyTeacher {
             callback,
-            kind,
             feedback,
             episode: -1,
             step: 0,
@@ -143,11 +135,9 @@ impl PyTeacher {
     }
 }
 
-impl Teacher for PyTeacher {
-    fn kind(&self) -> TeacherKind {
-        self.kind
-    }
+impl Observer for PyTeacher {}
 
+impl Teacher for PyTeacher {
     fn new_episode(&mut self) {
         self.episode += 1;
         self.step = 0;

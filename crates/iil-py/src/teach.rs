@@ -8,8 +8,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use iil_teach::contract::RunError;
+use iil_teach::log::RunLog;
 use iil_teach::run_config::{ResolvedRun, RunConfig};
-use iil_teach::session::{RunError, Session};
+use iil_teach::session::Session;
 use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -88,7 +90,7 @@ fn start(
     teacher: Option<Py<PyAny>>,
     log: bool,
     failure: &Failure,
-) -> Result<(Session<LogOut>, Option<String>), Error> {
+) -> Result<(Session<RunLog<LogOut>>, Option<String>), Error> {
     let mut run = config.resolve()?;
     if !log {
         let path = run.log_path.clone();
@@ -110,16 +112,12 @@ fn begin(
     path: &Path,
     teacher: Option<Py<PyAny>>,
     failure: &Failure,
-) -> Result<Session<LogOut>, Error> {
+) -> Result<Session<RunLog<LogOut>>, Error> {
     Ok(match teacher {
         None => Session::scripted(run, out, path)?,
         Some(callback) => {
-            let teacher = PyTeacher::new(
-                callback,
-                run.teacher_kind,
-                run.algorithm.name().feedback(),
-                failure.clone(),
-            );
+            let teacher =
+                PyTeacher::new(callback, run.algorithm.name().feedback(), failure.clone());
             Session::with_teacher(run, out, path, |_, _| Ok(Box::new(teacher)))?
         }
     })
@@ -134,13 +132,13 @@ fn warn_of(py: Python<'_>, note: Option<String>) -> PyResult<()> {
 
 /// A session and whether its pre-training has run.
 struct Running {
-    session: Session<LogOut>,
+    session: Session<RunLog<LogOut>>,
     pretrained: bool,
 }
 
 impl Running {
     /// The session, pre-trained (once) so that a taught or test episode may start.
-    fn ready(&mut self) -> Result<&mut Session<LogOut>, RunError> {
+    fn ready(&mut self) -> Result<&mut Session<RunLog<LogOut>>, RunError> {
         if !self.pretrained {
             self.session.pretrain()?;
             self.pretrained = true;

@@ -10,8 +10,8 @@ use iil_core::{
 use iil_envs::Env;
 use serde::{Deserialize, Serialize};
 
+use crate::contract::ConfigError;
 use crate::convert::{EnvFeatures, action_space};
-use crate::run_config::ConfigError;
 use crate::teacher::TeacherKind;
 
 /// The algorithms the loop can teach.

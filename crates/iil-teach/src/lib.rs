@@ -21,7 +21,9 @@
 //! ```
 
 pub mod algorithm;
+pub mod contract;
 pub mod convert;
+pub mod credit;
 pub mod daemon;
 pub mod keys;
 pub mod log;

@@ -107,7 +107,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     let mut stdout = io::stdout();
     match cli.command {
         Command::Run(args) => {
-            cli::run(&args, &mut stdout)?;
+            cli::run(&args)?;
         }
         Command::Experiment(args) => {
             cli::experiment(&args, &mut stdout)?;

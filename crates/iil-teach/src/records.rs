@@ -106,7 +106,7 @@ pub struct Transition {
     pub desired_state: Option<Vec<Option<f32>>>,
     /// The steps of this episode the feedback's label was learned at, oldest first: this step
     /// without a credit delay, t − d (or the episode's first step) with one, the window's steps
-    /// with a credit window (`session::CreditKernel`); `None` without feedback. Each credited
+    /// with a credit window (`credit::CreditKernel`); `None` without feedback. Each credited
     /// step is labelled from its own observation and proposed action; `label` is the one
     /// executed now.
     #[serde(default)]
@@ -210,4 +210,80 @@ pub struct EvaluationSummary {
     pub mean: f64,
     /// `mean` reached the env's solved threshold.
     pub solved: bool,
+}
+
+/// One training episode and the evaluation after it (a learning-curve point).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainingRecord {
+    /// The training episode, counted from 1.
+    pub episode: u64,
+    /// Its return.
+    #[serde(rename = "return")]
+    pub episode_return: f64,
+    /// Its length in steps.
+    pub length: u64,
+    /// Steps with feedback / steps.
+    pub feedback_rate: f64,
+    /// Policy updates made during the episode (and at its end).
+    pub policy_updates: usize,
+    /// The mean return of the evaluation episodes after it.
+    pub eval_mean: f64,
+    /// Updates dropped because of a non-finite loss (the last good weights were restored).
+    pub numerical_trouble: usize,
+}
+
+/// Tick jitter over a stretch of ticks (an episode): logged as the `iil.clock` metadata.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TickStats {
+    /// The rate, Hz.
+    pub hz: f64,
+    /// Ticks measured.
+    pub ticks: u64,
+    /// Ticks more than a period late (the loop was re-anchored after them).
+    pub missed: u64,
+    /// Median jitter, ns.
+    pub p50_ns: u64,
+    /// 99th-percentile jitter, ns.
+    pub p99_ns: u64,
+    /// Largest jitter, ns.
+    pub max_ns: u64,
+}
+
+/// Who teaches through a connection: what its `hello` said.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClientInfo {
+    /// The client's name (`hello.client`; empty when it gave none).
+    pub client: String,
+    /// The protocol version it speaks.
+    pub protocol: u32,
+}
+
+/// The session's counters at a checkpoint: what `Session::resume` restores.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Progress {
+    /// The run's name.
+    pub run: String,
+    /// Episodes started per phase (pretrain, train, eval, test).
+    pub episodes: [u64; 4],
+    /// Steps of every phase.
+    pub global_steps: u64,
+    /// Steps of taught episodes (the person model's t).
+    pub taught_steps: u64,
+    /// Taught steps and ticks after an episode's end that had feedback (absent in logs
+    /// before it was kept: 0).
+    #[serde(default)]
+    pub feedback_count: u64,
+    /// Pre-training transitions given to the agent.
+    pub pretrain_steps: usize,
+    /// The log time of the checkpoint, ns.
+    pub log_time_ns: u64,
+    /// Every finished training episode.
+    pub training: Vec<TrainingRecord>,
+    /// The first solving training episode.
+    pub solved_at: Option<u64>,
+    /// Training steps up to the solving episode.
+    pub solved_after_steps: Option<u64>,
+    /// The returns of the test phase so far.
+    pub test_returns: Vec<f64>,
 }

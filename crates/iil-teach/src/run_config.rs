@@ -17,7 +17,7 @@
 //!
 //! Late feedback (`docs/algorithms.md`, "Late feedback"): `credit_delay = 10` learns each
 //! correction at the step 10 steps before it arrived; `credit_window = 2` and `credit_kernel =
-//! "triangular"` spread it over the 5 steps around that one (`session::CreditKernel`).
+//! "triangular"` spread it over the 5 steps around that one (`credit::CreditKernel`).
 
 use std::path::{Path, PathBuf};
 
@@ -25,30 +25,12 @@ use iil_envs::Options;
 use serde::{Deserialize, Serialize};
 
 use crate::algorithm::{AlgorithmConfig, AlgorithmName};
-use crate::log::{LogError, NewLog};
+use crate::contract::ConfigError;
+use crate::contract::LogError;
+use crate::credit::CreditKernel;
+use crate::log::NewLog;
 use crate::person::PersonModel;
-use crate::session::CreditKernel;
 use crate::teacher::{TeacherConfig, TeacherKind};
-
-/// A configuration value that is wrong; the message names its key.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("config key `{key}`: {reason}")]
-pub struct ConfigError {
-    /// The key (`episodes`, `teacher.kind`, `algorithm.config`, ...).
-    pub key: String,
-    /// What is wrong.
-    pub reason: String,
-}
-
-impl ConfigError {
-    /// An error about `key`.
-    pub fn new(key: impl Into<String>, reason: impl Into<String>) -> Self {
-        ConfigError {
-            key: key.into(),
-            reason: reason.into(),
-        }
-    }
-}
 
 /// The `[algorithm]` table: a name and overrides of its preset.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -12,9 +12,10 @@ use std::{
 
 use common::{Gen, Msg, messages, msg};
 use iil_teach::{
-    log::{Damage, LogError, inspect_reader, recover_to, scan},
+    contract::LogError,
+    log::{AGENT_ATTACHMENT, Damage, inspect_reader, recover_to, scan},
     run_config::RunConfig,
-    session::{AGENT_ATTACHMENT, Session},
+    session::Session,
 };
 use mcap::{Summary, records::ChunkIndex};
 

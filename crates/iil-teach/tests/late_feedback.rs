@@ -16,12 +16,14 @@ use iil_envs::{
     Keys, Observation, Options, Space, Step,
 };
 use iil_teach::algorithm::AlgorithmConfig;
+use iil_teach::contract::{Observer, Teacher, TeacherError, TeacherView};
+use iil_teach::credit::CreditKernel;
 use iil_teach::log::{ChunkPolicy, Item, RunInfo, RunLog, Topic, inspect_reader, scan};
 use iil_teach::person::{PersonModel, Preset};
 use iil_teach::records::{FeedbackEvent, FeedbackSignal, Phase, Transition};
 use iil_teach::run_config::ResolvedRun;
-use iil_teach::session::{CreditKernel, RunSummary, Session};
-use iil_teach::teacher::{Teacher, TeacherConfig, TeacherError, TeacherKind, TeacherView};
+use iil_teach::session::{RunSummary, Session};
+use iil_teach::teacher::{TeacherConfig, TeacherKind};
 
 const STEPS: usize = 100;
 
@@ -207,10 +209,9 @@ fn transitions(log: &[u8]) -> Vec<Transition> {
 /// A teacher that corrects every step with h = +1, and every tick after an episode's end.
 struct EveryStep;
 
+impl Observer for EveryStep {}
+
 impl Teacher for EveryStep {
-    fn kind(&self) -> TeacherKind {
-        TeacherKind::ActionCorrector
-    }
     fn new_episode(&mut self) {}
     fn feedback(&mut self, _: TeacherView<'_>) -> Result<Option<Feedback>, TeacherError> {
         Ok(Some(plus_one()))

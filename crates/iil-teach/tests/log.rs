@@ -8,9 +8,10 @@ use std::{io::Cursor, path::Path, time::Duration};
 use common::messages;
 use iil_envs::Image;
 use iil_teach::{
+    contract::LogError,
     log::{
-        CONFIG_METADATA, ChunkPolicy, Item, LogError, RawImage, RunLog, SAFETENSORS_MEDIA_TYPE,
-        Topic, inspect_reader, recover_to, scan,
+        CONFIG_METADATA, ChunkPolicy, Item, RawImage, RunLog, SAFETENSORS_MEDIA_TYPE, Topic,
+        inspect_reader, recover_to, scan,
     },
     records::{Phase, Transition},
 };

@@ -1,9 +1,10 @@
 //! The teaching loop's bookkeeping on CartPole, its log, and lockstep determinism.
 
+use iil_teach::log::AGENT_ATTACHMENT;
 use iil_teach::log::inspect_reader;
 use iil_teach::records::Phase;
 use iil_teach::run_config::RunConfig;
-use iil_teach::session::{AGENT_ATTACHMENT, RunSummary, Session};
+use iil_teach::session::{RunSummary, Session};
 
 /// A small run of `toml` (on top of the defaults); the summary and the log's bytes.
 fn run(toml: &str) -> (RunSummary, Vec<u8>) {

@@ -13,12 +13,13 @@ pub use tui::{TuiArgs, tui};
 use std::{fs::File, io::BufWriter, path::Path};
 
 use anyhow::Context;
+use iil_teach::log::RunLog;
 use iil_teach::run_config::ResolvedRun;
 use iil_teach::session::Session;
 
 /// A session of `run` writing its log to a new file at `run.log_path` (the directory is
 /// created; if the file exists, the log goes to a free `<name>-N.mcap`, said on stderr).
-fn session(mut run: ResolvedRun) -> anyhow::Result<Session<BufWriter<File>>> {
+fn session(mut run: ResolvedRun) -> anyhow::Result<Session<RunLog<BufWriter<File>>>> {
     let log = run.create_log().context("creating the run's log")?;
     if let Some(note) = log.note() {
         eprintln!("iil-teach: {note}");

@@ -7,9 +7,12 @@ use anyhow::Context;
 use clap::Args;
 use iil_envs::Options;
 use iil_teach::algorithm::AlgorithmName;
+use iil_teach::contract::{Observer, Requests, RunError, SessionEvent};
+use iil_teach::credit::CreditKernel;
 use iil_teach::person::Preset;
+use iil_teach::records::{Phase, TrainingRecord};
 use iil_teach::run_config::{RunConfig, preset_name};
-use iil_teach::session::{CreditKernel, RunSummary};
+use iil_teach::session::RunSummary;
 use iil_teach::teacher::TeacherKind;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -161,10 +164,10 @@ impl RunArgs {
     }
 }
 
-/// Runs one session, printing a line per training episode and a summary table to `out`.
-pub fn run(args: &RunArgs, out: &mut dyn Write) -> anyhow::Result<RunSummary> {
+/// Runs one session, printing a line per training episode and a summary table on stdout.
+pub fn run(args: &RunArgs) -> anyhow::Result<RunSummary> {
     let run = args.config()?.resolve()?;
-    let (episodes, tests) = (run.episodes, run.test_episodes);
+    let mut out = std::io::stdout();
     writeln!(
         out,
         "{}: {} on {} taught by {} ({} preset), seed {}",
@@ -175,24 +178,52 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> anyhow::Result<RunSummary> {
         preset_name(&run.teacher),
         run.seed
     )?;
+    let progress = EpisodeLines::new(run.episodes + run.test_episodes, std::io::stdout())?;
     let mut session = session(run)?;
-    let bar = ProgressBar::new((episodes + tests) as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{msg:>9} [{bar:30}] {pos}/{len} episodes, {elapsed}")
-            .map_err(anyhow::Error::msg)?
-            .progress_chars("=> "),
-    );
-    bar.set_message("pretrain");
+    session.observe(Box::new(progress));
     session.pretrain()?;
-    bar.set_message("train");
     writeln!(
         out,
         "{:>7} {:>8} {:>8} {:>10} {:>9}",
         "episode", "return", "feedback", "eval mean", "updates"
     )?;
+    let (episodes, tests) = {
+        let run = session.run_config();
+        (run.episodes, run.test_episodes)
+    };
     for _ in 0..episodes {
-        let r = session.train_episode()?;
-        bar.suspend(|| {
+        session.train_episode()?;
+    }
+    for _ in 0..tests {
+        session.test_episode()?;
+    }
+    let (summary, _) = session.finish()?;
+    write_summary(&summary, &mut out)?;
+    Ok(summary)
+}
+
+/// The run's progress as an observer: a bar over the training and test episodes (on stderr,
+/// when it is a terminal) and a line per training episode on `out`.
+struct EpisodeLines<W> {
+    bar: ProgressBar,
+    out: W,
+}
+
+impl<W: Write + Send> EpisodeLines<W> {
+    fn new(episodes: usize, out: W) -> anyhow::Result<Self> {
+        let bar = ProgressBar::new(episodes as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{msg:>9} [{bar:30}] {pos}/{len} episodes, {elapsed}")
+                .map_err(anyhow::Error::msg)?
+                .progress_chars("=> "),
+        );
+        bar.set_message("pretrain");
+        Ok(EpisodeLines { bar, out })
+    }
+
+    fn line(&mut self, r: &TrainingRecord) -> std::io::Result<()> {
+        let out = &mut self.out;
+        self.bar.suspend(|| {
             writeln!(
                 out,
                 "{:>7} {:>8.1} {:>7.1}% {:>10.1} {:>9}{}",
@@ -207,18 +238,31 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> anyhow::Result<RunSummary> {
                     ""
                 }
             )
-        })?;
-        bar.inc(1);
+        })
     }
-    bar.set_message("test");
-    for _ in 0..tests {
-        session.test_episode()?;
-        bar.inc(1);
+}
+
+impl<W: Write + Send> Observer for EpisodeLines<W> {
+    fn notify(&mut self, _now_ns: u64, event: &SessionEvent<'_>) -> Result<Requests, RunError> {
+        match event {
+            SessionEvent::Step { at, .. } if at.step == 0 => {
+                self.bar.set_message(at.phase.name());
+            }
+            SessionEvent::Trained(record) => {
+                self.line(record).map_err(|source| RunError::Output {
+                    what: "the episode lines",
+                    source,
+                })?;
+                self.bar.inc(1);
+            }
+            SessionEvent::EpisodeEnd { summary, .. } if summary.phase == Phase::Test => {
+                self.bar.inc(1);
+            }
+            SessionEvent::Finished { .. } => self.bar.finish_and_clear(),
+            _ => {}
+        }
+        Ok(Requests::default())
     }
-    bar.finish_and_clear();
-    let (summary, _) = session.finish()?;
-    write_summary(&summary, out)?;
-    Ok(summary)
 }
 
 fn write_summary(s: &RunSummary, out: &mut dyn Write) -> std::io::Result<()> {

@@ -10,6 +10,7 @@ use std::io::{BufRead, BufReader, Read, Write};
 use iil_envs::Env;
 
 use super::{DaemonError, wire};
+use crate::contract::{Teacher, TeacherView};
 use crate::convert::{observation_vector, to_core_action};
 use crate::protocol::{
     DaemonMessage, ErrorReply, ObservationMessage, PROTOCOL_VERSION, TeacherMessage,
@@ -17,7 +18,6 @@ use crate::protocol::{
 use crate::records::Phase;
 use crate::run_config::ResolvedRun;
 use crate::session::PERSON_SEED_MIX;
-use crate::teacher::{Teacher, TeacherView};
 
 /// What a client did.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -40,11 +40,11 @@ pub fn teach(
     mut output: impl Write,
 ) -> Result<Taught, DaemonError> {
     let mut env =
-        iil_envs::make(&run.env, &run.env_options).map_err(crate::session::RunError::from)?;
+        iil_envs::make(&run.env, &run.env_options).map_err(crate::contract::RunError::from)?;
     let mut teacher = run
         .teacher
         .build(run.teacher_kind, env.as_ref(), run.seed ^ PERSON_SEED_MIX)
-        .map_err(crate::session::RunError::from)?;
+        .map_err(crate::contract::RunError::from)?;
     let mut mirror = Mirror {
         seed: Some(run.seed),
         obs: Vec::new(),
@@ -114,7 +114,7 @@ pub fn teach(
             DaemonMessage::Executed(e) => {
                 let step = env
                     .step(&e.action)
-                    .map_err(crate::session::RunError::from)?;
+                    .map_err(crate::contract::RunError::from)?;
                 observation_vector(&step.obs, &mut mirror.obs);
             }
             DaemonMessage::EpisodeEnd(_) => taught.episodes += 1,
@@ -147,7 +147,7 @@ impl Mirror {
         if o.step == 0 {
             let first = env
                 .reset(self.seed.take(), None)
-                .map_err(crate::session::RunError::from)?;
+                .map_err(crate::contract::RunError::from)?;
             observation_vector(&first, &mut self.obs);
             if o.phase == Phase::Train {
                 teacher.new_episode();
@@ -174,7 +174,7 @@ impl Mirror {
                 proposed: &proposed,
                 t: self.taught,
             })
-            .map_err(crate::session::RunError::from)?;
+            .map_err(crate::contract::RunError::from)?;
         self.taught += 1;
         Ok(answer(o.step, feedback, env.as_ref()))
     }
@@ -188,7 +188,7 @@ impl Mirror {
     ) -> Result<TeacherMessage, DaemonError> {
         let feedback = teacher
             .feedback_after_end(env, self.taught)
-            .map_err(crate::session::RunError::from)?;
+            .map_err(crate::contract::RunError::from)?;
         Ok(answer(step, feedback, env))
     }
 }

@@ -7,7 +7,7 @@
 //! (`iil-teach teacher --connect`): with one seed and the lockstep clock, a run taught through
 //! the daemon logs what the in-process run logs.
 //!
-//! [`Teacher`]: crate::teacher::Teacher
+//! [`Teacher`]: crate::contract::Teacher
 
 mod client;
 mod link;
@@ -28,9 +28,10 @@ pub use remote::{RemoteSetup, RemoteTeacher};
 pub use resume::{Checkpoint, read_checkpoint, resumed_path};
 pub use socket::Socket;
 
+use crate::contract::{Record, RunError};
 use crate::protocol::{Clock, DaemonMessage};
 use crate::run_config::ResolvedRun;
-use crate::session::{RunError, RunSummary, Session};
+use crate::session::{RunSummary, Session};
 
 /// Where the teacher is.
 #[derive(Clone, Debug, PartialEq)]
@@ -165,7 +166,7 @@ pub fn serve(
 }
 
 /// The protocol of the run from wherever the session is, until it ends or is stopped.
-fn drive<W: std::io::Write>(session: &mut Session<W>) -> Result<(), RunError> {
+fn drive<R: Record>(session: &mut Session<R>) -> Result<(), RunError> {
     let (episodes, tests) = {
         let run = session.run_config();
         (run.episodes as u64, run.test_episodes as u64)

@@ -16,16 +16,19 @@ use iil_envs::{Keys, Space};
 
 use super::link::{Incoming, Link};
 use super::wire;
+use crate::contract::{
+    Observer, Requests, RunError, SessionEvent, StepIndex, Teacher, TeacherError, TeacherView,
+};
 use crate::convert::to_core_action;
 use crate::keys::{KeyInput, KeyTracker};
+use crate::log::Topic;
 use crate::protocol::{
     CheckpointedMessage, Clock, DaemonMessage, ErrorCode, ErrorReply, ExecutedMessage, Expect,
-    FeedbackSpace, LateMessage, ObsPayload, ObservationMessage, PROTOCOL_VERSION, StatusReply,
-    TeacherMessage, decode,
+    FeedbackSpace, ImageRef, LateMessage, ObsPayload, ObservationMessage, PROTOCOL_VERSION,
+    StatusReply, TeacherMessage, decode,
 };
-use crate::records::{FeedbackSignal, FeedbackSource, Phase};
-use crate::session::{ClientInfo, Requests, SessionEvent, StepIndex};
-use crate::teacher::{Teacher, TeacherError, TeacherKind, TeacherView};
+use crate::records::{ClientInfo, FeedbackSignal, FeedbackSource, Phase};
+use crate::teacher::TeacherKind;
 
 /// How often a wait looks at the stop flag (a signal).
 const POLL: Duration = Duration::from_millis(20);
@@ -314,10 +317,6 @@ impl RemoteTeacher {
 }
 
 impl Teacher for RemoteTeacher {
-    fn kind(&self) -> TeacherKind {
-        self.setup.kind
-    }
-
     /// A person's keys stay held across episodes: a key is held from press to release.
     fn new_episode(&mut self) {}
 
@@ -336,9 +335,12 @@ impl Teacher for RemoteTeacher {
     fn source(&self) -> FeedbackSource {
         self.source
     }
+}
 
-    fn shown(&mut self, event: SessionEvent<'_>) -> Result<Requests, TeacherError> {
-        match event {
+/// The relay: the session's events the client is shown, and its control messages back.
+impl Observer for RemoteTeacher {
+    fn notify(&mut self, _now_ns: u64, event: &SessionEvent<'_>) -> Result<Requests, RunError> {
+        match *event {
             SessionEvent::Step {
                 at,
                 obs,
@@ -347,7 +349,12 @@ impl Teacher for RemoteTeacher {
                 proposed,
             } => {
                 let obs = match image {
-                    Some(image) => ObsPayload::Image(image.clone()),
+                    Some(frame) => ObsPayload::Image(ImageRef {
+                        topic: Topic::Camera.name().to_string(),
+                        sequence: frame.sequence,
+                        height: frame.image.height,
+                        width: frame.image.width,
+                    }),
                     None => ObsPayload::Vector(obs.to_vec()),
                 };
                 let message = DaemonMessage::Observation(ObservationMessage {
@@ -408,12 +415,21 @@ impl Teacher for RemoteTeacher {
                 self.global_step = progress.global_steps;
                 self.feedback_count = progress.feedback_count;
             }
-            SessionEvent::EpisodeEnd(summary) => {
+            SessionEvent::EpisodeEnd { summary, .. } => {
                 self.send(&DaemonMessage::EpisodeEnd(summary.clone()));
             }
             SessionEvent::Evaluation(evaluation) => {
                 self.send(&DaemonMessage::Evaluation(evaluation.clone()));
             }
+            // Part of the log, not of what the client is shown.
+            SessionEvent::Tick
+            | SessionEvent::Camera(_)
+            | SessionEvent::Feedback(_)
+            | SessionEvent::Transition(_)
+            | SessionEvent::Trained(_)
+            | SessionEvent::Client(_)
+            | SessionEvent::Checkpoint { .. }
+            | SessionEvent::Finished { .. } => return Ok(Requests::default()),
         }
         self.check_signal();
         Ok(self.take())

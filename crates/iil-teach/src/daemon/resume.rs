@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 use super::DaemonError;
+use crate::log::{CHECKPOINT_ATTACHMENT, PROGRESS_ATTACHMENT};
 use crate::log::{CONFIG_METADATA, Item, scan};
+use crate::records::Progress;
 use crate::run_config::ResolvedRun;
-use crate::session::{CHECKPOINT_ATTACHMENT, PROGRESS_ATTACHMENT, Progress};
 
 /// The last checkpoint of a log.
 #[derive(Clone, Debug)]

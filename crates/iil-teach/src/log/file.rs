@@ -5,7 +5,7 @@ use std::fs::{File, OpenOptions};
 use std::io;
 use std::path::{Path, PathBuf};
 
-use super::LogError;
+use crate::contract::LogError;
 
 /// How many `<stem>-N` names are tried before giving up (a directory full of them is a
 /// mistake, not a sweep).

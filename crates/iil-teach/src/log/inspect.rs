@@ -15,9 +15,10 @@ use serde::de::DeserializeOwned;
 
 use super::delay::{DelayEstimate, TaughtEpisodes};
 use super::final_agent::{final_agent, policy_action};
-use super::{CONFIG_METADATA, Damage, Item, LogError, Topic, scan};
+use super::{CONFIG_METADATA, Damage, Item, Topic, scan};
+use crate::contract::LogError;
+use crate::log::{AGENT_ATTACHMENT, CLIENT_METADATA};
 use crate::records::{EpisodeSummary, EvaluationSummary, FeedbackEvent, Phase, Transition};
-use crate::session::{AGENT_ATTACHMENT, CLIENT_METADATA};
 
 /// Figures of one run in a log.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]

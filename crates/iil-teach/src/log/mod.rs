@@ -33,63 +33,23 @@ mod file;
 mod final_agent;
 mod image;
 mod inspect;
+mod observer;
 mod recover;
 mod scan;
 mod topic;
 mod writer;
-
-use std::path::{Path, PathBuf};
 
 pub use chunks::ChunkPolicy;
 pub use file::NewLog;
 pub use final_agent::{final_agent, policy_action};
 pub use image::{RawImage, Time, base64};
 pub use inspect::{Inspection, RunStats, TargetOutcome, inspect, inspect_reader};
+pub use observer::{
+    AGENT_ATTACHMENT, CHECKPOINT_ATTACHMENT, CLIENT_METADATA, CLOCK_METADATA, PROGRESS_ATTACHMENT,
+};
 pub use recover::{Recovery, recover, recover_to};
 pub use scan::{Damage, Item, MAX_RECORD_BYTES, ScanEnd, scan};
 pub use topic::Topic;
 pub use writer::{
     CONFIG_METADATA, JSON_MEDIA_TYPE, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write_options,
 };
-
-/// Everything writing or reading a log can fail with.
-#[derive(Debug, thiserror::Error)]
-pub enum LogError {
-    #[error("{}: {source}", path.display())]
-    /// A file could not be opened, created or written.
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// What the system said.
-        source: std::io::Error,
-    },
-    #[error("reading the log: {0}")]
-    /// The input could not be read.
-    Read(std::io::Error),
-    #[error("MCAP: {0}")]
-    /// The `mcap` crate refused a record.
-    Mcap(#[from] mcap::McapError),
-    #[error("cannot encode a {topic} message as JSON: {source}")]
-    /// A record could not be encoded.
-    Json {
-        /// The channel it was for.
-        topic: &'static str,
-        /// What serde_json said.
-        source: serde_json::Error,
-    },
-    #[error("not an MCAP file: {0}")]
-    /// The input does not start like an MCAP file.
-    NotMcap(String),
-    #[error("{}: the output is the input file; choose another output path", .0.display())]
-    /// `recover` was asked to write over its input.
-    SameFile(PathBuf),
-}
-
-impl LogError {
-    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
-        LogError::Io {
-            path: path.to_path_buf(),
-            source,
-        }
-    }
-}

@@ -10,7 +10,8 @@ use std::{
 use mcap::write::NoSeek;
 use serde::Serialize;
 
-use super::{Item, LogError, ScanEnd, scan, write_options};
+use super::{Item, ScanEnd, scan, write_options};
+use crate::contract::LogError;
 
 /// What `recover` kept.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]

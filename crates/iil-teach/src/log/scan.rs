@@ -19,7 +19,7 @@ use mcap::{
 };
 use serde::Serialize;
 
-use super::LogError;
+use crate::contract::LogError;
 
 /// One item of the data section, in file order.
 #[derive(Debug)]

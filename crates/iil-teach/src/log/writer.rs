@@ -15,7 +15,8 @@ use mcap::{
 };
 use serde::Serialize;
 
-use super::{ChunkPolicy, LogError, RawImage, Topic};
+use super::{ChunkPolicy, RawImage, Topic};
+use crate::contract::LogError;
 use crate::records::{EpisodeSummary, EvaluationSummary, FeedbackEvent, Transition};
 
 /// The metadata record holding the run's configuration.

@@ -3,13 +3,9 @@
 
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use serde::{Deserialize, Serialize};
-
-use super::{RunError, Session};
-use crate::records::Phase;
-
-/// The metadata record of an episode's tick jitter (realtime clock only).
-pub const CLOCK_METADATA: &str = "iil.clock";
+use super::Session;
+use crate::contract::{Record, RunError, SessionEvent};
+use crate::records::TickStats;
 
 /// Sleep until this long before a deadline, then spin to it: the OS timer wakes a sleeper
 /// tens of µs to a few ms late on a loaded machine; a spinning thread that keeps its core is
@@ -28,23 +24,6 @@ pub struct Ticker {
     jitter: Vec<u64>,
     /// Ticks that woke more than a period late (the loop fell behind and was re-anchored).
     missed: u64,
-}
-
-/// Tick jitter over a stretch of ticks (an episode): logged as the `iil.clock` metadata.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TickStats {
-    /// The rate, Hz.
-    pub hz: f64,
-    /// Ticks measured.
-    pub ticks: u64,
-    /// Ticks more than a period late (the loop was re-anchored after them).
-    pub missed: u64,
-    /// Median jitter, ns.
-    pub p50_ns: u64,
-    /// 99th-percentile jitter, ns.
-    pub p99_ns: u64,
-    /// Largest jitter, ns.
-    pub max_ns: u64,
 }
 
 impl Ticker {
@@ -143,39 +122,20 @@ pub fn realtime_priority(priority: i32) -> std::io::Result<()> {
     }
 }
 
-impl<W: std::io::Write> Session<W> {
-    /// Realtime: waits for the next tick; the log time becomes its wall time, and an idle
-    /// chunk older than a second is closed.
+impl<R: Record> Session<R> {
+    /// Realtime: waits for the next tick; the log time becomes its wall time, and the
+    /// observers hear of the tick (the log closes an idle chunk older than a second).
     pub(super) fn tick(&mut self) -> Result<(), RunError> {
         if let Some(ticker) = &mut self.ticker {
             self.now_ns = ticker.wait();
-            self.log.poll(self.now_ns)?;
+            self.notify(SessionEvent::Tick)?;
         }
         Ok(())
     }
 
-    /// Realtime: logs the episode's tick jitter as an `iil.clock` metadata record.
-    pub(super) fn log_tick_stats(&mut self, phase: Phase, episode: u64) -> Result<(), RunError> {
-        let Some(ticker) = &mut self.ticker else {
-            return Ok(());
-        };
-        let s = ticker.take_stats();
-        let fields = [
-            ("run", self.run.name.clone()),
-            ("phase", phase.name().to_string()),
-            ("episode", episode.to_string()),
-            ("hz", s.hz.to_string()),
-            ("ticks", s.ticks.to_string()),
-            ("missed", s.missed.to_string()),
-            ("jitter_p50_ns", s.p50_ns.to_string()),
-            ("jitter_p99_ns", s.p99_ns.to_string()),
-            ("jitter_max_ns", s.max_ns.to_string()),
-        ];
-        let record = fields
-            .map(|(k, v)| (k.to_string(), v))
-            .into_iter()
-            .collect();
-        Ok(self.log.metadata(CLOCK_METADATA, record)?)
+    /// Realtime: the tick jitter since the last call (the episode's); lockstep: none.
+    pub(super) fn take_tick_stats(&mut self) -> Option<TickStats> {
+        self.ticker.as_mut().map(Ticker::take_stats)
     }
 }
 

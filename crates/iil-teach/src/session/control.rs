@@ -1,166 +1,12 @@
-//! What a teacher outside the process is shown of the session, and what it may ask of it.
-//!
-//! The loop tells its teacher every [`SessionEvent`] through [`Teacher::shown`]: in-process
-//! scripted teachers ignore them; the daemon's remote teacher streams them to its client and
-//! relays the client's control messages back as [`Requests`] (end the episode, checkpoint,
-//! stop, hold while paused). A checkpoint is the agent's state ([`CHECKPOINT_ATTACHMENT`]) and
-//! the session's counters ([`Progress`], [`PROGRESS_ATTACHMENT`]), from which
-//! [`Session::resume`] continues in a new log.
-//!
-//! [`Teacher::shown`]: crate::teacher::Teacher::shown
+//! What the session does for its observers: it tells them every event, acts on what they
+//! ask ([`Requests`]: end the episode, checkpoint, stop, hold while paused) and keeps and
+//! restores checkpoints. A checkpoint is the agent's state and the session's counters
+//! ([`Progress`]), from which [`Session::resume`] continues in a new log.
 
-use std::io::Write;
+use crate::contract::{Record, Requests, RunError, SessionEvent};
+use crate::records::{FeedbackEvent, Phase, Progress};
 
-use iil_core::Action;
-use serde::{Deserialize, Serialize};
-
-use super::{RunError, Session, TrainingRecord};
-use crate::protocol::ImageRef;
-use crate::records::{
-    EpisodeSummary, EvaluationSummary, FeedbackEvent, FeedbackSignal, FeedbackSource, Phase,
-};
-
-/// The attachment holding the agent's state at a checkpoint (`Agent::save`).
-pub const CHECKPOINT_ATTACHMENT: &str = "checkpoint.safetensors";
-
-/// The attachment holding the session's counters at a checkpoint ([`Progress`] as JSON).
-pub const PROGRESS_ATTACHMENT: &str = "checkpoint.progress.json";
-
-/// Which step, where.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub struct StepIndex {
-    /// The phase of the episode.
-    pub phase: Phase,
-    /// Episode index within its phase.
-    pub episode: u64,
-    /// Step index within the episode.
-    pub step: u64,
-}
-
-/// Something that happened in the session, in the order it happened.
-#[derive(Clone, Copy, Debug)]
-pub enum SessionEvent<'a> {
-    /// A step is about to be executed: what a person at the screen sees. Comes before the
-    /// step's [`Teacher::feedback`](crate::teacher::Teacher::feedback) (taught steps only).
-    Step {
-        /// Which step.
-        at: StepIndex,
-        /// The observation vector (empty for an image observation).
-        obs: &'a [f32],
-        /// The image observation, by reference to `/iil/camera`.
-        image: Option<&'a ImageRef>,
-        /// The env's privileged state.
-        state: &'a [f32],
-        /// The agent's proposed action.
-        proposed: &'a Action,
-    },
-    /// The step was executed and logged.
-    Executed {
-        /// Which step.
-        at: StepIndex,
-        /// The action the env was stepped with.
-        action: &'a Action,
-        /// The step's reward.
-        reward: f64,
-        /// It ended the episode in a terminal state.
-        terminated: bool,
-        /// The step limit cut the episode.
-        truncated: bool,
-    },
-    /// One of the `credit_delay` ticks after a training episode's last step; comes before
-    /// the tick's [`Teacher::feedback_after_end`](crate::teacher::Teacher::feedback_after_end).
-    Late {
-        /// The tick as a step past the episode's end (its last step + `tick`).
-        at: StepIndex,
-        /// Which late tick, from 1.
-        tick: u64,
-        /// The late ticks after each training episode.
-        ticks: u64,
-    },
-    /// A checkpoint the teacher asked for is in the log, on disk as far as the log's output
-    /// goes (its chunk closed and flushed).
-    Checkpointed(&'a Progress),
-    /// The session continues from a checkpoint (`serve --resume`): its counters go on.
-    Resumed(&'a Progress),
-    /// The teacher asked to [`hold`](Requests::hold): the session waits and asks again.
-    Held,
-    /// An episode finished.
-    EpisodeEnd(&'a EpisodeSummary),
-    /// The evaluation after a training episode finished.
-    Evaluation(&'a EvaluationSummary),
-}
-
-/// What a teacher asks of the session after an event (the default: nothing).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Requests {
-    /// Attach a checkpoint to the log now.
-    pub checkpoint: bool,
-    /// End the current episode after its current step.
-    pub end_episode: bool,
-    /// Finish the current step, then stop the run (summary, final attachment, closed log).
-    pub stop: bool,
-    /// Do not go on yet (paused): the session shows [`SessionEvent::Held`] and asks again.
-    pub hold: bool,
-    /// The client that introduced itself (`hello`), for the log's [`CLIENT_METADATA`].
-    pub client: Option<ClientInfo>,
-    /// Raw feedback events received, with their arrival (ns since the session started) and
-    /// sender, for `/iil/feedback`.
-    pub received: Vec<(u64, FeedbackSource, FeedbackSignal)>,
-}
-
-/// The metadata record naming the client that teaches the session (the daemon takes one
-/// connection per session), written at its first message.
-pub const CLIENT_METADATA: &str = "iil.client";
-
-/// Who teaches through a connection: what its `hello` said.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ClientInfo {
-    /// The client's name (`hello.client`; empty when it gave none).
-    pub client: String,
-    /// The protocol version it speaks.
-    pub protocol: u32,
-}
-
-impl ClientInfo {
-    /// The [`CLIENT_METADATA`] record's fields, with the log time it was introduced at.
-    fn metadata(&self, log_time_ns: u64) -> std::collections::BTreeMap<String, String> {
-        std::collections::BTreeMap::from([
-            ("client".to_string(), self.client.clone()),
-            ("protocol".to_string(), self.protocol.to_string()),
-            ("log_time_ns".to_string(), log_time_ns.to_string()),
-        ])
-    }
-}
-
-/// The session's counters at a checkpoint: what [`Session::resume`] restores.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Progress {
-    /// The run's name.
-    pub run: String,
-    /// Episodes started per phase (pretrain, train, eval, test).
-    pub episodes: [u64; 4],
-    /// Steps of every phase.
-    pub global_steps: u64,
-    /// Steps of taught episodes (the person model's t).
-    pub taught_steps: u64,
-    /// Taught steps and ticks after an episode's end that had feedback (absent in logs
-    /// before it was kept: 0).
-    #[serde(default)]
-    pub feedback_count: u64,
-    /// Pre-training transitions given to the agent.
-    pub pretrain_steps: usize,
-    /// The log time of the checkpoint, ns.
-    pub log_time_ns: u64,
-    /// Every finished training episode.
-    pub training: Vec<TrainingRecord>,
-    /// The first solving training episode.
-    pub solved_at: Option<u64>,
-    /// Training steps up to the solving episode.
-    pub solved_after_steps: Option<u64>,
-    /// The returns of the test phase so far.
-    pub test_returns: Vec<f64>,
-}
+use super::Session;
 
 /// Requests waiting to be acted on.
 #[derive(Debug, Default)]
@@ -169,7 +15,7 @@ pub(super) struct Pending {
     pub(super) stop: bool,
 }
 
-impl<W: Write> Session<W> {
+impl<R: Record> Session<R> {
     /// A stop was asked (`shutdown`, a signal, the teacher gone): the current step finished,
     /// no further episode starts; call [`Session::finish`].
     pub fn stopping(&self) -> bool {
@@ -203,18 +49,18 @@ impl<W: Write> Session<W> {
         }
     }
 
-    /// Attaches a checkpoint, the agent's state and the session's counters, and flushes the
-    /// log's output (the checkpoint survives the process being killed); returns the counters.
+    /// Keeps a checkpoint, the agent's state and the session's counters (the log attaches
+    /// and flushes them: the checkpoint survives the process being killed); returns the
+    /// counters.
     pub fn checkpoint(&mut self) -> Result<Progress, RunError> {
-        let state = self.agent.save()?;
-        self.log
-            .attach(self.now_ns, CHECKPOINT_ATTACHMENT, &state)?;
+        let agent_state = self.agent.save()?;
         let progress = self.progress();
-        let json = serde_json::to_vec(&progress)
-            .map_err(|e| crate::run_config::ConfigError::new("(checkpoint)", e.to_string()))?;
-        self.log
-            .attach_json(self.now_ns, PROGRESS_ATTACHMENT, &json)?;
-        self.log.close_chunk()?;
+        let checkpoint = SessionEvent::Checkpoint {
+            progress: &progress,
+            agent_state: &agent_state,
+        };
+        let asked = self.tell(&checkpoint)?;
+        self.act_on(asked)?;
         Ok(progress)
     }
 
@@ -235,12 +81,12 @@ impl<W: Write> Session<W> {
         self.summary.solved_at = progress.solved_at;
         self.summary.solved_after_steps = progress.solved_after_steps;
         self.summary.test_returns.clone_from(&progress.test_returns);
-        self.show(SessionEvent::Resumed(progress))
+        self.notify(SessionEvent::Resumed(progress))
     }
 
-    /// Tells the teacher `event` and acts on what it asks, holding while it says so.
-    pub(super) fn show(&mut self, event: SessionEvent<'_>) -> Result<(), RunError> {
-        let mut asked = self.teacher.shown(event)?;
+    /// Tells every observer `event` and acts on what they ask, holding while one says so.
+    pub(super) fn notify(&mut self, event: SessionEvent<'_>) -> Result<(), RunError> {
+        let mut asked = self.tell(&event)?;
         let mut held = false;
         loop {
             let hold = asked.hold;
@@ -249,12 +95,23 @@ impl<W: Write> Session<W> {
                 break;
             }
             held = true;
-            asked = self.teacher.shown(SessionEvent::Held)?;
+            asked = self.tell(&SessionEvent::Held)?;
         }
         if held && let Some(ticker) = &mut self.ticker {
             ticker.restart();
         }
         Ok(())
+    }
+
+    /// Tells `event` to the record, the other observers and the teacher, in that order;
+    /// returns what they ask.
+    fn tell(&mut self, event: &SessionEvent<'_>) -> Result<Requests, RunError> {
+        let now = self.now_ns;
+        let mut asked = self.record.notify(now, event)?;
+        for observer in &mut self.observers {
+            asked = asked.merge(observer.notify(now, event)?);
+        }
+        Ok(asked.merge(self.teacher.notify(now, event)?))
     }
 
     fn act_on(&mut self, asked: Requests) -> Result<(), RunError> {
@@ -266,15 +123,16 @@ impl<W: Write> Session<W> {
                 source,
                 signal,
             };
-            self.log.feedback(self.now_ns, &event)?;
+            let reply = self.tell(&SessionEvent::Feedback(&event))?;
+            self.act_on(reply)?;
         }
         if let Some(client) = asked.client {
-            self.log
-                .metadata(CLIENT_METADATA, client.metadata(self.now_ns))?;
+            let reply = self.tell(&SessionEvent::Client(&client))?;
+            self.act_on(reply)?;
         }
         if asked.checkpoint {
             let progress = self.checkpoint()?;
-            let reply = self.teacher.shown(SessionEvent::Checkpointed(&progress))?;
+            let reply = self.tell(&SessionEvent::Checkpointed(&progress))?;
             self.act_on(reply)?;
         }
         self.pending.end_episode |= asked.end_episode;

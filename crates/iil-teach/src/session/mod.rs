@@ -1,20 +1,28 @@
-//! The teaching loop: one loop for every env, algorithm and teacher (acme's environment loop).
+//! The teaching loop: one loop for every env, algorithm and teacher (acme's environment loop),
+//! act → feedback → learn → step → notify. The loop keeps no file and speaks no protocol: it
+//! tells every [`SessionEvent`] to its observers (`contract`) — the record first (the MCAP
+//! log, `log::RunLog`), then the others ([`Session::observe`]: a progress display), then the
+//! teacher (which the daemon's remote teacher relays to its client) — and acts on what they
+//! ask ([`Requests`]). `docs/design.md` draws the layers.
 //!
 //! ```text
 //! pre-training (TIPS): random policy until the agent has its n_dyn transitions  pretrain
 //! for each training episode:
 //!     until the episode ends:
-//!         a = π(o)                           observe, propose          agent.act(Train)
-//!         f = teacher(env, o, a)             teacher feedback          Teacher::feedback
-//!         if f: label, learn; a = label      label, update             agent.feedback
-//!         o' = env.step(a)                   execute                   Env::step
-//!         every-b-steps update               update                    agent.step_done
-//!         log the transition and the feedback                          RunLog
-//!     episode end: agent.end_episode; log the summary
-//!     9 evaluation episodes: π(o) mean, no teacher, no updates         agent.act(Eval)
+//!         a = π(o)                           act                       agent.act(Train)
+//!         f = teacher(env, o, a)             feedback                  Teacher::feedback
+//!         if f: label, learn; a = label      learn                     agent.label, learn
+//!         o' = env.step(a)                   step                      Env::step
+//!         every-b-steps update                                         agent.step_done
+//!         Feedback, Transition, Executed     notify                    Observer::notify
+//!     episode end: late ticks, agent.end_episode; EpisodeEnd
+//!     9 evaluation episodes: π(o) mean, no teacher, no updates; Evaluation, Trained
 //! test phase: N episodes with the frozen policy
-//! the agent's final state as an attachment
+//! Finished: the agent's final state
 //! ```
+//!
+//! [`SessionEvent`]: crate::contract::SessionEvent
+//! [`Requests`]: crate::contract::Requests
 //!
 //! Time is the lockstep clock: every step advances the log time by the env's control period,
 //! so two runs with one seed write byte-identical logs. A [`Session`] runs the phases one call
@@ -32,45 +40,37 @@
 
 mod clock;
 mod control;
-mod credit;
-mod error;
+mod episode;
 mod report;
-mod step;
 
 use std::io::Write;
 use std::path::Path;
 
-pub use clock::{TickStats, Ticker, realtime_priority};
-pub use control::{
-    CHECKPOINT_ATTACHMENT, CLIENT_METADATA, ClientInfo, PROGRESS_ATTACHMENT, Progress, Requests,
-    SessionEvent, StepIndex,
-};
-pub use credit::CreditKernel;
-pub use error::RunError;
-pub use report::{RunSummary, TrainingRecord, mean};
+pub use clock::{Ticker, realtime_priority};
+pub use report::{RunSummary, mean};
 
 use iil_core::{Agent, Mode, Updates};
 use iil_envs::Env;
 
+use crate::contract::{ConfigError, Observer, Record, RunError, SessionEvent, Teacher};
+use crate::credit::CreditHistory;
 use crate::log::{ChunkPolicy, RunInfo, RunLog};
-use crate::records::{EpisodeSummary, EvaluationSummary, Phase};
-use crate::run_config::ConfigError;
+use crate::records::{EpisodeSummary, EvaluationSummary, Phase, TrainingRecord};
 use crate::run_config::ResolvedRun;
-use crate::teacher::Teacher;
 
 /// Mixed into the run's seed for the person model's PRNG (so it is not the agent's stream).
 pub const PERSON_SEED_MIX: u64 = 0x9e37_79b9_7f4a_7c15;
 
-/// The attachment holding the agent's final state (`Agent::save`, a safetensors file).
-pub const AGENT_ATTACHMENT: &str = "agent.safetensors";
-
 /// One run in progress.
-pub struct Session<W: Write> {
+pub struct Session<R: Record> {
     run: ResolvedRun,
     env: Box<dyn Env>,
     agent: Box<dyn Agent>,
     teacher: Box<dyn Teacher>,
-    log: RunLog<W>,
+    /// The session's record (the MCAP log): the first observer told of every event.
+    record: R,
+    /// Observers told after the record and before the teacher (a progress display).
+    observers: Vec<Box<dyn Observer>>,
     /// Simulated time of the next step, ns.
     now_ns: u64,
     /// The log time the session started at (0 in lockstep, the wall time with the realtime
@@ -89,6 +89,8 @@ pub struct Session<W: Write> {
     next_seed: Option<u64>,
     /// Pre-training transitions given to the agent.
     pretrain_steps: usize,
+    /// Image observations so far.
+    frames: u32,
     /// What the teacher asked that is still to be done.
     pending: control::Pending,
     /// The realtime clock (`None`: lockstep, simulated time).
@@ -99,59 +101,11 @@ pub struct Session<W: Write> {
     trouble: usize,
     /// Policy updates in the current training episode.
     policy_updates: usize,
-    credit: credit::CreditHistory,
+    credit: CreditHistory,
     summary: RunSummary,
 }
 
-impl<W: Write> Session<W> {
-    /// A session of `run` teaching `agent` in `env` with `teacher`, logging to `log`.
-    pub fn new(
-        run: ResolvedRun,
-        env: Box<dyn Env>,
-        agent: Box<dyn Agent>,
-        teacher: Box<dyn Teacher>,
-        log: RunLog<W>,
-    ) -> Self {
-        let spec = env.spec();
-        let summary = RunSummary {
-            name: run.name.clone(),
-            log_path: run.log_path.clone(),
-            threshold: spec.solved_threshold,
-            pretraining_steps: agent.pretraining_steps(),
-            training: Vec::new(),
-            solved_at: None,
-            solved_after_steps: None,
-            test_returns: Vec::new(),
-        };
-        Session {
-            credit: credit::CreditHistory::new(
-                run.credit_delay,
-                run.credit_window,
-                run.credit_kernel,
-            ),
-            dt_ns: (spec.control_dt * 1e9).round() as u64,
-            next_seed: Some(run.seed),
-            run,
-            env,
-            agent,
-            teacher,
-            log,
-            now_ns: 0,
-            origin_ns: 0,
-            episodes: [0; Phase::ALL.len()],
-            global_steps: 0,
-            taught_steps: 0,
-            feedback_count: 0,
-            pretrain_steps: 0,
-            pending: control::Pending::default(),
-            ticker: None,
-            last_good: None,
-            trouble: 0,
-            policy_updates: 0,
-            summary,
-        }
-    }
-
+impl<W: Write + Send> Session<RunLog<W>> {
     /// A session of `run` with its scripted teacher, logging to `out` (`path` names the log
     /// in errors). The env is reset with the run's seed, the agent seeded with it, the
     /// person with a seed derived from it.
@@ -183,6 +137,59 @@ impl<W: Write> Session<W> {
         let log = RunLog::new(out, path, &info, ChunkPolicy::default())?;
         Ok(Session::new(run, env, agent, teacher, log))
     }
+}
+
+impl<R: Record> Session<R> {
+    /// A session of `run` teaching `agent` in `env` with `teacher`, keeping `record`.
+    pub fn new(
+        run: ResolvedRun,
+        env: Box<dyn Env>,
+        agent: Box<dyn Agent>,
+        teacher: Box<dyn Teacher>,
+        record: R,
+    ) -> Self {
+        let spec = env.spec();
+        let summary = RunSummary {
+            name: run.name.clone(),
+            log_path: run.log_path.clone(),
+            threshold: spec.solved_threshold,
+            pretraining_steps: agent.pretraining_steps(),
+            training: Vec::new(),
+            solved_at: None,
+            solved_after_steps: None,
+            test_returns: Vec::new(),
+        };
+        Session {
+            credit: CreditHistory::new(run.credit_delay, run.credit_window, run.credit_kernel),
+            dt_ns: (spec.control_dt * 1e9).round() as u64,
+            next_seed: Some(run.seed),
+            run,
+            env,
+            agent,
+            teacher,
+            record,
+            observers: Vec::new(),
+            now_ns: 0,
+            origin_ns: 0,
+            episodes: [0; Phase::ALL.len()],
+            global_steps: 0,
+            taught_steps: 0,
+            feedback_count: 0,
+            pretrain_steps: 0,
+            frames: 0,
+            pending: control::Pending::default(),
+            ticker: None,
+            last_good: None,
+            trouble: 0,
+            policy_updates: 0,
+            summary,
+        }
+    }
+
+    /// Adds an observer of every event, told after the record and before the teacher.
+    pub fn observe(&mut self, observer: Box<dyn Observer>) {
+        self.observers.push(observer);
+    }
 
     /// Ticks the loop at `hz` (the realtime clock): log times become wall time (Unix ns) and
     /// every episode's tick jitter is logged as an `iil.clock` metadata record.
@@ -209,8 +216,8 @@ impl<W: Write> Session<W> {
     }
 
     /// The whole protocol: pre-training, the training episodes with their evaluations, the
-    /// test phase; returns the summary and the log's output.
-    pub fn run(mut self) -> Result<(RunSummary, W), RunError> {
+    /// test phase; returns the summary and the record's output.
+    pub fn run(mut self) -> Result<(RunSummary, R::Output), RunError> {
         self.pretrain()?;
         for _ in 0..self.run.episodes {
             self.train_episode()?;
@@ -266,6 +273,7 @@ impl<W: Write> Session<W> {
             self.summary.solved_after_steps = Some(self.taught_steps);
         }
         self.summary.training.push(record.clone());
+        self.notify(SessionEvent::Trained(&record))?;
         Ok(record)
     }
 
@@ -282,11 +290,14 @@ impl<W: Write> Session<W> {
         Ok(summary)
     }
 
-    /// Attaches the agent's final state, closes the log; returns the summary and the output.
-    pub fn finish(mut self) -> Result<(RunSummary, W), RunError> {
+    /// Tells the agent's final state, closes the record; returns the summary and the
+    /// record's output.
+    pub fn finish(mut self) -> Result<(RunSummary, R::Output), RunError> {
         let state = self.agent.save()?;
-        self.log.attach(self.now_ns, AGENT_ATTACHMENT, &state)?;
-        Ok((self.summary, self.log.finish()?))
+        self.notify(SessionEvent::Finished {
+            agent_state: &state,
+        })?;
+        Ok((self.summary, self.record.close()?))
     }
 
     fn evaluate(&mut self, after_episode: u64) -> Result<EvaluationSummary, RunError> {
@@ -305,8 +316,7 @@ impl<W: Write> Session<W> {
             returns,
             mean,
         };
-        self.log.evaluation(self.now_ns, &evaluation)?;
-        self.show(SessionEvent::Evaluation(&evaluation))?;
+        self.notify(SessionEvent::Evaluation(&evaluation))?;
         Ok(evaluation)
     }
 

@@ -1,28 +1,10 @@
-//! What a run reports: one record per training episode and the run's summary.
+//! What a run reports: its summary (the training records are `records::TrainingRecord`).
 
 use std::path::PathBuf;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-/// One training episode and the evaluation after it (a learning-curve point).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TrainingRecord {
-    /// The training episode, counted from 1.
-    pub episode: u64,
-    /// Its return.
-    #[serde(rename = "return")]
-    pub episode_return: f64,
-    /// Its length in steps.
-    pub length: u64,
-    /// Steps with feedback / steps.
-    pub feedback_rate: f64,
-    /// Policy updates made during the episode (and at its end).
-    pub policy_updates: usize,
-    /// The mean return of the evaluation episodes after it.
-    pub eval_mean: f64,
-    /// Updates dropped because of a non-finite loss (the last good weights were restored).
-    pub numerical_trouble: usize,
-}
+use crate::records::TrainingRecord;
 
 /// A finished run.
 #[derive(Clone, Debug, PartialEq, Serialize)]

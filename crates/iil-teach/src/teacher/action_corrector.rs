@@ -3,7 +3,8 @@
 use iil_core::{Action, ActionCorrection, Feedback};
 use iil_envs::Env;
 
-use super::{Teacher, TeacherError, TeacherKind, TeacherView, corrected, difference, discrete_n};
+use super::{corrected, difference, discrete_n};
+use crate::contract::{Observer, Teacher, TeacherError, TeacherView};
 use crate::person::{Person, Signal, View};
 
 /// h = sign(a_expert − a_agent) per dimension outside the dead zone; in a discrete space, the
@@ -19,11 +20,9 @@ impl ActionCorrector {
     }
 }
 
-impl Teacher for ActionCorrector {
-    fn kind(&self) -> TeacherKind {
-        TeacherKind::ActionCorrector
-    }
+impl Observer for ActionCorrector {}
 
+impl Teacher for ActionCorrector {
     fn new_episode(&mut self) {
         self.person.new_episode();
     }

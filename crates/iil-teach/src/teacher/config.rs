@@ -7,10 +7,8 @@ use iil_core::FeedbackKind;
 use iil_envs::Env;
 use serde::{Deserialize, Serialize};
 
-use super::{
-    ActionCorrector, DirectController, Intervener, NaiveKeyboard, StateCorrector, Teacher,
-    TeacherError,
-};
+use super::{ActionCorrector, DirectController, Intervener, NaiveKeyboard, StateCorrector};
+use crate::contract::{Teacher, TeacherError};
 use crate::person::{Person, PersonModel, Preset};
 
 /// The five scripted teachers of `docs/teachers.md`, "Scripted teachers".

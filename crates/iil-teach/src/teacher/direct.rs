@@ -3,7 +3,8 @@
 use iil_core::{Action, ActionSpace, Feedback};
 use iil_envs::Env;
 
-use super::{Teacher, TeacherError, TeacherKind, TeacherView, discrete_n};
+use super::{TeacherKind, discrete_n};
+use crate::contract::{Observer, Teacher, TeacherError, TeacherView};
 use crate::convert::{action_space, to_core_action};
 use crate::person::{Person, Signal, View};
 
@@ -54,11 +55,9 @@ impl DirectController {
     }
 }
 
-impl Teacher for DirectController {
-    fn kind(&self) -> TeacherKind {
-        TeacherKind::DirectController
-    }
+impl Observer for DirectController {}
 
+impl Teacher for DirectController {
     fn new_episode(&mut self) {
         self.person.new_episode();
         self.held = None;

@@ -3,7 +3,7 @@
 
 use iil_envs::Env;
 
-use super::TeacherError;
+use crate::contract::TeacherError;
 
 /// The positions of the goal and fingertip coordinates in an env's state.
 #[derive(Clone, Debug, PartialEq, Eq)]

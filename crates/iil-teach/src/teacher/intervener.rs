@@ -5,7 +5,8 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64Mcg;
 
-use super::{Teacher, TeacherError, TeacherKind, TeacherView, difference, discrete_n};
+use super::{difference, discrete_n};
+use crate::contract::{Observer, Teacher, TeacherError, TeacherView};
 use crate::convert::{action_space, to_core_action};
 use crate::person::{Person, Signal, View};
 
@@ -50,11 +51,9 @@ impl Intervener {
     }
 }
 
-impl Teacher for Intervener {
-    fn kind(&self) -> TeacherKind {
-        TeacherKind::Intervener
-    }
+impl Observer for Intervener {}
 
+impl Teacher for Intervener {
     fn new_episode(&mut self) {
         self.person.new_episode();
         self.in_control = 0;

@@ -4,7 +4,8 @@
 use iil_core::Feedback;
 use iil_envs::{Env, Key, Keys};
 
-use super::{GoalView, Teacher, TeacherError, TeacherKind, TeacherView};
+use super::{GoalView, TeacherKind};
+use crate::contract::{Observer, Teacher, TeacherError, TeacherView};
 use crate::convert::action_correction;
 use crate::person::{Person, Signal, View};
 
@@ -45,11 +46,9 @@ pub(super) fn arrow_keys(h: &[f32]) -> Keys {
     Keys::new(&pressed)
 }
 
-impl Teacher for NaiveKeyboard {
-    fn kind(&self) -> TeacherKind {
-        TeacherKind::NaiveKeyboard
-    }
+impl Observer for NaiveKeyboard {}
 
+impl Teacher for NaiveKeyboard {
     fn new_episode(&mut self) {
         self.person.new_episode();
     }

@@ -3,7 +3,8 @@
 use iil_core::{Action, Feedback};
 use iil_envs::Env;
 
-use super::{GoalView, Teacher, TeacherError, TeacherKind, TeacherView, corrected, two_level};
+use super::{GoalView, TeacherKind, corrected, two_level};
+use crate::contract::{Observer, Teacher, TeacherError, TeacherView};
 use crate::convert::{observation_vector, to_env_action};
 use crate::person::{Person, Signal, View};
 
@@ -135,11 +136,9 @@ impl StateCorrector {
     }
 }
 
-impl Teacher for StateCorrector {
-    fn kind(&self) -> TeacherKind {
-        TeacherKind::StateCorrector
-    }
+impl Observer for StateCorrector {}
 
+impl Teacher for StateCorrector {
     fn new_episode(&mut self) {
         self.person.new_episode();
     }

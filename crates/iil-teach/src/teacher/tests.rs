@@ -6,6 +6,7 @@ use iil_envs::{Env, Key, Keys, Options, make};
 use serde_json::json;
 
 use super::*;
+use crate::contract::{Teacher, TeacherView};
 use crate::convert::{action_correction, observation_vector, to_core_action, to_env_action};
 use crate::person::{Person, PersonModel};
 
@@ -246,8 +247,7 @@ fn config_builds_every_kind_and_checks_its_knobs() {
     let reacher = env("ReacherFixedGoal-v5", json!({}));
     let config = TeacherConfig::default();
     for kind in TeacherKind::ALL {
-        let teacher = config.build(kind, reacher.as_ref(), 0).unwrap();
-        assert_eq!(teacher.kind(), kind);
+        config.build(kind, reacher.as_ref(), 0).unwrap();
     }
     let bad = TeacherConfig {
         min_steps: 0,

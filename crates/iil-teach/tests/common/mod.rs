@@ -6,8 +6,9 @@ use std::io::Write;
 use iil_envs::Action;
 use iil_envs::Key;
 use iil_teach::{
+    contract::LogError,
     keys::{KeyEvent, KeyInput},
-    log::{LogError, RunInfo, RunLog},
+    log::{RunInfo, RunLog},
     records::{
         AppliedFeedback, EpisodeSummary, EvaluationSummary, FeedbackEvent, FeedbackSignal,
         FeedbackSource, Phase, Transition,

@@ -78,7 +78,7 @@ impl fmt::Display for CreditKernel {
 /// One step a correction is credited to: labelled from its observation and proposed action,
 /// learned `learn_calls` times.
 #[derive(Clone, Debug, PartialEq)]
-pub(super) struct Credited {
+pub(crate) struct Credited {
     /// The step's index in the episode.
     pub step: u64,
     /// Its observation.
@@ -90,7 +90,7 @@ pub(super) struct Credited {
 }
 
 /// The last `delay + window + 1` (step, observation, proposed action) of the episode.
-pub(super) struct CreditHistory {
+pub(crate) struct CreditHistory {
     delay: usize,
     window: usize,
     kernel: CreditKernel,
@@ -100,7 +100,7 @@ pub(super) struct CreditHistory {
 impl CreditHistory {
     /// Credit `delay` steps back over ± `window` steps weighted by `kernel` (0 and 0: the
     /// thesis' behaviour, nothing kept).
-    pub(super) fn new(delay: usize, window: usize, kernel: CreditKernel) -> Self {
+    pub(crate) fn new(delay: usize, window: usize, kernel: CreditKernel) -> Self {
         CreditHistory {
             delay,
             window,
@@ -110,7 +110,7 @@ impl CreditHistory {
     }
 
     /// A new episode: no history.
-    pub(super) fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.past.clear();
     }
 
@@ -120,7 +120,7 @@ impl CreditHistory {
 
     /// Notes the current step (`step`, its index in the episode), its observation and proposed
     /// action.
-    pub(super) fn push(&mut self, step: u64, obs: &[f32], proposed: &Action) {
+    pub(crate) fn push(&mut self, step: u64, obs: &[f32], proposed: &Action) {
         if !self.keeps_history() {
             return;
         }
@@ -132,14 +132,14 @@ impl CreditHistory {
 
     /// The steps a correction given at the last pushed step is credited to, oldest first;
     /// `None` with no delay and no window (the current step, once).
-    pub(super) fn credited(&self) -> Option<Vec<Credited>> {
+    pub(crate) fn credited(&self) -> Option<Vec<Credited>> {
         self.credited_after(0)
     }
 
     /// The steps a correction given `ticks` ticks after the last pushed step is credited to
     /// (a late teacher still reacting after the episode ended): centred on now − d, clipped to
     /// the episode's steps; none once now − d is past the last step.
-    pub(super) fn credited_after(&self, ticks: u64) -> Option<Vec<Credited>> {
+    pub(crate) fn credited_after(&self, ticks: u64) -> Option<Vec<Credited>> {
         if !self.keeps_history() {
             return None;
         }
