@@ -2,7 +2,8 @@
 # Every test of the project, on a fresh machine: installs what the tests need (a venv with
 # Gymnasium + MuJoCo + Box2D, pytest, maturin), checks formatting and lints, runs the Rust
 # tests of the whole workspace in release (learning tests need the speed; one build serves
-# all), builds the Python bindings into the venv and runs the Python tests (mypy included).
+# all), installs the Python package into the venv as a user does and runs the Python tests
+# (mypy included).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -20,9 +21,11 @@ cargo clippy --workspace --all-targets --release --locked -- -D warnings
 echo "== Rust: cargo test --workspace --release"
 cargo test --workspace --release --locked
 
-echo "== Python: build iil into the venv"
-VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" maturin develop --release --quiet \
-  --manifest-path crates/iil-py/Cargo.toml
+echo "== Python: pip install ./crates/iil-py (the package and the iil-teach command) into the venv"
+# The venv's maturin builds it (no build isolation: nothing to download), reusing the release
+# build above; the command is the release binary the Rust tests ran.
+PATH="$venv/bin:$PATH" "$venv/bin/python" -m pip install --quiet --no-build-isolation \
+  ./crates/iil-py
 
 echo "== Python: the stubs match the extension module (mypy.stubtest)"
 "$venv/bin/python" -m mypy.stubtest iil._iil

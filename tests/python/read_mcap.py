@@ -9,7 +9,7 @@ file ended with its footer. With --strict it also reads the file through its ind
 needs the summary) and checks that both reads agree. Exits non-zero on any message that fails
 its schema.
 
-Needs: the iil package (maturin develop) and jsonschema.
+Needs: the iil package (pip install ./crates/iil-py) and jsonschema.
 """
 
 import argparse

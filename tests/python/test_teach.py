@@ -48,6 +48,23 @@ def test_a_toml_file_with_overrides():
         iil.teach.make_config(ROOT / "no_such.toml")
 
 
+def test_a_shipped_config_by_name_is_its_file(tmp_path, monkeypatch):
+    """Outside the repository, `run("cartpole_tips")` is data/experiments/cartpole_tips.toml:
+    the same log, byte for byte (its path, relative, is in the log)."""
+    experiments = ROOT / "data" / "experiments"
+    assert iil.teach.configs() == sorted(f.stem for f in experiments.glob("*.toml"))
+    logs = []
+    for where, config in [("file", experiments / "cartpole_tips.toml"), ("name", "cartpole_tips")]:
+        (tmp_path / where).mkdir()
+        monkeypatch.chdir(tmp_path / where)
+        summary = iil.teach.run(config, name="x", out_dir="runs", episodes=1, eval_episodes=1,
+                                test_episodes=1)
+        logs.append(summary.log_path.read_bytes())
+    assert logs[0] == logs[1]
+    with pytest.raises(ValueError, match="cartpole_tipz.* shipped config .cartpole_dcoach, "):
+        iil.teach.make_config("cartpole_tipz")
+
+
 def test_scripted_session_phase_by_phase_and_its_log(tmp_path):
     session = Session(episodes=3, test_episodes=2, out_dir=str(tmp_path), name="py-run")
     session.pretrain()

@@ -31,7 +31,8 @@ fn json_text<T: serde::Serialize>(value: &T) -> Result<String, Error> {
 
 #[pymethods]
 impl PyRunConfig {
-    /// The TOML file at `path` (or the defaults) with `overrides` replacing its top-level keys.
+    /// The TOML file at `path` (or, if there is none, the shipped config of that name; or the
+    /// defaults) with `overrides` replacing its top-level keys.
     #[new]
     #[pyo3(signature = (path = None, overrides = None))]
     fn new(path: Option<PathBuf>, overrides: Option<&Bound<'_, PyDict>>) -> Result<Self, Error> {
@@ -269,6 +270,13 @@ impl PySession {
             .map_err(|e| self.raised(e))?;
         Ok(json_text(&summary)?)
     }
+}
+
+/// The names of the run configs shipped with iil (`iil-teach configs`), sorted: each a `path`
+/// of [`PyRunConfig::new`].
+#[pyfunction]
+pub fn configs() -> Vec<&'static str> {
+    iil_teach::configs::names()
 }
 
 /// The runs of `configs` with their scripted teachers, `jobs` at a time on Rust threads

@@ -1,7 +1,8 @@
 #![warn(missing_docs)]
 //! The teaching side of iil: the daemon's protocol ([`protocol`], `docs/protocol.md`), a
 //! person's keys ([`keys`]), the person model of the scripted teachers ([`person`]), the typed
-//! records of a session ([`records`]) and the MCAP log of a run ([`log`], `docs/mcap.md`).
+//! records of a session ([`records`]), the MCAP log of a run ([`log`], `docs/mcap.md`) and the
+//! run configs shipped by name ([`configs`]).
 //! The binary `iil-teach` is a thin layer over this library.
 //!
 //! ```
@@ -21,6 +22,7 @@
 //! ```
 
 pub mod algorithm;
+pub mod configs;
 pub mod convert;
 pub mod daemon;
 pub mod keys;

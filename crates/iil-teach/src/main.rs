@@ -12,9 +12,9 @@ use iil_teach::log;
 
 mod cli;
 
-/// The iil teaching workbench: teach an agent with a scripted teacher (`run`, `experiment`),
-/// serve a teaching session to a teacher outside the process (`serve`, `teacher`) and read the
-/// MCAP logs of teaching runs (`inspect`, `recover`).
+/// The iil teaching workbench: teach an agent with a scripted teacher (`run`, `experiment`, the
+/// shipped configs `configs`), serve a teaching session to a teacher outside the process
+/// (`serve`, `teacher`) and read the MCAP logs of teaching runs (`inspect`, `recover`).
 #[derive(Parser)]
 #[command(name = "iil-teach", version)]
 struct Cli {
@@ -37,6 +37,17 @@ enum Command {
     /// Run one config for several seeds in parallel: one log per run, then the median and the
     /// range of the solved-at episode.
     Experiment(cli::ExperimentArgs),
+    /// The run configs shipped with iil, which `run --config NAME`, `experiment NAME` and
+    /// Python's `iil.teach.run("NAME")` take by name (each is data/experiments/NAME.toml of the
+    /// repository, docs/experiments.md).
+    ///
+    /// Prints a line per config (name, env, algorithm, teacher, training episodes) or, given a
+    /// NAME, that config's TOML text (`iil-teach configs cartpole_dcoach > mine.toml` to edit
+    /// one).
+    Configs {
+        /// The shipped config to print.
+        name: Option<String>,
+    },
     /// The teaching daemon: one session whose teacher speaks the NDJSON protocol
     /// (docs/protocol.md) over stdin/stdout or a Unix socket.
     ///
@@ -112,6 +123,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Experiment(args) => {
             cli::experiment(&args, &mut stdout)?;
         }
+        Command::Configs { name } => cli::list_configs(name.as_deref(), &mut stdout)?,
         Command::Serve(args) => cli::serve(&args)?,
         Command::Teacher(args) => cli::teacher(&args, &mut stdout)?,
         Command::Tui(args) => {

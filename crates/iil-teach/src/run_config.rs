@@ -25,6 +25,7 @@ use iil_envs::Options;
 use serde::{Deserialize, Serialize};
 
 use crate::algorithm::{AlgorithmConfig, AlgorithmName};
+use crate::configs;
 use crate::log::{LogError, NewLog};
 use crate::person::PersonModel;
 use crate::session::CreditKernel;
@@ -180,11 +181,24 @@ pub struct ResolvedRun {
 }
 
 impl RunConfig {
-    /// Reads a TOML config file.
+    /// Reads a TOML config file or, when there is no file at `path`, the shipped config of
+    /// that name ([`configs`]: `cartpole_dcoach` is `data/experiments/cartpole_dcoach.toml`).
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ConfigError::new("--config", format!("{}: {e}", path.display())))?;
-        Self::from_toml(&text)
+        match std::fs::read_to_string(path) {
+            Ok(text) => Self::from_toml(&text),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                let text = path.to_str().and_then(configs::get).ok_or_else(|| {
+                    let names = configs::names().join(", ");
+                    let reason = format!("{}: {e}, nor a shipped config ({names})", path.display());
+                    ConfigError::new("--config", reason)
+                })?;
+                Self::from_toml(text)
+            }
+            Err(e) => Err(ConfigError::new(
+                "--config",
+                format!("{}: {e}", path.display()),
+            )),
+        }
     }
 
     /// Parses a TOML config (toml's message names the key and its line).

@@ -218,3 +218,75 @@ fn a_run_of_the_same_name_never_overwrites_a_log() {
         "CartPole-v0-d-coach-action_corrector-oracle-s0",
     );
 }
+
+#[test]
+fn a_shipped_config_runs_by_name_outside_the_repository() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/experiments/cartpole_tips.toml"
+    );
+    // The same run from two directories outside the repository (its log names `runs/`).
+    let logs: Vec<Vec<u8>> = [("by-file", file), ("by-name", "cartpole_tips")]
+        .into_iter()
+        .map(|(cwd, config)| {
+            let cwd = dir(cwd);
+            std::fs::create_dir_all(&cwd).unwrap();
+            let args = [
+                &["run", "--config", config, "--name", "x"][..],
+                &support::ONE_EPISODE_EACH,
+            ]
+            .concat();
+            let o = Command::new(env!("CARGO_BIN_EXE_iil-teach"))
+                .args(args)
+                .current_dir(&cwd)
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", text(&o.stderr));
+            std::fs::read(cwd.join("runs/x.mcap")).unwrap()
+        })
+        .collect();
+    assert!(
+        logs[0] == logs[1],
+        "the shipped config's log differs from the file's"
+    );
+    let o = iil_teach(&["run", "--config", "cartpole_tipz"]);
+    let stderr = text(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        stderr.contains("cartpole_tipz") && stderr.contains("cartpole_dcoach, cartpole_direct"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn configs_lists_the_shipped_configs_and_prints_one() {
+    let o = iil_teach(&["configs"]);
+    let stdout = text(&o.stdout);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(
+        stdout.lines().count(),
+        iil_teach::configs::SHIPPED.len(),
+        "{stdout}"
+    );
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.split_whitespace().collect::<Vec<_>>()
+                == [
+                    "cartpole_tips",
+                    "CartPole-v0",
+                    "tips",
+                    "state_corrector",
+                    "50",
+                    "episodes"
+                ]),
+        "{stdout}"
+    );
+    let o = iil_teach(&["configs", "cartpole_tips"]);
+    assert_eq!(
+        text(&o.stdout),
+        include_str!("../../../data/experiments/cartpole_tips.toml")
+    );
+    let o = iil_teach(&["configs", "nope"]);
+    assert!(!o.status.success() && text(&o.stderr).contains("cartpole_dcoach"));
+}

@@ -15,6 +15,7 @@ __all__ = [
     "RunConfig",
     "Session",
     "VecEnv",
+    "configs",
     "experiment",
     "ids",
     "make",
@@ -93,7 +94,8 @@ class Intervention:
 
 @final
 class RunConfig:
-    """A run's configuration: a TOML file (or the defaults) with top-level overrides."""
+    """A run's configuration: a TOML file or a shipped config's name (or the defaults) with
+    top-level overrides."""
 
     def __new__(
         cls, path: str | PathLike[str] | None = None, overrides: dict[str, Any] | None = None
@@ -117,5 +119,6 @@ class Session:
 def make(id: str, options: dict[str, Any] | None = None) -> Env: ...
 def make_vec(id: str, num_envs: int, options: dict[str, Any] | None = None) -> VecEnv: ...
 def ids() -> list[str]: ...
+def configs() -> list[str]: ...
 def experiment(configs: Sequence[RunConfig], jobs: int | None = None, log: bool = True) -> list[str]: ...
 def scan_log(path: str | PathLike[str]) -> dict[str, Any]: ...

@@ -1,10 +1,12 @@
 """Teaching from Python on iil-teach's one loop (the GIL is released while Rust works).
 
-A run is configured as ``iil-teach run`` is: a TOML file (``data/experiments/*.toml``) and/or
-keyword arguments with the keys of ``RunConfig`` (``env``, ``env_options``, ``algorithm``,
-``teacher``, ``episodes``, ``eval_episodes``, ``test_episodes``, ``credit_delay``, ``seed``,
-``out_dir``, ``name``); a keyword replaces the file's key as a whole. ``teacher=`` takes the
-``[teacher]`` table as a dict, or a Python teacher (a callable, below).
+A run is configured as ``iil-teach run`` is: a TOML file, or the name of a config shipped with
+iil (``configs()``: ``"cartpole_dcoach"`` is the repository's
+``data/experiments/cartpole_dcoach.toml``; a file that exists wins), and/or keyword arguments
+with the keys of ``RunConfig`` (``env``, ``env_options``, ``algorithm``, ``teacher``,
+``episodes``, ``eval_episodes``, ``test_episodes``, ``credit_delay``, ``seed``, ``out_dir``,
+``name``); a keyword replaces the file's key as a whole. ``teacher=`` takes the ``[teacher]``
+table as a dict, or a Python teacher (a callable, below).
 
 A run logs to ``<out_dir>/<name>.mcap`` and never over an existing file: when that file is
 there (an earlier run of the same name), the log goes to ``<name>-1.mcap`` (``-2``, …), a
@@ -14,6 +16,7 @@ there (an earlier run of the same name), the log goes to ``<name>-1.mcap`` (``-2
 >>> summary = iil.teach.run(episodes=10, test_episodes=0, log=False)   # D-COACH, oracle
 >>> summary.solved_at   # the first training episode whose evaluation reached 195
 6
+>>> summary = iil.teach.run("cartpole_tips", episodes=2, test_episodes=0, log=False)
 
 A teacher written in Python is a callable ``teacher(obs, proposed, episode, step)``, called
 at every step of a taught episode (``episode`` counts training episodes from 0, ``step`` the
@@ -55,7 +58,8 @@ Teacher = Callable[[np.ndarray, Any, int, int], Feedback]
 """``teacher(obs, proposed, episode, step) -> Feedback``."""
 
 ConfigLike = str | os.PathLike[str] | Mapping[str, Any] | RunConfig | None
-"""A TOML file's path, a dict of its keys, a ``RunConfig``, or None (the defaults)."""
+"""A TOML file's path or a shipped config's name (``configs()``), a dict of a file's keys, a
+``RunConfig``, or None (the defaults)."""
 
 __all__ = [
     "ConfigLike",
@@ -67,6 +71,7 @@ __all__ = [
     "Session",
     "Teacher",
     "TrainingRecord",
+    "configs",
     "experiment",
     "make_config",
     "run",
@@ -147,8 +152,16 @@ class RunSummary:
         return float(np.mean(self.test_returns)) if self.test_returns else None
 
 
+def configs() -> list[str]:
+    """The names of the run configs shipped with iil, sorted (``iil-teach configs``; each is
+    the repository's ``data/experiments/<name>.toml``): each a ``config`` of ``run``,
+    ``Session``, ``experiment`` and ``make_config``, wherever the program runs."""
+    return _iil.configs()
+
+
 def make_config(config: ConfigLike = None, **overrides: Any) -> RunConfig:
-    """The run config of a TOML file / dict / ``RunConfig`` with ``overrides``."""
+    """The run config of a TOML file or shipped config's name / dict / ``RunConfig`` with
+    ``overrides``."""
     if isinstance(config, RunConfig):
         return RunConfig(None, {**config.to_dict(), **overrides})
     if isinstance(config, Mapping):

@@ -16,7 +16,8 @@ use super::{RunArgs, opt, session, shown};
 /// The options of `experiment`.
 #[derive(Args, Clone, Debug)]
 pub struct ExperimentArgs {
-    /// The experiment's config (`data/experiments/*.toml`).
+    /// The experiment's config: a TOML file, or the name of a shipped config (`iil-teach
+    /// configs`, e.g. cartpole_dcoach); a file that exists wins.
     #[arg(value_name = "CONFIG")]
     pub config: PathBuf,
     /// Runs, with seeds SEED, SEED + 1, ... (SEED from the config or --seed).

@@ -1,10 +1,13 @@
-//! The `run` and `experiment` commands: a config from a file and flags, then the loop.
+//! The `run` and `experiment` commands: a config from a file (or a shipped one, listed by
+//! `configs`) and flags, then the loop.
 
+mod configs;
 mod experiment;
 mod run;
 mod serve;
 mod tui;
 
+pub use configs::list_configs;
 pub use experiment::{ExperimentArgs, experiment};
 pub use run::{RunArgs, run};
 pub use serve::{ServeArgs, TeacherArgs, serve, teacher};

@@ -18,8 +18,10 @@ use super::{opt, session, shown};
 /// The options of `run` (and of `experiment`): a config file, then flags that override it.
 #[derive(Args, Clone, Debug, Default)]
 pub struct RunArgs {
-    /// A TOML run config (`data/experiments/*.toml`); flags override its keys.
-    #[arg(long, value_name = "FILE")]
+    /// A TOML run config: a file, or the name of a shipped config (`iil-teach configs`: each
+    /// `data/experiments/<name>.toml`, e.g. cartpole_dcoach); a file that exists wins. Flags
+    /// override its keys.
+    #[arg(long, value_name = "FILE|NAME")]
     pub config: Option<PathBuf>,
     /// The env id (default CartPole-v0).
     #[arg(long)]
