@@ -91,17 +91,56 @@ def test_make_passes_options_and_reset_options():
         gymnasium.make("iil/CartPole-v0", no_such_option=1)
 
 
-def test_kuka_renders_its_camera_and_the_2d_envs_say_they_do_not():
-    env = gymnasium.make("iil/KukaReach-v0", render_mode="rgb_array", observation="vector")
+# Gymnasium's frame sizes where Gymnasium has the env; KUKA's viewer with its camera beside it.
+FRAME_SIZES = {
+    "CartPole": (400, 600),
+    "LunarLander": (400, 600),
+    "Reacher": (480, 480),
+    "KukaReach": (256, 384),
+}
+
+
+@pytest.mark.parametrize("env_id", iil.ids())
+def test_every_env_renders_rgb_array_frames_of_gymnasiums_size(env_id):
+    env = gymnasium.make(f"iil/{env_id}", render_mode="rgb_array")
+    assert "rgb_array" in env.metadata["render_modes"]
+    assert env.metadata["render_fps"] == round(1.0 / env.unwrapped.iil.control_dt)
     env.reset(seed=0)
+    first = env.render()
+    family = env_id.split("-")[0].replace("Continuous", "").replace("FixedGoal", "")
+    assert first.dtype == np.uint8 and first.shape == (*FRAME_SIZES[family], 3)
+    for _ in range(10):
+        env.step(env.action_space.sample())
+    assert not np.array_equal(env.render(), first), "the picture follows the state"
+
+
+def test_kuka_draws_its_camera_beside_the_viewer():
+    env = gymnasium.make("iil/KukaReach-v0", render_mode="rgb_array")
+    obs, _ = env.reset(seed=0)
     frame = env.render()
-    assert frame.dtype == np.uint8 and frame.shape == (64, 64, 3)
-    image_env = gymnasium.make("iil/KukaReach-v0")
-    obs, _ = image_env.reset(seed=0)
-    assert np.array_equal(image_env.unwrapped.iil.render(), obs)
-    assert gymnasium.make("iil/CartPole-v0").unwrapped.metadata["render_modes"] == []
-    with pytest.raises(ValueError, match="render_mode"):
-        gymnasium.make("iil/CartPole-v0", render_mode="rgb_array")
+    # The agent's 64×64 camera at twice its size in the top right corner of the frame.
+    inset = frame[:128, 256:]
+    assert np.abs(inset[::2, ::2].astype(int) - obs.astype(int)).mean() < 12
+
+
+def test_a_render_mode_not_offered_is_refused_naming_the_modes():
+    with pytest.raises(ValueError, match="rgb_array"):
+        gymnasium.make("iil/CartPole-v0", render_mode="ansi")
+
+
+@pytest.mark.parametrize("env_id", iil.ids())
+def test_record_video_writes_an_episode_of_every_env(env_id, tmp_path):
+    env = gymnasium.make(f"iil/{env_id}", render_mode="rgb_array", max_episode_steps=12)
+    env = gymnasium.wrappers.RecordVideo(env, str(tmp_path), disable_logger=True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        done = terminated or truncated
+    env.close()
+    videos = list(tmp_path.glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
 
 
 def test_time_limit_and_the_rust_limit_agree():

@@ -86,4 +86,5 @@ def test_image_batches_are_uint8():
     obs, *_ = envs.step(envs.action_space.sample())
     assert obs.shape == (2, 16, 16, 3)
     frames = envs.unwrapped.iil.render()
-    assert len(frames) == 2 and frames[0].shape == (16, 16, 3)
+    # Each env's picture: the viewer (256 × 256) with its 16 × 16 camera beside it.
+    assert len(frames) == 2 and frames[0].shape == (256, 384, 3)

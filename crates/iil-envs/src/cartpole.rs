@@ -84,6 +84,7 @@
 mod expert;
 mod feedback;
 mod physics;
+mod scene;
 mod vector;
 
 use rand::{RngExt, SeedableRng};
@@ -103,6 +104,8 @@ use crate::{
 const THETA_THRESHOLD: f32 = 12.0 * 2.0 * std::f32::consts::PI / 360.0;
 /// Termination distance of the cart from the rail's centre (m).
 const X_THRESHOLD: f32 = 2.4;
+/// Gymnasium's picture of a cart-pole (width, height).
+const FRAME_SIZE: (usize, usize) = (600, 400);
 
 /// The options of a cart-pole (see the module documentation).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -325,6 +328,14 @@ impl Env for CartPole {
 
     fn state(&self) -> Vec<f32> {
         self.episode.state.to_vec()
+    }
+
+    fn scene(&mut self) -> Option<crate::scene::Scene> {
+        Some(scene::scene(&self.episode.state))
+    }
+
+    fn frame_size(&self) -> (usize, usize) {
+        FRAME_SIZE
     }
 
     fn expert(&self) -> Action {

@@ -2,6 +2,7 @@
 
 use serde::Serialize;
 
+use crate::scene::Scene;
 use crate::{Action, EnvError, Image, Observation, Options, Space, feedback::FeedbackMap};
 
 /// What an environment is: its id, spaces, episode limit, solved threshold and control period.
@@ -69,10 +70,23 @@ pub trait Env: Send + Sync {
     /// A snapshot of the whole env, PRNG included.
     fn boxed_clone(&self) -> Box<dyn Env>;
 
-    /// A picture of the current state for a person watching (Gymnasium's
-    /// `render_mode="rgb_array"`); `None` for an env that draws no pictures (the default).
-    fn render(&mut self) -> Option<Image> {
+    /// What a person watching sees now (`scene`); `None` for an env that draws nothing (the
+    /// default).
+    fn scene(&mut self) -> Option<Scene> {
         None
+    }
+
+    /// The width and height of [`Env::render`]'s pictures (Gymnasium's, where Gymnasium has
+    /// the env).
+    fn frame_size(&self) -> (usize, usize) {
+        (600, 400)
+    }
+
+    /// A picture of the current state for a person watching (Gymnasium's
+    /// `render_mode="rgb_array"`): the scene drawn at the frame size.
+    fn render(&mut self) -> Option<Image> {
+        let (width, height) = self.frame_size();
+        Some(self.scene()?.raster(width, height))
     }
 }
 

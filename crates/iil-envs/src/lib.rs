@@ -29,6 +29,7 @@ mod options;
 pub mod reacher;
 mod registry;
 mod sample;
+pub mod scene;
 mod space;
 mod vector;
 mod world2d;

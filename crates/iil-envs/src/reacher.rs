@@ -89,6 +89,7 @@
 mod arm;
 mod expert;
 mod feedback;
+mod scene;
 #[cfg(test)]
 mod tests;
 
@@ -341,6 +342,14 @@ impl Env for Reacher {
             truncated,
             info: vec![("reward_dist", reward_dist), ("reward_ctrl", reward_ctrl)],
         })
+    }
+
+    fn scene(&mut self) -> Option<crate::scene::Scene> {
+        Some(scene::scene(self.arm.q(), self.goal))
+    }
+
+    fn frame_size(&self) -> (usize, usize) {
+        (480, 480)
     }
 
     fn state(&self) -> Vec<f32> {

@@ -243,23 +243,18 @@ fn no_episode_outlasts_its_limit() {
 }
 
 #[test]
-fn render_draws_the_image_observation_or_nothing() {
+fn render_draws_a_frame_of_its_size_and_leaves_the_env_as_it_was() {
     for r in REGISTRY {
-        let mut env = make(r.id);
-        let obs = env.reset(Some(1), None).unwrap();
-        match (env.render(), obs) {
-            (Some(frame), Observation::Image(image)) => assert_eq!(frame, image, "{}", r.id),
-            (None, Observation::Vector(_)) => {}
-            (frame, obs) => panic!(
-                "{}: render {:?} for a {} observation",
-                r.id,
-                frame.map(|f| (f.height, f.width)),
-                match obs {
-                    Observation::Vector(_) => "vector",
-                    Observation::Image(_) => "image",
-                }
-            ),
-        }
+        let mut drawn = make(r.id);
+        drawn.reset(Some(1), None).unwrap();
+        let mut undrawn = drawn.clone();
+        let frame = drawn.render().unwrap_or_else(|| panic!("{} draws nothing", r.id));
+        assert_eq!((frame.width, frame.height), drawn.frame_size(), "{}", r.id);
+        // Drawing changes nothing the env steps from.
+        let action = drawn.expert();
+        let (a, b) = (drawn.step(&action).unwrap(), undrawn.step(&action).unwrap());
+        assert_eq!(a.obs, b.obs, "{}", r.id);
+        assert_eq!(drawn.state(), undrawn.state(), "{}", r.id);
     }
 }
 

@@ -104,7 +104,9 @@ impl VecEnv for CartPoleVec {
     }
 
     fn render(&mut self) -> Vec<Option<Image>> {
-        vec![None; self.num_envs()]
+        let (width, height) = super::FRAME_SIZE;
+        let draw = |e: &Episode| Some(super::scene::scene(&e.state).raster(width, height));
+        self.episodes.iter().map(draw).collect()
     }
 }
 

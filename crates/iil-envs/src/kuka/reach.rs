@@ -41,6 +41,26 @@ pub const CAMERA_LOOK_AT: [f32; 3] = [0.38, 0.0, 0.28];
 /// The camera's vertical field of view (degrees).
 const CAMERA_FOV_Y: f32 = 44.0;
 
+/// The side of the square picture a person watches through (`Env::scene`).
+pub const VIEWER_SIZE: usize = 256;
+
+/// The viewer's picture on the left, the agent's camera image at the right's top, in a view
+/// box measured in viewer pixels.
+fn viewer_scene(viewer: crate::Image, observed: crate::Image) -> crate::scene::Scene {
+    use crate::scene::{Rgba, Scene as View, ViewBox};
+    let side = VIEWER_SIZE as f32;
+    let view = ViewBox {
+        x0: 0.0,
+        y0: 0.0,
+        x1: 1.5 * side,
+        y1: side,
+    };
+    let mut scene = View::new(view, Rgba::rgb(40, 40, 40));
+    scene.picture(0, [0.0, 0.0], [side, side], viewer);
+    scene.picture(0, [side, side / 2.0], [side / 2.0, side / 2.0], observed);
+    scene
+}
+
 /// The camera at `eye` looking at [`CAMERA_LOOK_AT`].
 pub(super) fn camera(eye: [f32; 3], width: usize, height: usize) -> Camera {
     use rapier3d::math::Vector;
@@ -119,6 +139,8 @@ pub struct KukaReach {
     pristine: Arc<Scene>,
     scene: Scene,
     renderer: Option<Renderer>,
+    /// The camera a person watches through ([`VIEWER_SIZE`]), made at the first picture.
+    viewer: Option<Renderer>,
     ik: IkSolver,
     home: Joints,
     feedback: KukaFeedback,
@@ -197,6 +219,7 @@ impl KukaReach {
             spec,
             renderer: (!vector_obs)
                 .then(|| Renderer::new(camera(options.camera_eye, options.width, options.height))),
+            viewer: None,
             options,
             model: Arc::new(model),
             pristine: Arc::new(scene.clone()),
@@ -402,8 +425,18 @@ impl Env for KukaReach {
         Box::new(self.clone())
     }
 
-    /// The camera image, whatever the observation mode.
-    fn render(&mut self) -> Option<crate::Image> {
-        Some(KukaReach::render(self))
+    /// The viewer's picture, with the agent's camera image beside it at twice its size.
+    fn scene(&mut self) -> Option<crate::scene::Scene> {
+        let eye = self.options.camera_eye;
+        let viewer = self
+            .viewer
+            .get_or_insert_with(|| Renderer::new(camera(eye, VIEWER_SIZE, VIEWER_SIZE)))
+            .render(&self.scene);
+        let observed = KukaReach::render(self);
+        Some(viewer_scene(viewer, observed))
+    }
+
+    fn frame_size(&self) -> (usize, usize) {
+        (VIEWER_SIZE + VIEWER_SIZE / 2, VIEWER_SIZE)
     }
 }

@@ -10,6 +10,7 @@ mod expert;
 mod feedback;
 mod legs;
 mod reward;
+mod scene;
 mod terrain;
 mod world;
 
@@ -206,6 +207,8 @@ pub struct LunarLander {
     episode: Episode,
     /// `step` is allowed: reset was called and the episode is not over.
     running: bool,
+    /// The engines of the last step (drawn as flames; none after a reset).
+    throttle: Throttle,
 }
 
 impl LunarLander {
@@ -244,6 +247,7 @@ impl LunarLander {
             rng,
             episode,
             running: false,
+            throttle: Throttle::default(),
         })
     }
 
@@ -288,6 +292,7 @@ impl Env for LunarLander {
         let terrain = Terrain::random(&mut self.rng);
         self.episode = Episode::start(terrain, &episode_options, &mut self.rng);
         self.running = true;
+        self.throttle = Throttle::default();
         Ok(Observation::Vector(self.episode.obs.to_vec()))
     }
 
@@ -297,6 +302,7 @@ impl Env for LunarLander {
         }
         self.spec.action_space.check_action(self.spec.id, action)?;
         let throttle = self.throttle(action);
+        self.throttle = throttle;
         let t = self.episode.advance(throttle, &mut self.rng);
         let terminated = t.outcome != Outcome::Flying;
         let truncated = self.episode.steps >= MAX_EPISODE_STEPS;
@@ -312,6 +318,10 @@ impl Env for LunarLander {
 
     fn state(&self) -> Vec<f32> {
         self.episode.state()
+    }
+
+    fn scene(&mut self) -> Option<crate::scene::Scene> {
+        Some(scene::scene(&self.episode, self.throttle))
     }
 
     fn expert(&self) -> Action {

@@ -17,7 +17,7 @@ pub(super) const W: f32 = 600.0 / SCALE;
 pub(super) const H: f32 = 400.0 / SCALE;
 
 /// The lander hull in pixels, counter-clockwise.
-const LANDER_POLY: [(f32, f32); 6] = [
+pub(super) const LANDER_POLY: [(f32, f32); 6] = [
     (-14.0, 17.0),
     (-17.0, 0.0),
     (-17.0, -10.0),
@@ -30,8 +30,8 @@ const LANDER_FRICTION: f32 = 0.1;
 pub(super) const LEG_AWAY: f32 = 20.0;
 /// Height of the leg joint above the leg's centre, in pixels.
 pub(super) const LEG_DOWN: f32 = 18.0;
-const LEG_W: f32 = 2.0;
-const LEG_H: f32 = 8.0;
+pub(super) const LEG_W: f32 = 2.0;
+pub(super) const LEG_H: f32 = 8.0;
 const LEG_DENSITY: f32 = 1.0;
 /// Box2D's default fixture friction, which the legs keep.
 const LEG_FRICTION: f32 = 0.2;

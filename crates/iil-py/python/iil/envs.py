@@ -6,9 +6,9 @@ solved threshold; keyword arguments of ``gymnasium.make`` are the env's options
 the Rust-stepped :class:`iil.vector.IilVectorEnv`.
 
 Spaces: ``Discrete(n)``; ``Box(low, high, float32)`` for vectors; camera images are
-``Box(0, 255, (height, width, 3), uint8)``. ``render_mode="rgb_array"`` is offered by the
-envs that draw pictures (the KUKA camera, whatever the observation mode); the 2-D envs draw
-none, so their ``render_modes`` is empty.
+``Box(0, 255, (height, width, 3), uint8)``. Every env draws itself (``render_mode="rgb_array"``,
+at Gymnasium's frame size where Gymnasium has the env; KUKA: a viewer's camera with the agent's
+beside it), at ``render_fps`` = the control rate.
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ class IilEnv(gymnasium.Env[np.ndarray, Any]):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"{env_id}: render_mode {render_mode!r} is not one of "
-                f"{self.metadata['render_modes']} (the 2-D envs draw no pictures)"
+                f"{self.metadata['render_modes']}"
             )
         self.render_mode = render_mode
         # The Rust env's own step, bound on the instance: Gymnasium's wrappers call it with no

@@ -1,0 +1,86 @@
+//! The lander as Gymnasium draws it (`lunar_lander.py`, 600 × 400 at 30 px/m): black sky over
+//! the white moon, the helipad's flags, the purple hull and legs at their bodies' poses (a leg
+//! touching the ground lit), and the flames of the engines the last action fired.
+
+use rapier2d::prelude::{Pose, Vector};
+
+use super::engines::Throttle;
+use super::episode::Episode;
+use super::world::{H, LANDER_POLY, LEG_H, LEG_W, SCALE, W};
+use crate::scene::{Rgba, Scene, ViewBox};
+
+const SKY: Rgba = Rgba::rgb(0, 0, 0);
+const MOON: Rgba = Rgba::rgb(255, 255, 255);
+const BODY: Rgba = Rgba::rgb(128, 102, 230);
+const OUTLINE: Rgba = Rgba::rgb(77, 77, 128);
+const TOUCHING: Rgba = Rgba::rgb(102, 204, 102);
+const FLAG: Rgba = Rgba::rgb(204, 204, 0);
+const FLAME: Rgba = Rgba::rgb(255, 153, 26);
+
+/// The scene of `episode` with the engines of `throttle` burning.
+pub(super) fn scene(episode: &Episode, throttle: Throttle) -> Scene {
+    let view = ViewBox {
+        x0: 0.0,
+        y0: 0.0,
+        x1: W,
+        y1: H,
+    };
+    let mut scene = Scene::new(view, SKY);
+    let terrain = &episode.terrain;
+    let mut ground: Vec<[f32; 2]> = terrain.points.iter().map(|p| [p.x, p.y]).collect();
+    ground.extend([[W, 0.0], [0.0, 0.0]]);
+    scene.polygon(0, ground, MOON);
+    for x in [terrain.helipad_x1, terrain.helipad_x2] {
+        let (y1, y2) = (terrain.helipad_y, terrain.helipad_y + 50.0 / SCALE);
+        scene.line(1, vec![[x, y1], [x, y2]], MOON, 1.0 / SCALE);
+        let flag = vec![
+            [x, y2],
+            [x, y2 - 10.0 / SCALE],
+            [x + 25.0 / SCALE, y2 - 5.0 / SCALE],
+        ];
+        scene.polygon(1, flag, FLAG);
+    }
+    let world = &episode.world;
+    let hull = world.lander().position();
+    flames(&mut scene, hull, throttle);
+    let pixels = |pose: &Pose, corners: &[(f32, f32)]| -> Vec<[f32; 2]> {
+        let at = |&(x, y): &(f32, f32)| pose.transform_point(Vector::new(x / SCALE, y / SCALE));
+        corners.iter().map(at).map(|p| [p.x, p.y]).collect()
+    };
+    let contacts = world.leg_contacts();
+    let leg = [
+        (-LEG_W, -LEG_H),
+        (LEG_W, -LEG_H),
+        (LEG_W, LEG_H),
+        (-LEG_W, LEG_H),
+    ];
+    for (handle, touching) in world.legs.iter().zip(contacts) {
+        let pose = world.physics.bodies[*handle].position();
+        let fill = if touching { TOUCHING } else { BODY };
+        scene.polygon(3, pixels(pose, &leg), fill).stroke = Some((OUTLINE, 1.0 / SCALE));
+    }
+    scene.polygon(4, pixels(hull, &LANDER_POLY), BODY).stroke = Some((OUTLINE, 1.0 / SCALE));
+    scene
+}
+
+/// A flame per burning engine, its length the engine's power: the main one under the hull,
+/// a side one pushing against the side it fires from.
+fn flames(scene: &mut Scene, hull: &Pose, throttle: Throttle) {
+    let at = |x: f32, y: f32| {
+        let p = hull.transform_point(Vector::new(x / SCALE, y / SCALE));
+        [p.x, p.y]
+    };
+    if throttle.main > 0.0 {
+        let length = 10.0 + 25.0 * throttle.main;
+        let flame = vec![at(-6.0, -10.0), at(6.0, -10.0), at(0.0, -10.0 - length)];
+        scene.polygon(2, flame, FLAME);
+    }
+    if throttle.side > 0.0 {
+        // The right engine (direction +1) fires from the hull's right side outwards, pushing
+        // the lander left (Gymnasium's particles leave at +ox, the impulse is −ox).
+        let side = throttle.direction * 17.0;
+        let tip = side + throttle.direction * (6.0 + 14.0 * throttle.side);
+        let flame = vec![at(side, 3.0), at(side, -3.0), at(tip, 0.0)];
+        scene.polygon(2, flame, FLAME);
+    }
+}
