@@ -14,8 +14,8 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use iil_core::config::LearnerConfig;
 use iil_core::tips::{
-    ActionEncoder, Candidates, Deviation, EncodeRequest, EncoderConfig, ForwardDynamics,
-    ObsComponents, QpConfig, QpEncoder, SamplingEncoder,
+    ActionEncoder, Candidates, CorrectionReference, Deviation, DynamicsConfig, EncodeRequest,
+    EncoderConfig, ForwardDynamics, ObsComponents, QpConfig, QpEncoder, SamplingEncoder,
 };
 use iil_core::{
     Action, ActionCorrection, ActionSpace, Agent, DCoach, DCoachConfig, ExperienceBuffer, Feedback,
@@ -95,10 +95,22 @@ fn dcoach_feedback_step(c: &mut Criterion) {
     });
 }
 
-/// The LunarLanderContinuous TIPS preset with `encoder`, on 8-D observations, φ = (v_y, ω).
+/// LunarLanderContinuous' FDM (its TIPS preset's): 64-64, minibatches of 32, 20000 random-policy
+/// transitions.
+fn llc_dynamics() -> DynamicsConfig {
+    DynamicsConfig::new(&[64, 64], 32, 20_000)
+}
+
+/// LunarLanderContinuous' TIPS preset (e 0.15 on (v_y, ω), policy 32-32, N 32) with `encoder`, on
+/// 8-D observations, φ = (v_y, ω).
 fn llc_tips(encoder: EncoderConfig) -> Tips {
-    let mut config = TipsConfig::lunar_lander_continuous();
-    config.encoder = encoder;
+    let config = TipsConfig {
+        error_constant: vec![0.15; 2],
+        learner: LearnerConfig::new(&[32, 32], 32),
+        dynamics: llc_dynamics(),
+        encoder,
+        reference: CorrectionReference::Current,
+    };
     Tips::new(
         8,
         ActionSpace::uniform_box(2, -1.0, 1.0),
@@ -200,7 +212,7 @@ fn encoder_comparison(_: &mut Criterion) {
         let a: Vec<f32> = (0..2).map(|_| rng.random_range(-1.0..1.0)).collect();
         e.push(&s, &a, &system.next(&s, &a));
     }
-    let config = TipsConfig::lunar_lander_continuous().dynamics;
+    let config = llc_dynamics();
     let mut fdm = ForwardDynamics::new(8, 2, &config, &mut rng).unwrap();
     fdm.normalise_from(&e);
     fdm.train(&e, 5000, 32, &mut rng);

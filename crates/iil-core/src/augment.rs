@@ -2,8 +2,9 @@
 //! is all you need"): each image of a minibatch is padded by `k` pixels on every side with its
 //! edge pixels replicated and cropped back to its size at a uniformly random offset — a shift
 //! of the content by (dy, dx) ∈ [−k, k]², drawn afresh per image and per update, so that the
-//! policy has to map nearby views of one scene to one action. On KukaReach-v0 it lowered both
-//! the fit and the success of D-COACH's CNN (docs/results.md, scenario 6), so it is off there.
+//! policy has to map nearby views of one scene to one action. In scenario 6 of
+//! `docs/results.md` it lowered both the fit and the success of D-COACH's CNN, so it is off by
+//! default (`LearnerConfig::augment_shift`).
 
 use rand::RngExt;
 use rand_pcg::Pcg64;

@@ -10,9 +10,12 @@
 //!
 //! ```
 //! use iil_core::{Action, ActionCorrection, ActionSpace, Agent, DCoach, DCoachConfig, Feedback, Mode, Moment, Transition};
+//! use iil_core::config::LearnerConfig;
 //!
 //! let space = ActionSpace::uniform_box(2, -1.0, 1.0);
-//! let mut agent = DCoach::new(8, space, DCoachConfig::lunar_lander_continuous(), 7).unwrap();
+//! // Policy 32-32, minibatches of 32, 5 updates per event, e 1.0.
+//! let config = DCoachConfig { error_constant: 1.0, learner: LearnerConfig::new(&[32, 32], 32).with_updates(5) };
+//! let mut agent = DCoach::new(8, space, config, 7).unwrap();
 //! let obs = [0.0f32; 8];
 //! let proposed = agent.act(&obs, Mode::Train).unwrap();
 //! let up = Feedback::Action(ActionCorrection::Shift { h: vec![Some(1.0), None] });
@@ -38,7 +41,6 @@ mod learner;
 mod learner_agent;
 pub mod nn;
 mod policy;
-mod presets;
 pub mod tips;
 
 pub use action::{Action, ActionSpace, clip};
@@ -55,5 +57,4 @@ pub use feedback::{
 pub use hg_dagger::{HgDagger, HgDaggerConfig};
 pub use learner::{Append, PolicyLearner};
 pub use policy::{Policy, argmax};
-pub use presets::PRESET_ENVS;
 pub use tips::{Tips, TipsConfig};

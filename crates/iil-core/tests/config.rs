@@ -1,6 +1,8 @@
 //! Config validation names the bad field; configs read from JSON refuse unknown fields.
 
-use iil_core::tips::{Candidates, EncoderConfig, QpConfig};
+use iil_core::config::{ImageEncoder, LearnerConfig};
+use iil_core::nn::ConvSpec;
+use iil_core::tips::{Candidates, DynamicsConfig, EncoderConfig, QpConfig};
 use iil_core::{
     ActionSpace, BcConfig, DCoach, DCoachConfig, Exploration, HgDaggerConfig, Tips, TipsConfig,
     tips::ObsComponents,
@@ -10,14 +12,40 @@ fn unit_box() -> ActionSpace {
     ActionSpace::uniform_box(2, -1.0, 1.0)
 }
 
+/// A valid D-COACH config: e 0.15, policy 32-32, N 32.
+fn dcoach() -> DCoachConfig {
+    DCoachConfig {
+        error_constant: 0.15,
+        learner: LearnerConfig::new(&[32, 32], 32),
+    }
+}
+
+/// A valid TIPS config for two features of 8-D states in [−1, 1]²: policy 32-32, FDM 64-64,
+/// N 32, 500 sampled candidates, the model ignoring components 4 and 5.
+fn tips() -> TipsConfig {
+    let candidates = Candidates::UniformBox {
+        n: 500,
+        low: vec![-1.0; 2],
+        high: vec![1.0; 2],
+    };
+    let mut dynamics = DynamicsConfig::new(&[64, 64], 32, 20_000);
+    dynamics.ignored_components = vec![4, 5];
+    TipsConfig::new(
+        vec![0.15; 2],
+        LearnerConfig::new(&[32, 32], 32),
+        dynamics,
+        candidates,
+    )
+}
+
 fn dcoach_error(edit: impl FnOnce(&mut DCoachConfig)) -> String {
-    let mut c = DCoachConfig::reacher();
+    let mut c = dcoach();
     edit(&mut c);
     c.validate(&unit_box()).unwrap_err().to_string()
 }
 
 fn tips_error(edit: impl FnOnce(&mut TipsConfig)) -> String {
-    let mut c = TipsConfig::lunar_lander_continuous();
+    let mut c = tips();
     edit(&mut c);
     c.validate(&unit_box(), 2).unwrap_err().to_string()
 }
@@ -45,7 +73,7 @@ fn dcoach_errors_name_the_field() {
             low: vec![1.0],
             high: vec![-1.0],
         },
-        DCoachConfig::reacher(),
+        dcoach(),
         0,
     )
     .unwrap_err();
@@ -60,13 +88,24 @@ fn augment_shift_needs_an_image_policy_and_a_smaller_shift() {
         "{err}"
     );
     let discrete = ActionSpace::Discrete { n: 6 };
-    let mut kuka = DCoachConfig::kuka_reach();
-    kuka.learner.augment_shift = 4;
-    kuka.validate(&discrete).unwrap();
-    kuka.learner.augment_shift = 64;
-    let err = kuka.validate(&discrete).unwrap_err().to_string();
+    let mut image = dcoach();
+    image.learner.policy.image = Some(ImageEncoder {
+        height: 16,
+        width: 24,
+        channels: 3,
+        convs: vec![ConvSpec {
+            out_channels: 4,
+            kernel: 3,
+            stride: 2,
+            padding: 1,
+        }],
+    });
+    image.learner.augment_shift = 4;
+    image.validate(&discrete).unwrap();
+    image.learner.augment_shift = 16;
+    let err = image.validate(&discrete).unwrap_err().to_string();
     assert!(
-        err.contains("learner.augment_shift") && err.contains("64"),
+        err.contains("learner.augment_shift") && err.contains("16"),
         "{err}"
     );
 }
@@ -117,18 +156,14 @@ fn tips_errors_name_the_field() {
     assert!(tips_error(|c| c.encoder = qp(-1.0, 1.0)).contains("encoder.regularisation"));
     assert!(tips_error(|c| c.encoder = qp(0.0, -2.0)).contains("encoder"));
     // The QP needs a continuous space.
-    let mut c = TipsConfig::cartpole();
+    let mut c = tips();
     c.encoder = qp(0.0, 1.0);
-    assert!(
-        Tips::new(
-            4,
-            ActionSpace::Discrete { n: 2 },
-            Box::new(ObsComponents(vec![3])),
-            c,
-            0
-        )
-        .is_err()
-    );
+    let phi = Box::new(ObsComponents(vec![3, 5]));
+    let err = Tips::new(8, ActionSpace::Discrete { n: 2 }, phi, c, 0)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("encoder") && err.contains("Discrete"), "{err}");
 }
 
 #[test]
@@ -153,7 +188,7 @@ fn gaussian_sampling_needs_a_box() {
 
 #[test]
 fn configs_round_trip_through_json_and_refuse_unknown_fields() {
-    let c = TipsConfig::reacher();
+    let c = tips();
     let text = serde_json::to_string(&c).unwrap();
     assert_eq!(serde_json::from_str::<TipsConfig>(&text).unwrap(), c);
     let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -166,7 +201,10 @@ fn configs_round_trip_through_json_and_refuse_unknown_fields() {
         !text.contains("augment_shift"),
         "off is not written: {text}"
     );
-    let d = DCoachConfig::lunar_lander_continuous();
+    let d = DCoachConfig {
+        learner: LearnerConfig::new(&[32, 32], 32).with_updates(5),
+        ..dcoach()
+    };
     assert_eq!(
         serde_json::from_str::<DCoachConfig>(&serde_json::to_string(&d).unwrap()).unwrap(),
         d

@@ -211,22 +211,10 @@ fn gaussian_exploration_samples_in_training_and_not_in_evaluation() {
     assert!(train.windows(2).all(|w| w[0] != w[1]));
 }
 
-/// Image observations (HWC, flattened) through a CNN policy: the KukaReach preset builds, and a
-/// small CNN learns one-hot labels that depend on where a bright square is.
+/// Image observations (HWC, flattened) through a CNN policy: it refuses observations of another
+/// size, and a small CNN learns one-hot labels that depend on where a bright square is.
 #[test]
 fn cnn_policy_learns_from_image_feedback() {
-    let preset = DCoachConfig::kuka_reach();
-    let kuka = DCoach::new(
-        64 * 64 * 3,
-        ActionSpace::Discrete { n: 6 },
-        preset.clone(),
-        0,
-    )
-    .unwrap();
-    assert_eq!(kuka.learner().policy().network().output_len(), 6);
-    let err = DCoach::new(10, ActionSpace::Discrete { n: 6 }, preset, 0).unwrap_err();
-    assert!(err.to_string().contains("policy.image"), "{err}");
-
     let mut cfg = config(1, 1, 1, 8, 10);
     cfg.learner.optimizer.lr = 3e-3;
     cfg.learner.policy.hidden = vec![16];
@@ -241,6 +229,8 @@ fn cnn_policy_learns_from_image_feedback() {
             padding: 1,
         }],
     });
+    let err = DCoach::new(10, ActionSpace::Discrete { n: 2 }, cfg.clone(), 0).unwrap_err();
+    assert!(err.to_string().contains("policy.image"), "{err}");
     let mut agent = DCoach::new(8 * 8 * 3, ActionSpace::Discrete { n: 2 }, cfg, 8).unwrap();
     // A bright 3×3 square on the left (label 0) or on the right (label 1).
     let image = |right: bool| {

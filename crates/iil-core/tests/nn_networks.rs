@@ -1,6 +1,8 @@
 //! Builders, configs, determinism and the near-zero init.
 
-use iil_core::nn::{Activation, Adam, CnnConfig, Init, MlpConfig, Network, NnError, fit_batch};
+use iil_core::nn::{
+    Activation, Adam, CnnConfig, ConvSpec, Init, MlpConfig, Network, NnError, fit_batch,
+};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
@@ -15,8 +17,26 @@ fn mlp_config(init: Init) -> MlpConfig {
     }
 }
 
-fn kuka_config() -> CnnConfig {
-    CnnConfig::kuka_reach()
+/// A 32×32×3 image → conv 8 (4×4, stride 2) → conv 16 (3×3, stride 2) → conv 16 (3×3,
+/// stride 1): 15×15 → 7×7 → 5×5 pixels, 400 features → 32 → 4.
+fn cnn_config() -> CnnConfig {
+    let conv = |out_channels, kernel, stride| ConvSpec {
+        out_channels,
+        kernel,
+        stride,
+        padding: 0,
+    };
+    CnnConfig {
+        height: 32,
+        width: 32,
+        channels: 3,
+        convs: vec![conv(8, 4, 2), conv(16, 3, 2), conv(16, 3, 1)],
+        hidden: vec![32],
+        output: 4,
+        activation: Activation::leaky_relu(),
+        output_activation: Activation::Tanh,
+        init: Init::Glorot,
+    }
 }
 
 #[test]
@@ -30,11 +50,11 @@ fn mlp_sizes_and_parameter_count() {
 
 #[test]
 fn cnn_sizes_and_parameter_count() {
-    let net = Network::cnn(&kuka_config(), &mut Pcg64::seed_from_u64(0));
-    assert_eq!((net.input_len(), net.output_len()), (64 * 64 * 3, 6));
-    // 64 → 15 → 6 → 4 pixels per side; 4·4·32 = 512 features.
-    let convs = (8 * 8 * 3 * 16 + 16) + (4 * 4 * 16 * 32 + 32) + (3 * 3 * 32 * 32 + 32);
-    assert_eq!(net.param_count(), convs + 512 * 64 + 64 + 64 * 6 + 6);
+    let net = Network::cnn(&cnn_config(), &mut Pcg64::seed_from_u64(0));
+    assert_eq!((net.input_len(), net.output_len()), (32 * 32 * 3, 4));
+    // 32 → 15 → 7 → 5 pixels per side; 5·5·16 = 400 features.
+    let convs = (4 * 4 * 3 * 8 + 8) + (3 * 3 * 8 * 16 + 16) + (3 * 3 * 16 * 16 + 16);
+    assert_eq!(net.param_count(), convs + 400 * 32 + 32 + 32 * 4 + 4);
 }
 
 #[test]
@@ -70,7 +90,7 @@ fn near_zero_init_outputs_almost_zero() {
 /// different product kernels (summation orders), so they agree to rounding, not bitwise.
 #[test]
 fn batch_rows_are_independent() {
-    let mut cnn = Network::cnn(&kuka_config(), &mut Pcg64::seed_from_u64(1));
+    let mut cnn = Network::cnn(&cnn_config(), &mut Pcg64::seed_from_u64(1));
     let mut mlp = Network::mlp(&mlp_config(Init::He), &mut Pcg64::seed_from_u64(1));
     for net in [&mut cnn, &mut mlp] {
         let n = net.input_len();
@@ -99,13 +119,13 @@ fn invalid_configs_name_the_field() {
     let err = Network::try_mlp(&config, &mut rng).unwrap_err();
     assert!(matches!(err, NnError::InvalidConfig { ref field, .. } if field == "hidden[1]"));
 
-    let mut cnn = kuka_config();
+    let mut cnn = cnn_config();
     cnn.convs[1].stride = 0;
     let err = Network::try_cnn(&cnn, &mut rng).unwrap_err();
     assert!(err.to_string().contains("convs[1].stride = 0"), "{err}");
 
-    let mut cnn = kuka_config();
-    cnn.convs[2].kernel = 9; // the input of conv 2 is 6×6
+    let mut cnn = cnn_config();
+    cnn.convs[2].kernel = 9; // the input of conv 2 is 7×7
     let err = Network::try_cnn(&cnn, &mut rng).unwrap_err();
     assert!(err.to_string().contains("convs[2].kernel = 9"), "{err}");
 }

@@ -121,8 +121,9 @@ const QPOS_NOISE: f64 = 0.1;
 const QVEL_NOISE: f64 = 0.005;
 /// The target's position in `reacher.xml`, used before the first reset.
 const XML_TARGET: [f64; 2] = [0.1, -0.1];
-/// Observation dims that carry the goal.
-const GOAL_DIMS: [usize; 4] = [4, 5, 8, 9];
+/// The observation dims that carry the target: its (x, y) and fingertip − target (zeroed by
+/// `hide_goal`).
+pub const GOAL_DIMS: [usize; 4] = [4, 5, 8, 9];
 
 /// Reacher's options (see the module docs); unknown keys are errors.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -1,5 +1,5 @@
 //! How well KukaReach's camera image determines the expert's action, per target position: the
-//! D-COACH CNN (the `kuka_reach` preset's policy, N and Adam) is fitted offline to the expert's
+//! D-COACH CNN (the KukaReach-v0 preset's policy, N and Adam: `iil_teach::presets`) is fitted offline to the expert's
 //! labels along noisy-expert episodes (30 % random actions), then scored on held-out episodes.
 //! A target place whose held-out accuracy stays low while the training accuracy nears 1 is one
 //! the image does not show well (scenario 6 in docs/results.md). The fitted policy then drives
@@ -10,7 +10,7 @@
 //! random shift of minibatch images by up to K pixels; `--seed`: the noisy actions and the
 //! learner's PRNG).
 
-use iil_core::{Action, ActionSpace, DCoachConfig, Mode, PolicyLearner};
+use iil_core::{Action, ActionSpace, Mode, PolicyLearner};
 use iil_envs::{Env, Observation, Options};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -121,7 +121,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut rng = Pcg64::seed_from_u64(seed);
     let train = collect(env.as_mut(), 0..episodes, &mut rng)?;
     let test = collect(env.as_mut(), 1000..1030, &mut rng)?;
-    let mut cfg = DCoachConfig::kuka_reach().learner;
+    let mut cfg = iil_teach::presets::dcoach("KukaReach-v0")?.learner;
     cfg.augment_shift = shift;
     let space = ActionSpace::Discrete { n: 6 };
     cfg.validate("learner", &space)?;

@@ -1,5 +1,5 @@
-//! Which algorithm a run teaches, with its core config: the iil-core preset for the env
-//! (`docs/algorithms.md`, "Presets") with the config file's overrides merged in.
+//! Which algorithm a run teaches, with its core config: the preset for the env ([`presets`],
+//! `docs/algorithms.md`, "Presets") with the config file's overrides merged in.
 
 use std::fmt;
 
@@ -11,6 +11,7 @@ use iil_envs::Env;
 use serde::{Deserialize, Serialize};
 
 use crate::convert::{EnvFeatures, action_space};
+use crate::presets;
 use crate::run_config::ConfigError;
 use crate::teacher::TeacherKind;
 
@@ -102,24 +103,17 @@ impl AlgorithmConfig {
         env_id: &str,
         overrides: &serde_json::Value,
     ) -> Result<Self, ConfigError> {
-        let preset = |e: CoreError| ConfigError::new("algorithm", e.to_string());
         Ok(match name {
-            AlgorithmName::DCoach => AlgorithmConfig::DCoach(merged(
-                DCoachConfig::for_env(env_id).map_err(preset)?,
-                overrides,
-            )?),
-            AlgorithmName::Tips => AlgorithmConfig::Tips(merged(
-                TipsConfig::for_env(env_id).map_err(preset)?,
-                overrides,
-            )?),
-            AlgorithmName::HgDagger => AlgorithmConfig::HgDagger(merged(
-                HgDaggerConfig::for_env(env_id).map_err(preset)?,
-                overrides,
-            )?),
-            AlgorithmName::Bc => AlgorithmConfig::Bc(merged(
-                BcConfig::for_env(env_id).map_err(preset)?,
-                overrides,
-            )?),
+            AlgorithmName::DCoach => {
+                AlgorithmConfig::DCoach(merged(presets::dcoach(env_id)?, overrides)?)
+            }
+            AlgorithmName::Tips => {
+                AlgorithmConfig::Tips(merged(presets::tips(env_id)?, overrides)?)
+            }
+            AlgorithmName::HgDagger => {
+                AlgorithmConfig::HgDagger(merged(presets::hg_dagger(env_id)?, overrides)?)
+            }
+            AlgorithmName::Bc => AlgorithmConfig::Bc(merged(presets::bc(env_id)?, overrides)?),
         })
     }
 
@@ -210,7 +204,10 @@ mod tests {
         assert_eq!(c.learner.policy.hidden, vec![8]);
         assert_eq!(
             c.learner.buffer_capacity,
-            DCoachConfig::cartpole().learner.buffer_capacity
+            presets::dcoach("CartPole-v0")
+                .unwrap()
+                .learner
+                .buffer_capacity
         );
     }
 

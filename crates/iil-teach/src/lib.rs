@@ -26,6 +26,7 @@ pub mod daemon;
 pub mod keys;
 pub mod log;
 pub mod person;
+pub mod presets;
 pub mod protocol;
 pub mod records;
 pub mod results;

@@ -8,7 +8,7 @@
 //! test_episodes = 3000
 //! [algorithm]
 //! name = "d-coach"            # d-coach | tips | hg-dagger | bc
-//! config = { learner = { batch_size = 8 } }   # overrides of the iil-core preset
+//! config = { learner = { batch_size = 8 } }   # overrides of the env's preset (`presets`)
 //! [teacher]
 //! kind = "action_corrector"   # default: the algorithm's own kind
 //! preset = "oracle"           # oracle | person

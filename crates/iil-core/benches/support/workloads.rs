@@ -1,7 +1,7 @@
 //! The timed workloads, shared by `benches/nn.rs` (criterion) and `examples/nn_speed.rs`
 //! (JSON for `benchmarks/torch_nn.py`), so both time exactly the same thing.
 
-use iil_core::nn::{Activation, Adam, CnnConfig, Init, MlpConfig, Network, fit_batch};
+use iil_core::nn::{Activation, Adam, CnnConfig, ConvSpec, Init, MlpConfig, Network, fit_batch};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use std::hint::black_box;
@@ -103,7 +103,32 @@ impl MlpWorkload {
     }
 }
 
-/// The KukaReach CNN ([`CnnConfig::kuka_reach`]) with Adam(1e-3).
+/// The CNN of the thesis' "CNN 16-32-32 + 64" (its KukaReach policy; `benchmarks/torch_nn.py`
+/// builds the same in PyTorch): a 64×64×3 image → conv 16 (8×8, stride 4) → conv 32 (4×4,
+/// stride 2) → conv 32 (3×3, stride 1), no padding, so 15×15 → 6×6 → 4×4 pixels and 512
+/// features → 64 → 6, LeakyReLU 0.2 and a tanh output. The kernel/stride pattern is the classic
+/// Atari encoder's (8/4, 4/2, 3/1), the thesis does not list its own.
+fn thesis_cnn() -> CnnConfig {
+    let conv = |out_channels, kernel, stride| ConvSpec {
+        out_channels,
+        kernel,
+        stride,
+        padding: 0,
+    };
+    CnnConfig {
+        height: 64,
+        width: 64,
+        channels: 3,
+        convs: vec![conv(16, 8, 4), conv(32, 4, 2), conv(32, 3, 1)],
+        hidden: vec![64],
+        output: 6,
+        activation: Activation::leaky_relu(),
+        output_activation: Activation::Tanh,
+        init: Init::Glorot,
+    }
+}
+
+/// [`thesis_cnn`] with Adam(1e-3).
 pub struct CnnWorkload {
     net: Network,
     adam: Adam,
@@ -113,7 +138,7 @@ pub struct CnnWorkload {
 impl CnnWorkload {
     pub fn warmed_up() -> Self {
         let mut rng = Pcg64::seed_from_u64(0);
-        let net = Network::cnn(&CnnConfig::kuka_reach(), &mut rng);
+        let net = Network::cnn(&thesis_cnn(), &mut rng);
         let pool = Pool::new(&mut rng, net.input_len(), net.output_len());
         let mut w = CnnWorkload {
             net,

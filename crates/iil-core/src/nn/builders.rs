@@ -64,33 +64,6 @@ pub struct CnnConfig {
     pub init: Init,
 }
 
-impl CnnConfig {
-    /// The KukaReach image policy (thesis 5.6; "CNN 16-32-32 + 64" in the defaults table):
-    /// a 64×64×3 image → conv 16 (8×8, stride 4) → conv 32 (4×4, stride 2) → conv 32 (3×3,
-    /// stride 1), no padding, so 15×15 → 6×6 → 4×4 pixels and 512 features → 64 → 6, LeakyReLU
-    /// 0.2 and a tanh output. The kernel/stride pattern is the classic Atari encoder's (8/4,
-    /// 4/2, 3/1), the thesis does not list its own.
-    pub fn kuka_reach() -> CnnConfig {
-        let conv = |out_channels, kernel, stride| ConvSpec {
-            out_channels,
-            kernel,
-            stride,
-            padding: 0,
-        };
-        CnnConfig {
-            height: 64,
-            width: 64,
-            channels: 3,
-            convs: vec![conv(16, 8, 4), conv(32, 4, 2), conv(32, 3, 1)],
-            hidden: vec![64],
-            output: 6,
-            activation: Activation::leaky_relu(),
-            output_activation: Activation::Tanh,
-            init: Init::Glorot,
-        }
-    }
-}
-
 impl Network {
     /// Builds an MLP.
     ///

@@ -80,6 +80,24 @@ pub struct TipsConfig {
 }
 
 impl TipsConfig {
+    /// TIPS with error constants `error_constant`, the policy's `learner`, the FDM
+    /// `dynamics`, the sampling encoder over `candidates` and corrections from the current
+    /// state (the thesis' encoder and reference).
+    pub fn new(
+        error_constant: Vec<f32>,
+        learner: LearnerConfig,
+        dynamics: DynamicsConfig,
+        candidates: Candidates,
+    ) -> Self {
+        TipsConfig {
+            error_constant,
+            learner,
+            dynamics,
+            encoder: EncoderConfig::Sampling { candidates },
+            reference: CorrectionReference::Current,
+        }
+    }
+
     /// Checks every field for `space` and `features` features; errors name the field.
     pub fn validate(&self, space: &ActionSpace, features: usize) -> Result<(), CoreError> {
         if self.error_constant.len() != features {

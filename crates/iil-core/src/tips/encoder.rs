@@ -215,7 +215,7 @@ impl ActionEncoder for SamplingEncoder {
 mod tests {
     use super::*;
     use crate::ExperienceBuffer;
-    use crate::tips::{ObsComponents, TipsConfig};
+    use crate::tips::{DynamicsConfig, ObsComponents};
     use rand::SeedableRng;
 
     /// φ(s) = (s0 · s3, sin s_last): reads what it likes, as far as the encoder knows.
@@ -230,9 +230,9 @@ mod tests {
         }
     }
 
-    /// A model of the preset's size with trained weights and the normalisation of random data.
-    fn model(n: usize, config: &TipsConfig, rng: &mut Pcg64) -> ForwardDynamics {
-        let mut fdm = ForwardDynamics::new(n, 2, &config.dynamics, rng).unwrap();
+    /// A model of `config`'s size with trained weights and the normalisation of random data.
+    fn model(n: usize, config: &DynamicsConfig, rng: &mut Pcg64) -> ForwardDynamics {
+        let mut fdm = ForwardDynamics::new(n, 2, config, rng).unwrap();
         let mut e = ExperienceBuffer::new(n, 2, 500);
         for _ in 0..500 {
             let s: Vec<f32> = (0..n).map(|_| rng.random_range(-3.0..3.0)).collect();
@@ -273,7 +273,8 @@ mod tests {
     }
 
     /// The partial prediction chooses the candidate (and cost) of the full forward pass: to the
-    /// bit on LunarLanderContinuous' model, to rounding on CartPole-sized 16-16 models.
+    /// bit on a 64-64 model of 8-D states (LunarLanderContinuous' size), to rounding on 16-16
+    /// models of 4-D states (CartPole's).
     #[test]
     fn encoding_matches_the_full_forward_pass_on_random_models() {
         let mut rng = Pcg64::seed_from_u64(5);
@@ -283,9 +284,9 @@ mod tests {
             low: vec![-1.0; 2],
             high: vec![1.0; 2],
         };
-        let cases: [(usize, TipsConfig, bool); 2] = [
-            (8, TipsConfig::lunar_lander_continuous(), true),
-            (4, TipsConfig::cartpole(), false),
+        let cases: [(usize, DynamicsConfig, bool); 2] = [
+            (8, DynamicsConfig::new(&[64, 64], 32, 20_000), true),
+            (4, DynamicsConfig::new(&[16, 16], 16, 500), false),
         ];
         for (n, config, exact) in cases {
             let phis: [&dyn StateFeatures; 2] = [&ObsComponents(vec![3, n - 1]), &Curved];

@@ -42,6 +42,22 @@ pub struct DynamicsConfig {
 }
 
 impl DynamicsConfig {
+    /// An FDM of `hidden` widths with Table 4.1's E 20000 and Adam 1e-3, minibatches of
+    /// `batch_size`, `pretraining_steps` random-policy transitions, 2000 pre-training updates
+    /// and 100 per episode end (not in the table: our choice), no component ignored.
+    pub fn new(hidden: &[usize], batch_size: usize, pretraining_steps: usize) -> Self {
+        DynamicsConfig {
+            network: NetworkConfig::new(hidden),
+            optimizer: AdamConfig::default(),
+            buffer_capacity: 20_000,
+            batch_size,
+            pretraining_steps,
+            pretraining_iterations: 2000,
+            episode_iterations: 100,
+            ignored_components: Vec::new(),
+        }
+    }
+
     /// Checks sizes; errors name `field`.
     pub fn validate(&self, field: &str) -> Result<(), CoreError> {
         self.network.validate(&format!("{field}.network"))?;
