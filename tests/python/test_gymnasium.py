@@ -24,6 +24,29 @@ def test_every_id_is_registered_under_iil(env_id):
 
 
 @pytest.mark.parametrize("env_id", IDS)
+def test_the_static_spec_is_the_built_envs(env_id):
+    spec = iil.spec(env_id)
+    raw = iil.make(env_id)
+    for key in ("id", "observation_space", "action_space", "max_episode_steps",
+                "solved_threshold", "control_dt", "state_names", "render_modes"):
+        assert spec[key] == getattr(raw, key), key
+    assert gymnasium.make(f"iil/{env_id}").unwrapped.metadata["render_modes"] == spec["render_modes"]
+    options = spec["options"]
+    assert options and all(set(o) == {"default", "schema"} for o in options.values())
+    defaults = {name: o["default"] for name, o in options.items()}
+    assert iil.spec(env_id, defaults) == spec
+
+
+def test_spec_takes_options_and_names_bad_ones():
+    assert iil.spec("KukaReach-v0", {"observation": "vector"})["observation_space"]["kind"] == "box"
+    assert iil.spec("KukaReach-v0")["options"]["width"]["default"] == 64
+    with pytest.raises(ValueError, match='`width` = "wide" is not an integer'):
+        iil.spec("KukaReach-v0", {"width": "wide"})
+    with pytest.raises(KeyError, match="Pong-v5"):
+        iil.spec("Pong-v5")
+
+
+@pytest.mark.parametrize("env_id", IDS)
 def test_check_env_passes(env_id):
     env = gymnasium.make(f"iil/{env_id}")
     check_env(env.unwrapped, skip_render_check=False)

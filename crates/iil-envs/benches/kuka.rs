@@ -3,10 +3,10 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use iil_envs::Env;
-use iil_envs::kuka::KukaReach;
+use iil_envs::kuka::{KukaObservation, KukaReach, KukaReachOptions};
 
 fn render(c: &mut Criterion) {
-    let mut env = KukaReach::new(false, &Default::default()).unwrap();
+    let mut env = KukaReach::new(false, KukaReachOptions::default()).unwrap();
     env.reset(Some(0), None).unwrap();
     let mut group = c.benchmark_group("kuka");
     group.throughput(Throughput::Elements(1));
@@ -22,8 +22,11 @@ fn render(c: &mut Criterion) {
             }
         })
     });
-    let vector: iil_envs::Options = serde_json::from_str(r#"{"observation": "vector"}"#).unwrap();
-    let mut env = KukaReach::new(false, &vector).unwrap();
+    let vector = KukaReachOptions {
+        observation: KukaObservation::Vector,
+        ..KukaReachOptions::default()
+    };
+    let mut env = KukaReach::new(false, vector).unwrap();
     env.reset(Some(0), None).unwrap();
     group.bench_function("env_step_vector", |b| {
         b.iter(|| {

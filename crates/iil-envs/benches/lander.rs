@@ -3,7 +3,7 @@
 //! `cargo bench -p iil-envs --bench lander`. The random policy is in `env_steps`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use iil_envs::{Env, LunarLander, Options};
+use iil_envs::{Env, LanderOptions, LunarLander};
 
 fn expert_steps(c: &mut Criterion) {
     let mut group = c.benchmark_group("lander_expert");
@@ -12,7 +12,8 @@ fn expert_steps(c: &mut Criterion) {
         ("LunarLander-v3", false),
         ("LunarLanderContinuous-v3", true),
     ] {
-        let mut env = LunarLander::new(continuous, &Options::new()).expect("default options");
+        let mut env =
+            LunarLander::new(continuous, LanderOptions::default()).expect("default options");
         env.reset(Some(0), None).expect("reset");
         group.bench_function(id, |b| {
             b.iter(|| {

@@ -6,8 +6,8 @@
 
 use std::time::Instant;
 
-use iil_envs::kuka::KukaReach;
-use iil_envs::{Env, Options, write_png};
+use iil_envs::kuka::{KukaReach, KukaReachOptions};
+use iil_envs::{Env, write_png};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut frames = 2000usize;
@@ -23,9 +23,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             other => return Err(format!("unknown argument {other}").into()),
         }
     }
-    let options: Options =
-        serde_json::from_value(serde_json::json!({"width": size, "height": size}))?;
-    let mut env = KukaReach::new(false, &options)?;
+    let options = KukaReachOptions {
+        width: size,
+        height: size,
+        ..KukaReachOptions::default()
+    };
+    let mut env = KukaReach::new(false, options)?;
     env.reset(Some(0), Some(&serde_json::from_str(r#"{"target": 3}"#)?))?;
     for _ in 0..5 {
         let action = env.expert();

@@ -88,15 +88,17 @@ mod vector;
 
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 pub use feedback::CartPoleFeedback;
 use physics::{CartPolePhysics, CartPoleState, FORCE_MAG, TAU};
 pub use vector::CartPoleVec;
 
+use crate::registry::Family;
 use crate::{
     Action, Env, EnvError, EnvSpec, Observation, Options, Space, Step, episode_options,
-    feedback::FeedbackMap, parse_options,
+    feedback::FeedbackMap,
 };
 
 /// Termination angle: 12° in radians, as Gymnasium computes it.
@@ -105,7 +107,7 @@ const THETA_THRESHOLD: f32 = 12.0 * 2.0 * std::f32::consts::PI / 360.0;
 const X_THRESHOLD: f32 = 2.4;
 
 /// The options of a cart-pole (see the module documentation).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct CartPoleOptions {
     /// Half-width of the uniform reset interval of every state component.
@@ -230,15 +232,18 @@ fn force(action: &Action) -> f32 {
     }
 }
 
-impl CartPole {
-    /// A cart-pole with episodes of `max_episode_steps`, solved at `solved_threshold`.
-    fn new(
-        id: &'static str,
-        max_episode_steps: usize,
-        solved_threshold: f64,
-        options: &Options,
-    ) -> Result<Self, EnvError> {
-        let options = parse_options::<CartPoleOptions>(id, options)?;
+/// The cart-pole ids: id, step limit, solved threshold.
+const VERSIONS: [(&str, usize, f64); 2] =
+    [("CartPole-v0", 200, 195.0), ("CartPole-v1", 500, 475.0)];
+
+impl Family for CartPole {
+    type Options = CartPoleOptions;
+
+    fn spec(id: &'static str, options: &CartPoleOptions) -> Result<EnvSpec, EnvError> {
+        let &(_, max_episode_steps, solved_threshold) = VERSIONS
+            .iter()
+            .find(|v| v.0 == id)
+            .ok_or_else(|| EnvError::unknown_id(id))?;
         options.start(id)?;
         let high = [
             2.0 * X_THRESHOLD,
@@ -246,46 +251,28 @@ impl CartPole {
             2.0 * THETA_THRESHOLD,
             f32::INFINITY,
         ];
-        Ok(Self {
-            spec: EnvSpec {
-                id,
-                observation_space: Space::Box {
-                    low: high.iter().map(|h| -h).collect(),
-                    high: high.to_vec(),
-                },
-                action_space: Space::Discrete { n: 2 },
-                max_episode_steps,
-                solved_threshold,
-                control_dt: f64::from(TAU),
-                state_names: vec!["x", "x_dot", "theta", "theta_dot"],
+        Ok(EnvSpec {
+            id,
+            observation_space: Space::Box {
+                low: high.iter().map(|h| -h).collect(),
+                high: high.to_vec(),
             },
-            options,
-            physics: CartPolePhysics::build([0.0; 4]),
-            episode: Episode::new(),
+            action_space: Space::Discrete { n: 2 },
+            max_episode_steps,
+            solved_threshold,
+            control_dt: f64::from(TAU),
+            state_names: vec!["x", "x_dot", "theta", "theta_dot"],
+            render_modes: &[],
         })
     }
 
-    /// The cart-pole `id` with `options`, or `None` if `id` is not a cart-pole id.
-    fn of_id(id: &str, options: &Options) -> Option<Result<Self, EnvError>> {
-        match id {
-            "CartPole-v0" => Some(Self::new("CartPole-v0", 200, 195.0, options)),
-            "CartPole-v1" => Some(Self::new("CartPole-v1", 500, 475.0, options)),
-            _ => None,
-        }
-    }
-
-    /// `CartPole-v0`: 200 steps, solved at 195.
-    pub fn v0(options: &Options) -> Result<Box<dyn Env>, EnvError> {
-        Ok(Box::new(
-            Self::of_id("CartPole-v0", options).expect("a cart-pole id")?,
-        ))
-    }
-
-    /// `CartPole-v1`: 500 steps, solved at 475.
-    pub fn v1(options: &Options) -> Result<Box<dyn Env>, EnvError> {
-        Ok(Box::new(
-            Self::of_id("CartPole-v1", options).expect("a cart-pole id")?,
-        ))
+    fn make(spec: EnvSpec, options: CartPoleOptions) -> Result<Box<dyn Env>, EnvError> {
+        Ok(Box::new(CartPole {
+            spec,
+            options,
+            physics: CartPolePhysics::build([0.0; 4]),
+            episode: Episode::new(),
+        }))
     }
 }
 

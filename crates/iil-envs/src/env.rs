@@ -4,11 +4,15 @@ use serde::Serialize;
 
 use crate::{Action, EnvError, Image, Observation, Options, Space, feedback::FeedbackMap};
 
-/// What an environment is: its id, spaces, episode limit, solved threshold and control period.
+/// What an environment is: its id, spaces, episode limit, solved threshold, control period and
+/// pictures. [`crate::spec`] gives it for an id and options without building the env.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EnvSpec {
+    /// The registered id.
     pub id: &'static str,
+    /// What [`Env::reset`] and [`Env::step`] observe.
     pub observation_space: Space,
+    /// What [`Env::step`] takes.
     pub action_space: Space,
     /// Truncation limit: an episode never runs longer than this many steps.
     pub max_episode_steps: usize,
@@ -18,6 +22,9 @@ pub struct EnvSpec {
     pub control_dt: f64,
     /// Names of the components of [`Env::state`], in order.
     pub state_names: Vec<&'static str>,
+    /// Gymnasium's render modes: `["rgb_array"]` for an env whose [`Env::render`] draws a
+    /// picture, empty for one that draws none.
+    pub render_modes: &'static [&'static str],
 }
 
 /// The result of one [`Env::step`], as Gymnasium's `(obs, reward, terminated, truncated, info)`.
@@ -70,7 +77,8 @@ pub trait Env: Send + Sync {
     fn boxed_clone(&self) -> Box<dyn Env>;
 
     /// A picture of the current state for a person watching (Gymnasium's
-    /// `render_mode="rgb_array"`); `None` for an env that draws no pictures (the default).
+    /// `render_mode="rgb_array"`); `None` for an env that draws no pictures (the default), whose
+    /// [`EnvSpec::render_modes`] is empty.
     fn render(&mut self) -> Option<Image> {
         None
     }

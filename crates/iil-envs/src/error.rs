@@ -21,6 +21,14 @@ pub enum EnvError {
 }
 
 impl EnvError {
+    /// `id` is not a registered id; the message lists those that are.
+    pub fn unknown_id(id: &str) -> Self {
+        EnvError::UnknownId {
+            id: id.to_string(),
+            known: crate::ids().collect::<Vec<_>>().join(", "),
+        }
+    }
+
     /// `step()` of env `id` with no episode running.
     pub fn needs_reset(id: &str) -> Self {
         EnvError::NeedsReset {

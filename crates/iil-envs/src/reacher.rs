@@ -94,11 +94,12 @@ mod tests;
 
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use crate::registry::Family;
 use crate::{
-    Action, Env, EnvError, EnvSpec, FeedbackMap, Observation, Options, Space, Step,
-    episode_options, parse_options,
+    Action, Env, EnvError, EnvSpec, FeedbackMap, Observation, Options, Space, Step, episode_options,
 };
 use arm::Arm;
 pub use arm::fingertip;
@@ -126,7 +127,7 @@ const XML_TARGET: [f64; 2] = [0.1, -0.1];
 pub const GOAL_DIMS: [usize; 4] = [4, 5, 8, 9];
 
 /// Reacher's options (see the module docs); unknown keys are errors.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ReacherOptions {
     /// A fixed target (m) instead of one drawn at each reset.
@@ -195,29 +196,43 @@ pub struct Reacher {
     feedback: ReacherFeedback,
 }
 
-impl Reacher {
-    /// The env `id` with construction `options` (already merged over the id's defaults).
-    pub fn new(id: &'static str, options: ReacherOptions) -> Result<Self, EnvError> {
+impl Family for Reacher {
+    type Options = ReacherOptions;
+
+    fn defaults(id: &str) -> ReacherOptions {
+        if id == REACHER_FIXED_GOAL_ID {
+            ReacherOptions::fixed_goal()
+        } else {
+            ReacherOptions::default()
+        }
+    }
+
+    fn spec(id: &'static str, options: &ReacherOptions) -> Result<EnvSpec, EnvError> {
         options.validate(id)?;
-        Ok(Reacher {
-            spec: EnvSpec {
-                id,
-                observation_space: Space::uniform_box(10, f32::NEG_INFINITY, f32::INFINITY),
-                action_space: Space::uniform_box(2, -1.0, 1.0),
-                max_episode_steps: MAX_EPISODE_STEPS,
-                solved_threshold: SOLVED_THRESHOLD,
-                control_dt: arm::PHYSICS_DT * arm::FRAME_SKIP as f64,
-                state_names: vec![
-                    "q0",
-                    "q1",
-                    "q0_dot",
-                    "q1_dot",
-                    "goal_x",
-                    "goal_y",
-                    "fingertip_x",
-                    "fingertip_y",
-                ],
-            },
+        Ok(EnvSpec {
+            id,
+            observation_space: Space::uniform_box(10, f32::NEG_INFINITY, f32::INFINITY),
+            action_space: Space::uniform_box(2, -1.0, 1.0),
+            max_episode_steps: MAX_EPISODE_STEPS,
+            solved_threshold: SOLVED_THRESHOLD,
+            control_dt: arm::PHYSICS_DT * arm::FRAME_SKIP as f64,
+            state_names: vec![
+                "q0",
+                "q1",
+                "q0_dot",
+                "q1_dot",
+                "goal_x",
+                "goal_y",
+                "fingertip_x",
+                "fingertip_y",
+            ],
+            render_modes: &[],
+        })
+    }
+
+    fn make(spec: EnvSpec, options: ReacherOptions) -> Result<Box<dyn Env>, EnvError> {
+        Ok(Box::new(Reacher {
+            spec,
             hide_goal: options.hide_goal,
             goal: options.goal.unwrap_or(XML_TARGET),
             options,
@@ -226,24 +241,11 @@ impl Reacher {
             steps: 0,
             needs_reset: true,
             feedback: ReacherFeedback,
-        })
+        }))
     }
+}
 
-    /// `make("Reacher-v5", options)`.
-    pub fn make_standard(options: &Options) -> Result<Box<dyn Env>, EnvError> {
-        Ok(Box::new(Self::new(
-            REACHER_ID,
-            parse_options(REACHER_ID, options)?,
-        )?))
-    }
-
-    /// `make("ReacherFixedGoal-v5", options)`.
-    pub fn make_fixed_goal(options: &Options) -> Result<Box<dyn Env>, EnvError> {
-        let id = REACHER_FIXED_GOAL_ID;
-        let options = crate::merge_options(id, &ReacherOptions::fixed_goal(), options)?;
-        Ok(Box::new(Self::new(id, options)?))
-    }
-
+impl Reacher {
     /// The fingertip position (m).
     pub fn fingertip(&self) -> [f64; 2] {
         fingertip(self.arm.q())

@@ -263,6 +263,73 @@ fn render_draws_the_image_observation_or_nothing() {
     }
 }
 
+/// The options under which the spec of `id` differs from its default one.
+fn spec_changing_options(id: &str) -> Vec<Options> {
+    let json: &[&str] = if id.starts_with("KukaReach") {
+        &[
+            r#"{"observation": "vector"}"#,
+            r#"{"width": 48, "height": 32}"#,
+        ]
+    } else {
+        &[]
+    };
+    json.iter()
+        .map(|j| serde_json::from_str(j).unwrap())
+        .collect()
+}
+
+#[test]
+fn the_static_spec_is_the_built_envs() {
+    for r in REGISTRY {
+        for options in std::iter::once(Options::new()).chain(spec_changing_options(r.id)) {
+            let mut env = r.make(&options).unwrap();
+            let spec = iil_envs::spec(r.id, &options).unwrap();
+            assert_eq!(&spec, env.spec(), "{} {options:?}", r.id);
+            env.reset(Some(0), None).unwrap();
+            let draws = env.render().is_some();
+            assert_eq!(!spec.render_modes.is_empty(), draws, "{}", r.id);
+        }
+    }
+}
+
+#[test]
+fn the_option_schema_is_what_the_env_takes() {
+    for r in REGISTRY {
+        let schema = r.options();
+        assert!(!schema.is_empty(), "{}", r.id);
+        // Every default, given explicitly, is taken and changes nothing.
+        let defaults: Options = schema
+            .iter()
+            .map(|o| (o.name.clone(), o.default.clone()))
+            .collect();
+        assert_eq!(
+            iil_envs::spec(r.id, &defaults).unwrap(),
+            iil_envs::spec(r.id, &Options::new()).unwrap(),
+            "{}",
+            r.id
+        );
+        assert!(
+            schema
+                .iter()
+                .all(|o| o.schema.get("type").is_some() || o.schema.get("oneOf").is_some()),
+            "{}: {schema:?}",
+            r.id
+        );
+        // A value of no option's type is refused, naming the key, the value and what it takes.
+        for o in &schema {
+            let wrong = Options::from_iter([(o.name.clone(), serde_json::json!({"x": 1}))]);
+            let e = iil_envs::spec(r.id, &wrong).unwrap_err().to_string();
+            let said = format!("`{}` = {{\"x\":1}} is not ", o.name);
+            assert!(e.contains(&said) && !e.contains("schema"), "{e}");
+        }
+        // An unknown key is refused, naming it and every key the env takes.
+        let bad: Options = serde_json::from_str(r#"{"no_such_option": 1}"#).unwrap();
+        let e = iil_envs::spec(r.id, &bad).unwrap_err().to_string();
+        assert!(e.contains(r.id) && e.contains("no_such_option"), "{e}");
+        assert!(schema.iter().all(|o| e.contains(&o.name)), "{e}");
+    }
+}
+
 /// An action that is not in `space`, built from the strategy's raw material.
 fn bad_action(space: &Space, pick: u8, index: usize, length: usize, value: f32) -> Action {
     match space {

@@ -1,6 +1,6 @@
 //! KukaReach through its public interface: actions, episodes, camera, determinism, errors.
 
-use iil_envs::kuka::{KukaReach, TARGET_POSITIONS, WORKSPACE};
+use iil_envs::kuka::{KukaObservation, KukaReach, KukaReachOptions, TARGET_POSITIONS, WORKSPACE};
 use iil_envs::{Action, Env, EnvError, Image, Observation, Options, Space, make};
 
 fn options(json: &str) -> Options {
@@ -8,7 +8,11 @@ fn options(json: &str) -> Options {
 }
 
 fn vector_env(continuous: bool) -> KukaReach {
-    KukaReach::new(continuous, &options(r#"{"observation": "vector"}"#)).unwrap()
+    let options = KukaReachOptions {
+        observation: KukaObservation::Vector,
+        ..KukaReachOptions::default()
+    };
+    KukaReach::new(continuous, options).unwrap()
 }
 
 fn info(step: &iil_envs::Step, key: &str) -> Option<f64> {
@@ -206,7 +210,12 @@ fn target_blob_moves_with_the_target() {
 
 #[test]
 fn camera_image_is_deterministic_with_the_declared_shape() {
-    let mut env = KukaReach::new(false, &options(r#"{"width": 48, "height": 32}"#)).unwrap();
+    let options = KukaReachOptions {
+        width: 48,
+        height: 32,
+        ..KukaReachOptions::default()
+    };
+    let mut env = KukaReach::new(false, options).unwrap();
     assert_eq!(
         env.spec().observation_space,
         Space::Image {

@@ -136,3 +136,21 @@ pub fn space_dict<'py>(py: Python<'py>, space: &Space) -> PyResult<Bound<'py, Py
     }
     Ok(dict)
 }
+
+/// A spec as a dict: `id`, `observation_space` and `action_space` (as [`space_dict`]),
+/// `max_episode_steps`, `solved_threshold`, `control_dt`, `state_names`, `render_modes`.
+pub fn spec_dict<'py>(py: Python<'py>, spec: &EnvSpec) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    dict.set_item("id", spec.id)?;
+    dict.set_item(
+        "observation_space",
+        space_dict(py, &spec.observation_space)?,
+    )?;
+    dict.set_item("action_space", space_dict(py, &spec.action_space)?)?;
+    dict.set_item("max_episode_steps", spec.max_episode_steps)?;
+    dict.set_item("solved_threshold", spec.solved_threshold)?;
+    dict.set_item("control_dt", spec.control_dt)?;
+    dict.set_item("state_names", spec.state_names.clone())?;
+    dict.set_item("render_modes", spec.render_modes.to_vec())?;
+    Ok(dict)
+}

@@ -5,7 +5,10 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{action_to_py, image_to_py, obs_to_py, space_dict, to_action, to_options};
+use crate::convert::{
+    action_to_py, from_json, image_to_py, obs_to_py, py_value, space_dict, spec_dict, to_action,
+    to_options,
+};
 use crate::error::Error;
 
 /// An environment: `reset(seed, options) -> (obs, info)`, `step(action) -> (obs, reward,
@@ -23,6 +26,32 @@ pub fn make(id: &str, options: Option<&Bound<'_, PyDict>>) -> Result<PyEnv, Erro
     Ok(PyEnv {
         inner: iil_envs::make(id, &options)?,
     })
+}
+
+/// What the env `id` is under `options`, without building it: the dict of `spec_dict` and
+/// `options`, the options the env takes by name (each with its `default` and JSON `schema`).
+#[pyfunction]
+#[pyo3(signature = (id, options = None))]
+pub fn spec<'py>(
+    py: Python<'py>,
+    id: &str,
+    options: Option<&Bound<'py, PyDict>>,
+) -> Result<Bound<'py, PyDict>, Error> {
+    let options = options.map(to_options).transpose()?.unwrap_or_default();
+    let registration = iil_envs::registration(id)?;
+    let dict = spec_dict(py, &registration.spec(&options)?).map_err(py_value)?;
+    let schema: serde_json::Map<String, serde_json::Value> = registration
+        .options()
+        .into_iter()
+        .map(|o| {
+            let entry = serde_json::json!({"default": o.default, "schema": o.schema});
+            (o.name, entry)
+        })
+        .collect();
+    let schema = from_json(py, &serde_json::Value::Object(schema).to_string());
+    dict.set_item("options", schema.map_err(py_value)?)
+        .map_err(py_value)?;
+    Ok(dict)
 }
 
 /// The registered env ids.
@@ -83,6 +112,12 @@ impl PyEnv {
     #[getter]
     fn state_names(&self) -> Vec<&'static str> {
         self.inner.spec().state_names.clone()
+    }
+
+    /// Gymnasium's render modes: `["rgb_array"]` if `render()` draws a picture, else empty.
+    #[getter]
+    fn render_modes(&self) -> Vec<&'static str> {
+        self.inner.spec().render_modes.to_vec()
     }
 
     #[pyo3(signature = (seed = None, options = None))]

@@ -32,6 +32,7 @@ fn _iil(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<py_teacher::PyIntervention>()?;
     m.add_function(wrap_pyfunction!(env::make, m)?)?;
     m.add_function(wrap_pyfunction!(env::ids, m)?)?;
+    m.add_function(wrap_pyfunction!(env::spec, m)?)?;
     m.add_function(wrap_pyfunction!(vector::make_vec, m)?)?;
     m.add_function(wrap_pyfunction!(teach::experiment, m)?)?;
     m.add_function(wrap_pyfunction!(log::scan_log, m)?)?;

@@ -312,7 +312,7 @@ mod tests {
     #[test]
     fn every_preset_names_a_registered_env() {
         for id in PRESETS.iter().flat_map(|p| p.ids) {
-            iil_envs::make(id, &iil_envs::Options::new()).unwrap();
+            iil_envs::spec(id, &iil_envs::Options::new()).unwrap();
         }
     }
 

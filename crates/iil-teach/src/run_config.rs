@@ -21,7 +21,7 @@
 
 use std::path::{Path, PathBuf};
 
-use iil_envs::Options;
+use iil_envs::{EnvError, EnvSpec, Options};
 use serde::{Deserialize, Serialize};
 
 use crate::algorithm::{AlgorithmConfig, AlgorithmName};
@@ -217,9 +217,7 @@ impl RunConfig {
 
     /// Fills in the defaults (preset, teacher kind, name) and checks every value.
     pub fn resolve(&self) -> Result<ResolvedRun, ConfigError> {
-        let env = iil_envs::make(&self.env, &self.env_options)
-            .map_err(|e| ConfigError::new("env", e.to_string()))?;
-        let limit = env.spec().max_episode_steps;
+        let limit = env_spec(&self.env, &self.env_options, "env_options")?.max_episode_steps;
         for (key, value) in [
             ("credit_delay", self.credit_delay),
             ("credit_window", self.credit_window),
@@ -235,11 +233,8 @@ impl RunConfig {
             }
         }
         if !self.test_env_options.is_empty() {
-            iil_envs::make(
-                &self.env,
-                &test_options(&self.env_options, &self.test_env_options),
-            )
-            .map_err(|e| ConfigError::new("test_env_options", e.to_string()))?;
+            let options = test_options(&self.env_options, &self.test_env_options);
+            env_spec(&self.env, &options, "test_env_options")?;
         }
         let algorithm =
             AlgorithmConfig::resolve(self.algorithm.name, &self.env, &self.algorithm.config)?;
@@ -323,6 +318,18 @@ impl ResolvedRun {
     }
 }
 
+/// The spec of the env `id` under `options` (the env is not built); an unknown id is an error
+/// about `env`, a bad option one about `options_key`.
+fn env_spec(id: &str, options: &Options, options_key: &str) -> Result<EnvSpec, ConfigError> {
+    iil_envs::spec(id, options).map_err(|e| {
+        let key = match e {
+            EnvError::UnknownId { .. } => "env",
+            _ => options_key,
+        };
+        ConfigError::new(key, e.to_string())
+    })
+}
+
 fn test_options(base: &Options, replaced: &Options) -> Options {
     let mut options = base.clone();
     options.extend(replaced.clone());
@@ -375,6 +382,16 @@ mod tests {
             .resolve()
             .unwrap_err();
         assert!(e.key == "env" && e.reason.contains("Pong-v5"), "{e}");
+        let e = RunConfig::from_toml("env_options = { init_rnge = 0.01 }")
+            .unwrap()
+            .resolve()
+            .unwrap_err();
+        assert!(
+            e.key == "env_options"
+                && e.reason.contains("init_rnge")
+                && e.reason.contains("init_range"),
+            "{e}"
+        );
     }
 
     #[test]

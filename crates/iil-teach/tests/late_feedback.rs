@@ -46,6 +46,7 @@ impl Mirror {
                 solved_threshold: -5.0,
                 control_dt: 0.02,
                 state_names: vec!["x"],
+                render_modes: &[],
             },
             rng: 1,
             x: 0.0,

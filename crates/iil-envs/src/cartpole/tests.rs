@@ -229,7 +229,7 @@ fn pushes_move_the_cart_and_tilt_the_pole_the_other_way() {
 }
 
 fn v1(options: serde_json::Value) -> Box<dyn Env> {
-    CartPole::v1(options.as_object().unwrap()).unwrap()
+    crate::make("CartPole-v1", options.as_object().unwrap()).unwrap()
 }
 
 #[test]
@@ -281,7 +281,7 @@ fn cart_leaving_the_rail_terminates() {
 
 #[test]
 fn v0_truncates_at_200() {
-    let mut env = CartPole::v0(&Options::new()).unwrap();
+    let mut env = crate::make("CartPole-v0", &Options::new()).unwrap();
     env.reset(Some(1), None).unwrap();
     let mut steps = 0;
     while !env.step(&env.expert()).unwrap().done() {
@@ -330,7 +330,7 @@ fn bad_options_name_the_env_and_the_value() {
             "initial_state",
         ),
     ] {
-        let e = CartPole::v0(options.as_object().unwrap())
+        let e = crate::make("CartPole-v0", options.as_object().unwrap())
             .err()
             .expect("an error")
             .to_string();

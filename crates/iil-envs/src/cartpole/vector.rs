@@ -7,7 +7,8 @@
 //! [`CartPole`](super::CartPole) would (the tests check it, resets included).
 
 use super::physics::CartPolePhysics;
-use super::{CartPole, CartPoleOptions, Episode, force};
+use super::{CartPole, CartPoleOptions, Episode, VERSIONS, force};
+use crate::registry::parse;
 use crate::vector::{ObsRows, StepRows, VecEnv, check_actions};
 use crate::{Action, EnvError, EnvSpec, Image, Options, episode_options};
 
@@ -26,10 +27,10 @@ pub struct CartPoleVec {
 impl CartPoleVec {
     /// `n` cart-poles `id` with `options`, or `None` if `id` is not a cart-pole id.
     pub(crate) fn of_id(id: &str, n: usize, options: &Options) -> Option<Result<Self, EnvError>> {
-        let single = CartPole::of_id(id, options)?;
-        Some(single.map(|single| Self {
-            spec: single.spec,
-            options: single.options,
+        let &(id, ..) = VERSIONS.iter().find(|v| v.0 == id)?;
+        Some(parse::<CartPole>(id, options).map(|(spec, options)| Self {
+            spec,
+            options,
             physics: CartPolePhysics::build_many(&vec![[0.0; 4]; n]),
             episodes: vec![Episode::new(); n],
             autoreset: vec![false; n],

@@ -27,17 +27,5 @@ pub use reach::{
 };
 pub use scene::{TARGET_POSITIONS, TARGET_RADIUS};
 
-use crate::{Env, EnvError, Options};
-
-/// `KukaReach-v0`: Discrete(6) end-effector moves.
-pub fn make_discrete(options: &Options) -> Result<Box<dyn Env>, EnvError> {
-    Ok(Box::new(KukaReach::new(false, options)?))
-}
-
-/// `KukaReachContinuous-v0`: Box(−1, 1)³ Cartesian velocity.
-pub fn make_continuous(options: &Options) -> Result<Box<dyn Env>, EnvError> {
-    Ok(Box::new(KukaReach::new(true, options)?))
-}
-
 #[cfg(test)]
 mod tests;

@@ -1,5 +1,6 @@
 //! The options of `KukaReach-v0` and `KukaReachContinuous-v0`.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::reach::{CAMERA_EYE, CAMERA_LOOK_AT};
@@ -7,7 +8,7 @@ use super::scene::TARGET_POSITIONS;
 use crate::EnvError;
 
 /// What the agent observes.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum KukaObservation {
     /// The camera image, `height × width × 3` u8.
@@ -18,7 +19,7 @@ pub enum KukaObservation {
 
 /// Options (a JSON object; unknown keys are errors). At `reset`, only `step`, `target` and
 /// `start_noise` may change; the others fix the spaces or the model.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct KukaReachOptions {
     /// End-effector move per step (m): the discrete step, and the continuous step at |a| = 1.

@@ -16,6 +16,7 @@ use super::options::{KukaObservation, KukaReachOptions};
 use super::render::Renderer;
 use super::scene::{PHYSICS_DT, Scene, TARGET_POSITIONS};
 use crate::feedback::FeedbackMap;
+use crate::registry::Family;
 use crate::{Action, Env, EnvError, EnvSpec, Observation, Options, Space, Step, episode_options};
 
 /// Physics steps per env step: control period 12/240 = 0.05 s.
@@ -126,50 +127,49 @@ pub struct KukaReach {
     episode: Option<Episode>,
 }
 
-impl KukaReach {
-    /// Builds the discrete (`continuous = false`) or continuous variant.
-    pub fn new(continuous: bool, options: &Options) -> Result<Self, EnvError> {
-        let id = if continuous {
-            "KukaReachContinuous-v0"
-        } else {
-            "KukaReach-v0"
+/// The arm model of `options`: the bundled URDF or the file of option `urdf`.
+fn load_model(options: &KukaReachOptions) -> Result<ArmModel, EnvError> {
+    match &options.urdf {
+        None => model::load(model::BUNDLED_URDF_NAME, model::BUNDLED_URDF),
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| EnvError::Model {
+                file: path.clone(),
+                message: format!("cannot read: {e}"),
+            })?;
+            model::load(path, &text)
+        }
+    }
+}
+
+impl Family for KukaReach {
+    type Options = KukaReachOptions;
+
+    fn spec(id: &'static str, options: &KukaReachOptions) -> Result<EnvSpec, EnvError> {
+        let action_space = match id {
+            "KukaReach-v0" => Space::Discrete { n: 6 },
+            "KukaReachContinuous-v0" => Space::uniform_box(3, -1.0, 1.0),
+            _ => return Err(EnvError::unknown_id(id)),
         };
-        let options: KukaReachOptions = crate::parse_options(id, options)?;
         options.validate(id)?;
-        let model = match &options.urdf {
-            None => model::load(model::BUNDLED_URDF_NAME, model::BUNDLED_URDF)?,
-            Some(path) => {
-                let text = std::fs::read_to_string(path).map_err(|e| EnvError::Model {
-                    file: path.clone(),
-                    message: format!("cannot read: {e}"),
-                })?;
-                model::load(path, &text)?
-            }
-        };
-        let file = options.urdf.as_deref().unwrap_or(model::BUNDLED_URDF_NAME);
-        let scene = Scene::build(&model, file)?;
-        let ik = IkSolver::default();
-        let home_goal = Isometry3::from_parts(Translation3::from(Vector3::from(HOME)), tool_down());
-        let seed = Joints::from(HOME_SEED);
-        let home = ik.solve(&model.chain, &seed, &home_goal, &seed);
+        // The vector observation is bounded by the arm's joint limits. Another URDF is read
+        // here in either mode, so a file the env cannot use is refused with the options.
         let vector_obs = options.observation == KukaObservation::Vector;
-        let observation_space = if vector_obs {
-            let (lo, hi) = (model.chain.lower(), model.chain.upper());
-            let mut low: Vec<f32> = lo.iter().map(|&v| v as f32).collect();
-            let mut high: Vec<f32> = hi.iter().map(|&v| v as f32).collect();
-            low.extend([-2.0; 6]);
-            high.extend([2.0; 6]);
-            Space::Box { low, high }
-        } else {
-            Space::Image {
+        let model = (vector_obs || options.urdf.is_some())
+            .then(|| load_model(options))
+            .transpose()?;
+        let observation_space = match model.filter(|_| vector_obs) {
+            Some(model) => {
+                let (lo, hi) = (model.chain.lower(), model.chain.upper());
+                let mut low: Vec<f32> = lo.iter().map(|&v| v as f32).collect();
+                let mut high: Vec<f32> = hi.iter().map(|&v| v as f32).collect();
+                low.extend([-2.0; 6]);
+                high.extend([2.0; 6]);
+                Space::Box { low, high }
+            }
+            None => Space::Image {
                 height: options.height,
                 width: options.width,
-            }
-        };
-        let action_space = if continuous {
-            Space::uniform_box(3, -1.0, 1.0)
-        } else {
-            Space::Discrete { n: 6 }
+            },
         };
         let mut state_names: Vec<&'static str> = vec![
             "q1", "q2", "q3", "q4", "q5", "q6", "q7", "dq1", "dq2", "dq3", "dq4", "dq5", "dq6",
@@ -184,7 +184,7 @@ impl KukaReach {
             "target_z",
             "target_index",
         ]);
-        let spec = EnvSpec {
+        Ok(EnvSpec {
             id,
             observation_space,
             action_space,
@@ -192,8 +192,41 @@ impl KukaReach {
             solved_threshold: SOLVED_THRESHOLD,
             control_dt: CONTROL_SUBSTEPS as f64 * PHYSICS_DT,
             state_names,
+            render_modes: &["rgb_array"],
+        })
+    }
+
+    fn make(spec: EnvSpec, options: KukaReachOptions) -> Result<Box<dyn Env>, EnvError> {
+        Ok(Box::new(Self::build(spec, options)?))
+    }
+}
+
+impl KukaReach {
+    /// The discrete (`continuous = false`) or continuous variant with `options`.
+    pub fn new(continuous: bool, options: KukaReachOptions) -> Result<Self, EnvError> {
+        let id = if continuous {
+            "KukaReachContinuous-v0"
+        } else {
+            "KukaReach-v0"
         };
+        Self::build(<Self as Family>::spec(id, &options)?, options)
+    }
+
+    /// The env of `spec` with the checked `options`: the arm, the scene, the home posture.
+    fn build(spec: EnvSpec, options: KukaReachOptions) -> Result<Self, EnvError> {
+        let model = load_model(&options)?;
+        let file = options.urdf.as_deref().unwrap_or(model::BUNDLED_URDF_NAME);
+        let scene = Scene::build(&model, file)?;
+        let ik = IkSolver::default();
+        let home_goal = Isometry3::from_parts(Translation3::from(Vector3::from(HOME)), tool_down());
+        let seed = Joints::from(HOME_SEED);
+        let home = ik.solve(&model.chain, &seed, &home_goal, &seed);
+        let vector_obs = options.observation == KukaObservation::Vector;
         Ok(KukaReach {
+            feedback: KukaFeedback {
+                continuous: matches!(spec.action_space, Space::Box { .. }),
+                has_features: vector_obs,
+            },
             spec,
             renderer: (!vector_obs)
                 .then(|| Renderer::new(camera(options.camera_eye, options.width, options.height))),
@@ -203,10 +236,6 @@ impl KukaReach {
             scene,
             ik,
             home,
-            feedback: KukaFeedback {
-                continuous,
-                has_features: vector_obs,
-            },
             rng: Pcg64::seed_from_u64(0),
             episode: None,
         })

@@ -18,11 +18,13 @@ mod tests;
 
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use crate::registry::Family;
 use crate::{
     Action, Env, EnvError, EnvSpec, Observation, Options, Space, Step, episode_options,
-    feedback::FeedbackMap, parse_options,
+    feedback::FeedbackMap,
 };
 use engines::Throttle;
 use episode::Episode;
@@ -52,7 +54,7 @@ const MAX_EPISODE_STEPS: usize = 1000;
 const SOLVED_THRESHOLD: f64 = 200.0;
 
 /// The lander's options, as Gymnasium's `LunarLander` arguments (`continuous` is the id).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct LanderOptions {
     /// Gravity along y in m/s², in (−12, 0).
@@ -77,7 +79,7 @@ impl Default for LanderOptions {
 }
 
 impl LanderOptions {
-    fn validate(self, env: &str) -> Result<Self, EnvError> {
+    fn validate(&self, env: &str) -> Result<(), EnvError> {
         let bad = |message: String| EnvError::BadOption {
             env: env.to_string(),
             message,
@@ -93,7 +95,7 @@ impl LanderOptions {
                 return Err(bad(format!("{name} {value} must be finite")));
             }
         }
-        Ok(self)
+        Ok(())
     }
 }
 
@@ -208,22 +210,18 @@ pub struct LunarLander {
     running: bool,
 }
 
-impl LunarLander {
-    /// `LunarLander-v3` (`continuous` false) or `LunarLanderContinuous-v3` with `options`.
-    pub fn new(continuous: bool, options: &Options) -> Result<Self, EnvError> {
-        let id = if continuous {
-            "LunarLanderContinuous-v3"
-        } else {
-            "LunarLander-v3"
+impl Family for LunarLander {
+    type Options = LanderOptions;
+
+    fn spec(id: &'static str, options: &LanderOptions) -> Result<EnvSpec, EnvError> {
+        let action_space = match id {
+            "LunarLander-v3" => Space::Discrete { n: 4 },
+            "LunarLanderContinuous-v3" => Space::uniform_box(2, -1.0, 1.0),
+            _ => return Err(EnvError::unknown_id(id)),
         };
-        let options = parse_options::<LanderOptions>(id, options)?.validate(id)?;
-        let action_space = if continuous {
-            Space::uniform_box(2, -1.0, 1.0)
-        } else {
-            Space::Discrete { n: 4 }
-        };
+        options.validate(id)?;
         let tau = std::f32::consts::TAU;
-        let spec = EnvSpec {
+        Ok(EnvSpec {
             id,
             observation_space: Space::Box {
                 low: vec![-2.5, -2.5, -10.0, -10.0, -tau, -10.0, 0.0, 0.0],
@@ -234,17 +232,39 @@ impl LunarLander {
             solved_threshold: SOLVED_THRESHOLD,
             control_dt: 1.0 / f64::from(world::FPS),
             state_names: STATE_NAMES.to_vec(),
+            render_modes: &[],
+        })
+    }
+
+    fn make(spec: EnvSpec, options: LanderOptions) -> Result<Box<dyn Env>, EnvError> {
+        Ok(Box::new(Self::build(spec, options)))
+    }
+}
+
+impl LunarLander {
+    /// `LunarLander-v3` (`continuous` false) or `LunarLanderContinuous-v3` with `options`.
+    pub fn new(continuous: bool, options: LanderOptions) -> Result<Self, EnvError> {
+        let id = if continuous {
+            "LunarLanderContinuous-v3"
+        } else {
+            "LunarLander-v3"
         };
+        Ok(Self::build(<Self as Family>::spec(id, &options)?, options))
+    }
+
+    /// The lander of `spec` with the checked `options`.
+    fn build(spec: EnvSpec, options: LanderOptions) -> Self {
+        let continuous = matches!(spec.action_space, Space::Box { .. });
         let mut rng = Pcg64::seed_from_u64(0);
         let episode = Episode::start(Terrain::random(&mut rng), &options, &mut rng);
-        Ok(LunarLander {
+        LunarLander {
             spec,
             feedback: LanderFeedback { continuous },
             options,
             rng,
             episode,
             running: false,
-        })
+        }
     }
 
     fn continuous(&self) -> bool {
@@ -260,16 +280,6 @@ impl LunarLander {
     }
 }
 
-/// Registry constructor of `LunarLander-v3`.
-pub(crate) fn make_discrete(options: &Options) -> Result<Box<dyn Env>, EnvError> {
-    Ok(Box::new(LunarLander::new(false, options)?))
-}
-
-/// Registry constructor of `LunarLanderContinuous-v3`.
-pub(crate) fn make_continuous(options: &Options) -> Result<Box<dyn Env>, EnvError> {
-    Ok(Box::new(LunarLander::new(true, options)?))
-}
-
 impl Env for LunarLander {
     fn spec(&self) -> &EnvSpec {
         &self.spec
@@ -280,8 +290,8 @@ impl Env for LunarLander {
         seed: Option<u64>,
         options: Option<&Options>,
     ) -> Result<Observation, EnvError> {
-        let episode_options =
-            episode_options(self.spec.id, &self.options, options)?.validate(self.spec.id)?;
+        let episode_options = episode_options(self.spec.id, &self.options, options)?;
+        episode_options.validate(self.spec.id)?;
         if let Some(seed) = seed {
             self.rng = Pcg64::seed_from_u64(seed);
         }

@@ -7,6 +7,8 @@ their Python front. Importing it registers every env with Gymnasium as ``iil/<id
 >>> env = gymnasium.make("iil/CartPole-v0")
 >>> obs, info = env.reset(seed=0)
 >>> envs = gymnasium.make_vec("iil/CartPole-v1", num_envs=8)   # stepped in Rust
+>>> iil.spec("CartPole-v0")["max_episode_steps"]               # without building the env
+200
 >>> raw = iil.make("CartPole-v0")                              # the Rust env itself
 >>> obs, info = raw.reset(seed=0)
 >>> obs, reward, terminated, truncated, info = raw.step(raw.expert())
@@ -14,7 +16,7 @@ their Python front. Importing it registers every env with Gymnasium as ``iil/<id
 """
 
 from iil import envs, teach, vector
-from iil._iil import Env, Intervention, VecEnv, __version__, ids, make, make_vec
+from iil._iil import Env, Intervention, VecEnv, __version__, ids, make, make_vec, spec
 
 envs.register()
 
@@ -27,6 +29,7 @@ __all__ = [
     "ids",
     "make",
     "make_vec",
+    "spec",
     "teach",
     "vector",
 ]

@@ -8,7 +8,8 @@ the Rust-stepped :class:`iil.vector.IilVectorEnv`.
 Spaces: ``Discrete(n)``; ``Box(low, high, float32)`` for vectors; camera images are
 ``Box(0, 255, (height, width, 3), uint8)``. ``render_mode="rgb_array"`` is offered by the
 envs that draw pictures (the KUKA camera, whatever the observation mode); the 2-D envs draw
-none, so their ``render_modes`` is empty.
+none, so their ``render_modes`` is empty. ``iil.spec(id, options)`` tells all this (and the
+options an env takes, with their defaults and types) without building the env.
 """
 
 from __future__ import annotations
@@ -48,9 +49,8 @@ class IilEnv(gymnasium.Env[np.ndarray, Any]):
         self.iil = _iil.make(env_id, options or None)
         self.observation_space = to_space(self.iil.observation_space)
         self.action_space = to_space(self.iil.action_space)
-        draws = self.iil.render() is not None
         self.metadata = {
-            "render_modes": ["rgb_array"] if draws else [],
+            "render_modes": self.iil.render_modes,
             "render_fps": round(1.0 / self.iil.control_dt),
         }
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -79,17 +79,18 @@ class IilEnv(gymnasium.Env[np.ndarray, Any]):
 
 
 def register() -> None:
-    """Registers every iil env id as ``iil/<id>`` (a second call changes nothing)."""
+    """Registers every iil env id as ``iil/<id>`` (a second call changes nothing), from its
+    static spec (``iil.spec``): no env is built."""
     for env_id in _iil.ids():
         name = f"{NAMESPACE}/{env_id}"
         if name in gymnasium.registry:
             continue
-        env = _iil.make(env_id)
+        spec = _iil.spec(env_id)
         gymnasium.register(
             id=name,
             entry_point="iil.envs:IilEnv",
             vector_entry_point="iil.vector:IilVectorEnv",
             kwargs={"env_id": env_id},
-            max_episode_steps=env.max_episode_steps,
-            reward_threshold=env.solved_threshold,
+            max_episode_steps=spec["max_episode_steps"],
+            reward_threshold=spec["solved_threshold"],
         )

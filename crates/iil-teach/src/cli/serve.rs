@@ -103,10 +103,7 @@ pub fn serve(args: &ServeArgs) -> anyhow::Result<()> {
     if let Some(ms) = args.credit_delay_ms {
         let hz = match clock {
             Clock::Realtime { hz } => hz,
-            Clock::Lockstep => {
-                let env = iil_envs::make(&config.env, &config.env_options)?;
-                1.0 / env.spec().control_dt
-            }
+            Clock::Lockstep => 1.0 / iil_envs::spec(&config.env, &config.env_options)?.control_dt,
         };
         config.credit_delay = delay_steps(ms, hz)?;
     }

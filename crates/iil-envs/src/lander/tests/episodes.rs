@@ -61,7 +61,7 @@ fn bad_actions_and_options_are_errors_naming_the_value() {
         (r#"{"gravity": 1.0}"#, "gravity"),
         (r#"{"wind": true}"#, "wind"),
     ] {
-        let e = LunarLander::new(false, &options(json))
+        let e = crate::make("LunarLander-v3", &options(json))
             .err()
             .unwrap()
             .to_string();
@@ -73,11 +73,12 @@ fn bad_actions_and_options_are_errors_naming_the_value() {
 #[test]
 fn wind_pushes_the_lander_sideways() {
     let mut calm = lander(false);
-    let mut windy = LunarLander::new(
-        false,
-        &serde_json::from_str::<Options>(r#"{"enable_wind": true, "wind_power": 20.0}"#).unwrap(),
-    )
-    .unwrap();
+    let wind = LanderOptions {
+        enable_wind: true,
+        wind_power: 20.0,
+        ..LanderOptions::default()
+    };
+    let mut windy = LunarLander::new(false, wind).unwrap();
     calm.reset(Some(2), None).unwrap();
     windy.reset(Some(2), None).unwrap();
     let mut differs = false;

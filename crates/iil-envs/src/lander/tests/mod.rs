@@ -10,7 +10,7 @@ use reward::shaping;
 use world::BodyState;
 
 pub(super) fn lander(continuous: bool) -> LunarLander {
-    LunarLander::new(continuous, &Options::new()).unwrap()
+    LunarLander::new(continuous, LanderOptions::default()).unwrap()
 }
 
 pub(super) fn vector(o: &Observation) -> Vec<f32> {
@@ -49,9 +49,11 @@ fn free_fall_accelerates_at_gravity() {
         assert!((dp - Vector::new(0.0, -10.0)).length() < 1e-3, "{dp:?}");
     }
     // The gravity option.
-    let mut options = Options::new();
-    options.insert("gravity".into(), (-5.0).into());
-    let mut env = LunarLander::new(false, &options).unwrap();
+    let options = LanderOptions {
+        gravity: -5.0,
+        ..LanderOptions::default()
+    };
+    let mut env = LunarLander::new(false, options).unwrap();
     env.reset(Some(1), None).unwrap();
     let world = &env.episode.world;
     let (before, mass) = (world.momentum(), world.total_mass());

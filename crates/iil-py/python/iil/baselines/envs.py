@@ -35,4 +35,4 @@ def make(env_id: str) -> gym.Env[Any, Any]:
 
 def threshold(env_id: str) -> float:
     """The mean evaluation return at which `env_id` counts as solved."""
-    return float(iil.make(env_id).solved_threshold)
+    return float(iil.spec(env_id)["solved_threshold"])
