@@ -7,8 +7,7 @@ use iil_core::nn::ConvSpec;
 use iil_core::tips::{Candidates, DynamicsConfig};
 use iil_core::{BcConfig, DCoachConfig, HgDaggerConfig, TipsConfig};
 
-use crate::algorithm::AlgorithmName;
-use crate::run_config::ConfigError;
+use crate::contract::ConfigError;
 
 /// The presets of some env ids: one function per algorithm (`None`: no preset).
 struct EnvPresets {
@@ -51,18 +50,18 @@ const PRESETS: &[EnvPresets] = &[
 
 /// D-COACH's preset for `env_id`.
 pub fn dcoach(env_id: &str) -> Result<DCoachConfig, ConfigError> {
-    find(AlgorithmName::DCoach, env_id, |p| Some(p.dcoach))
+    find("D-COACH", env_id, |p| Some(p.dcoach))
 }
 
 /// TIPS' preset for `env_id`.
 pub fn tips(env_id: &str) -> Result<TipsConfig, ConfigError> {
-    find(AlgorithmName::Tips, env_id, |p| p.tips)
+    find("TIPS", env_id, |p| p.tips)
 }
 
 /// HG-DAgger's preset for `env_id`: D-COACH's policy network and batch size (the table has no
 /// HG-DAgger row; the baselines learn the same policy).
 pub fn hg_dagger(env_id: &str) -> Result<HgDaggerConfig, ConfigError> {
-    let dcoach = find(AlgorithmName::HgDagger, env_id, |p| Some(p.dcoach))?;
+    let dcoach = dcoach(env_id)?;
     let mut c = HgDaggerConfig::new(&dcoach.learner.policy.hidden, dcoach.learner.batch_size);
     c.learner.policy = dcoach.learner.policy;
     Ok(c)
@@ -70,7 +69,7 @@ pub fn hg_dagger(env_id: &str) -> Result<HgDaggerConfig, ConfigError> {
 
 /// BC's preset for `env_id`: D-COACH's policy network and batch size.
 pub fn bc(env_id: &str) -> Result<BcConfig, ConfigError> {
-    let dcoach = find(AlgorithmName::Bc, env_id, |p| Some(p.dcoach))?;
+    let dcoach = dcoach(env_id)?;
     let mut c = BcConfig::new(&dcoach.learner.policy.hidden, dcoach.learner.batch_size);
     c.policy = dcoach.learner.policy;
     Ok(c)
@@ -79,7 +78,7 @@ pub fn bc(env_id: &str) -> Result<BcConfig, ConfigError> {
 /// The config `preset` gives for `env_id`, or an error naming the ids `algorithm` has presets
 /// for.
 fn find<T>(
-    algorithm: AlgorithmName,
+    algorithm: &str,
     env_id: &str,
     preset: impl Fn(&EnvPresets) -> Option<fn() -> T>,
 ) -> Result<T, ConfigError> {
