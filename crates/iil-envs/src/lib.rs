@@ -3,9 +3,13 @@
 //! Cart-pole, a two-link reacher and a lunar lander on rapier2d, and a KUKA arm reaching from
 //! camera images on rapier3d, each faithful to its Gymnasium definition, each with an expert
 //! (an oracle controller on the privileged state) and its feedback mappings. No learning here.
+//! The registry ([`make`], [`spec`], [`registration`]) knows every env by id: [`spec`] tells an
+//! env's spaces, limits and pictures without building it, and each env's options are a typed
+//! struct whose fields are also its option schema ([`Registration::options`]).
 //!
 //! ```no_run
-//! use iil_envs::{make, Options};
+//! use iil_envs::{make, spec, Options};
+//! assert_eq!(spec("CartPole-v0", &Options::new()).unwrap().max_episode_steps, 200);
 //! let mut env = make("CartPole-v0", &Options::new()).unwrap();
 //! env.reset(Some(0), None).unwrap();
 //! let mut episode_return = 0.0;
