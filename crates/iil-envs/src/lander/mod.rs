@@ -10,6 +10,7 @@ mod expert;
 mod feedback;
 mod legs;
 mod reward;
+mod scene;
 mod terrain;
 mod world;
 
@@ -208,6 +209,8 @@ pub struct LunarLander {
     episode: Episode,
     /// `step` is allowed: reset was called and the episode is not over.
     running: bool,
+    /// The engines of the last step (drawn as flames; none after a reset).
+    throttle: Throttle,
 }
 
 impl Family for LunarLander {
@@ -232,7 +235,7 @@ impl Family for LunarLander {
             solved_threshold: SOLVED_THRESHOLD,
             control_dt: 1.0 / f64::from(world::FPS),
             state_names: STATE_NAMES.to_vec(),
-            render_modes: &[],
+            render_modes: &["rgb_array"],
         })
     }
 
@@ -264,6 +267,7 @@ impl LunarLander {
             rng,
             episode,
             running: false,
+            throttle: Throttle::default(),
         }
     }
 
@@ -298,6 +302,7 @@ impl Env for LunarLander {
         let terrain = Terrain::random(&mut self.rng);
         self.episode = Episode::start(terrain, &episode_options, &mut self.rng);
         self.running = true;
+        self.throttle = Throttle::default();
         Ok(Observation::Vector(self.episode.obs.to_vec()))
     }
 
@@ -307,6 +312,7 @@ impl Env for LunarLander {
         }
         self.spec.action_space.check_action(self.spec.id, action)?;
         let throttle = self.throttle(action);
+        self.throttle = throttle;
         let t = self.episode.advance(throttle, &mut self.rng);
         let terminated = t.outcome != Outcome::Flying;
         let truncated = self.episode.steps >= MAX_EPISODE_STEPS;
@@ -322,6 +328,10 @@ impl Env for LunarLander {
 
     fn state(&self) -> Vec<f32> {
         self.episode.state()
+    }
+
+    fn scene(&mut self) -> Option<crate::scene::Scene> {
+        Some(scene::scene(&self.episode, self.throttle))
     }
 
     fn expert(&self) -> Action {
