@@ -8,7 +8,9 @@ the Rust-stepped :class:`iil.vector.IilVectorEnv`.
 Spaces: ``Discrete(n)``; ``Box(low, high, float32)`` for vectors; camera images are
 ``Box(0, 255, (height, width, 3), uint8)``. Every env draws itself (``render_mode="rgb_array"``,
 at Gymnasium's frame size where Gymnasium has the env; KUKA: a viewer's camera with the agent's
-beside it), at ``render_fps`` = the control rate.
+beside it), at ``render_fps`` = the control rate. ``iil.spec(id, options)`` tells the spaces,
+limits, render modes and the options an env takes (with their defaults and types) without
+building the env.
 """
 
 from __future__ import annotations
@@ -48,9 +50,8 @@ class IilEnv(gymnasium.Env[np.ndarray, Any]):
         self.iil = _iil.make(env_id, options or None)
         self.observation_space = to_space(self.iil.observation_space)
         self.action_space = to_space(self.iil.action_space)
-        draws = self.iil.render() is not None
         self.metadata = {
-            "render_modes": ["rgb_array"] if draws else [],
+            "render_modes": self.iil.render_modes,
             "render_fps": round(1.0 / self.iil.control_dt),
         }
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -79,17 +80,18 @@ class IilEnv(gymnasium.Env[np.ndarray, Any]):
 
 
 def register() -> None:
-    """Registers every iil env id as ``iil/<id>`` (a second call changes nothing)."""
+    """Registers every iil env id as ``iil/<id>`` (a second call changes nothing), from its
+    static spec (``iil.spec``): no env is built."""
     for env_id in _iil.ids():
         name = f"{NAMESPACE}/{env_id}"
         if name in gymnasium.registry:
             continue
-        env = _iil.make(env_id)
+        spec = _iil.spec(env_id)
         gymnasium.register(
             id=name,
             entry_point="iil.envs:IilEnv",
             vector_entry_point="iil.vector:IilVectorEnv",
             kwargs={"env_id": env_id},
-            max_episode_steps=env.max_episode_steps,
-            reward_threshold=env.solved_threshold,
+            max_episode_steps=spec["max_episode_steps"],
+            reward_threshold=spec["solved_threshold"],
         )
