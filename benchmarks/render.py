@@ -6,13 +6,18 @@ For each pair (Gymnasium's CartPole-v1, LunarLander-v3, Reacher-v5 and iil's sam
 through `gymnasium.make(..., render_mode="rgb_array")`), a seeded random policy steps the env
 and every step's frame is rendered; only the `render()` calls are timed, in CPU seconds of this
 process (`process_time`, which a busy machine disturbs less than wall time). The rounds
-alternate Gymnasium and ours, and the best round of each is reported with the ratio.
+alternate Gymnasium and ours, and the best round of each is reported with the ratio. MuJoCo
+draws through EGL (`MUJOCO_GL=egl` unless set: Mesa's software renderer on a machine without a
+GPU).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import gymnasium as gym
 import numpy as np
