@@ -14,6 +14,16 @@ use crate::{Action, ActionSpace, CoreError, Exploration, Feedback, Label, Policy
 
 impl crate::Algorithm for BcConfig {
     const FEEDBACK: crate::FeedbackKind = crate::FeedbackKind::Intervention;
+
+    fn agent(
+        self,
+        obs_dim: usize,
+        space: ActionSpace,
+        _features: impl FnOnce() -> Box<dyn crate::tips::StateFeatures>,
+        seed: u64,
+    ) -> Result<Box<dyn Agent>, CoreError> {
+        Ok(Box::new(Bc::new(obs_dim, space, self, seed)?))
+    }
 }
 
 /// BC's hyperparameters.

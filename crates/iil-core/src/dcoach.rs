@@ -20,6 +20,16 @@ use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Upda
 
 impl crate::Algorithm for DCoachConfig {
     const FEEDBACK: crate::FeedbackKind = crate::FeedbackKind::Action;
+
+    fn agent(
+        self,
+        obs_dim: usize,
+        space: ActionSpace,
+        _features: impl FnOnce() -> Box<dyn crate::tips::StateFeatures>,
+        seed: u64,
+    ) -> Result<Box<dyn Agent>, CoreError> {
+        Ok(Box::new(DCoach::new(obs_dim, space, self, seed)?))
+    }
 }
 
 /// D-COACH's hyperparameters.

@@ -2,8 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::Action;
 use crate::action_correction::ActionCorrection;
+use crate::tips::StateFeatures;
+use crate::{Action, ActionSpace, Agent, CoreError};
 
 /// Per feature of φ, the desired change in units of the error constant e (`None`: the feature
 /// is not corrected and stays out of TIPS' internal cost; `Some(0.0)`: "stay here").
@@ -54,10 +55,22 @@ pub enum FeedbackKind {
     Intervention,
 }
 
-/// An algorithm of this crate, by its configuration type.
-pub trait Algorithm {
+/// An algorithm of this crate, by its configuration type: the feedback it learns from and the
+/// agent it builds. What a front end needs of an algorithm beyond its name comes from here.
+pub trait Algorithm: Clone + Serialize + serde::de::DeserializeOwned {
     /// The feedback it learns from.
     const FEEDBACK: FeedbackKind;
+
+    /// A fresh agent of this config for `obs_dim` observations in `space`; `features` gives
+    /// the env's state features φ to an algorithm that corrects in state space (the others
+    /// never call it); `seed` seeds the agent's PRNG.
+    fn agent(
+        self,
+        obs_dim: usize,
+        space: ActionSpace,
+        features: impl FnOnce() -> Box<dyn StateFeatures>,
+        seed: u64,
+    ) -> Result<Box<dyn Agent>, CoreError>;
 }
 
 /// The label an agent built from one feedback: the action it executes and learns.

@@ -11,6 +11,16 @@ use crate::{Action, ActionSpace, CoreError, Feedback, Label, PolicyLearner, Upda
 
 impl crate::Algorithm for HgDaggerConfig {
     const FEEDBACK: crate::FeedbackKind = crate::FeedbackKind::Intervention;
+
+    fn agent(
+        self,
+        obs_dim: usize,
+        space: ActionSpace,
+        _features: impl FnOnce() -> Box<dyn crate::tips::StateFeatures>,
+        seed: u64,
+    ) -> Result<Box<dyn Agent>, CoreError> {
+        Ok(Box::new(HgDagger::new(obs_dim, space, self, seed)?))
+    }
 }
 
 /// HG-DAgger's hyperparameters. The learner's `interval_updates` are the minibatch updates

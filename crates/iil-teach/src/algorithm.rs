@@ -4,8 +4,7 @@
 use std::fmt;
 
 use iil_core::{
-    Agent, Algorithm, BcConfig, CoreError, DCoach, DCoachConfig, FeedbackKind, HgDagger,
-    HgDaggerConfig, Tips, TipsConfig, tips::StateFeatures,
+    Agent, Algorithm, BcConfig, DCoachConfig, FeedbackKind, HgDaggerConfig, TipsConfig,
 };
 use iil_envs::Env;
 use serde::{Deserialize, Serialize};
@@ -15,52 +14,100 @@ use crate::convert::{EnvFeatures, action_space};
 use crate::presets;
 use crate::teacher::TeacherKind;
 
-/// The algorithms the loop can teach.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum AlgorithmName {
+/// Declares the algorithms a run can teach, one line each: the variant (with its doc), the
+/// iil-core config type (an [`Algorithm`]: the feedback it learns from, the agent it builds),
+/// the name in run configs and logs, and the [`presets`] function giving its config per env.
+/// Everything else about an algorithm here follows from that line.
+macro_rules! algorithms {
+    ($($(#[$doc:meta])* $variant:ident($config:ty) = $name:literal, $preset:path;)+) => {
+        /// The algorithms the loop can teach.
+        #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum AlgorithmName {
+            $($(#[$doc])* #[serde(rename = $name)] $variant,)+
+        }
+
+        impl AlgorithmName {
+            /// Every algorithm.
+            pub const ALL: &'static [AlgorithmName] = &[$(AlgorithmName::$variant),+];
+
+            /// The config / CLI name.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(AlgorithmName::$variant => $name,)+
+                }
+            }
+
+            /// The feedback this algorithm learns from, as iil-core declares it.
+            pub fn feedback(self) -> FeedbackKind {
+                match self {
+                    $(AlgorithmName::$variant => <$config as Algorithm>::FEEDBACK,)+
+                }
+            }
+        }
+
+        /// An algorithm with its full core config (what the `iil.config` record stores).
+        /// Built once per run, so the variants' different sizes do not matter.
+        #[allow(clippy::large_enum_variant)]
+        #[derive(Clone, Debug, PartialEq, Serialize)]
+        #[serde(tag = "name", content = "config")]
+        pub enum AlgorithmConfig {
+            $($(#[$doc])* #[serde(rename = $name)] $variant($config),)+
+        }
+
+        impl AlgorithmConfig {
+            /// `name`'s preset for `env_id` with `overrides` (a JSON object of the config's
+            /// fields, merged key by key) applied; unknown keys and bad values are errors
+            /// naming the key.
+            pub fn resolve(
+                name: AlgorithmName,
+                env_id: &str,
+                overrides: &serde_json::Value,
+            ) -> Result<Self, ConfigError> {
+                Ok(match name {
+                    $(AlgorithmName::$variant => {
+                        AlgorithmConfig::$variant(merged($preset(env_id)?, overrides)?)
+                    })+
+                })
+            }
+
+            /// Which algorithm this is.
+            pub fn name(&self) -> AlgorithmName {
+                match self {
+                    $(AlgorithmConfig::$variant(_) => AlgorithmName::$variant,)+
+                }
+            }
+
+            /// A fresh agent for `env`; `seed` seeds its PRNG. An algorithm correcting in
+            /// state space gets the env's φ.
+            pub fn build(&self, env: &dyn Env, seed: u64) -> Result<Box<dyn Agent>, ConfigError> {
+                let spec = env.spec();
+                let space = action_space(spec.id, &spec.action_space)
+                    .map_err(|e| ConfigError::new("env", e.to_string()))?;
+                let obs = spec.observation_space.flat_dim();
+                let features = || -> Box<dyn iil_core::tips::StateFeatures> {
+                    Box::new(EnvFeatures::new(env))
+                };
+                let agent = match self {
+                    $(AlgorithmConfig::$variant(c) => c.clone().agent(obs, space, features, seed),)+
+                };
+                agent.map_err(|e| ConfigError::new("algorithm.config", e.to_string()))
+            }
+        }
+    };
+}
+
+algorithms! {
     /// D-COACH (thesis Table 3.1).
-    #[serde(rename = "d-coach")]
-    DCoach,
+    DCoach(DCoachConfig) = "d-coach", presets::dcoach;
     /// TIPS (thesis Table 4.1).
-    #[serde(rename = "tips")]
-    Tips,
+    Tips(TipsConfig) = "tips", presets::tips;
     /// HG-DAgger.
-    #[serde(rename = "hg-dagger")]
-    HgDagger,
+    HgDagger(HgDaggerConfig) = "hg-dagger", presets::hg_dagger;
     /// Behavioural cloning.
-    #[serde(rename = "bc")]
-    Bc,
+    Bc(BcConfig) = "bc", presets::bc;
 }
 
 impl AlgorithmName {
-    /// Every algorithm.
-    pub const ALL: [AlgorithmName; 4] = [
-        AlgorithmName::DCoach,
-        AlgorithmName::Tips,
-        AlgorithmName::HgDagger,
-        AlgorithmName::Bc,
-    ];
-
-    /// The config / CLI name.
-    pub fn name(self) -> &'static str {
-        match self {
-            AlgorithmName::DCoach => "d-coach",
-            AlgorithmName::Tips => "tips",
-            AlgorithmName::HgDagger => "hg-dagger",
-            AlgorithmName::Bc => "bc",
-        }
-    }
-
-    /// The feedback this algorithm learns from, as iil-core declares it.
-    pub fn feedback(self) -> FeedbackKind {
-        match self {
-            AlgorithmName::DCoach => DCoachConfig::FEEDBACK,
-            AlgorithmName::Tips => TipsConfig::FEEDBACK,
-            AlgorithmName::HgDagger => HgDaggerConfig::FEEDBACK,
-            AlgorithmName::Bc => BcConfig::FEEDBACK,
-        }
-    }
-
     /// The teacher kinds that give the feedback this algorithm learns from; the first is the
     /// default.
     pub fn teachers(self) -> Vec<TeacherKind> {
@@ -72,83 +119,6 @@ impl AlgorithmName {
 impl fmt::Display for AlgorithmName {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
-    }
-}
-
-/// An algorithm with its full core config (what the `iil.config` record stores). Built once
-/// per run, so the variants' different sizes do not matter.
-#[allow(clippy::large_enum_variant)]
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(tag = "name", content = "config")]
-pub enum AlgorithmConfig {
-    /// D-COACH.
-    #[serde(rename = "d-coach")]
-    DCoach(DCoachConfig),
-    /// TIPS.
-    #[serde(rename = "tips")]
-    Tips(TipsConfig),
-    /// HG-DAgger.
-    #[serde(rename = "hg-dagger")]
-    HgDagger(HgDaggerConfig),
-    /// BC.
-    #[serde(rename = "bc")]
-    Bc(BcConfig),
-}
-
-impl AlgorithmConfig {
-    /// `name`'s preset for `env_id` with `overrides` (a JSON object of the config's fields,
-    /// merged key by key) applied; unknown keys and bad values are errors naming the key.
-    pub fn resolve(
-        name: AlgorithmName,
-        env_id: &str,
-        overrides: &serde_json::Value,
-    ) -> Result<Self, ConfigError> {
-        Ok(match name {
-            AlgorithmName::DCoach => {
-                AlgorithmConfig::DCoach(merged(presets::dcoach(env_id)?, overrides)?)
-            }
-            AlgorithmName::Tips => {
-                AlgorithmConfig::Tips(merged(presets::tips(env_id)?, overrides)?)
-            }
-            AlgorithmName::HgDagger => {
-                AlgorithmConfig::HgDagger(merged(presets::hg_dagger(env_id)?, overrides)?)
-            }
-            AlgorithmName::Bc => AlgorithmConfig::Bc(merged(presets::bc(env_id)?, overrides)?),
-        })
-    }
-
-    /// Which algorithm this is.
-    pub fn name(&self) -> AlgorithmName {
-        match self {
-            AlgorithmConfig::DCoach(_) => AlgorithmName::DCoach,
-            AlgorithmConfig::Tips(_) => AlgorithmName::Tips,
-            AlgorithmConfig::HgDagger(_) => AlgorithmName::HgDagger,
-            AlgorithmConfig::Bc(_) => AlgorithmName::Bc,
-        }
-    }
-
-    /// A fresh agent for `env`; `seed` seeds its PRNG. TIPS gets the env's φ.
-    pub fn build(&self, env: &dyn Env, seed: u64) -> Result<Box<dyn Agent>, ConfigError> {
-        let spec = env.spec();
-        let space = action_space(spec.id, &spec.action_space)
-            .map_err(|e| ConfigError::new("env", e.to_string()))?;
-        let obs = spec.observation_space.flat_dim();
-        let core = |e: CoreError| ConfigError::new("algorithm.config", e.to_string());
-        Ok(match self {
-            AlgorithmConfig::DCoach(c) => {
-                Box::new(DCoach::new(obs, space, c.clone(), seed).map_err(core)?)
-            }
-            AlgorithmConfig::Tips(c) => {
-                let phi: Box<dyn StateFeatures> = Box::new(EnvFeatures::new(env));
-                Box::new(Tips::new(obs, space, phi, c.clone(), seed).map_err(core)?)
-            }
-            AlgorithmConfig::HgDagger(c) => {
-                Box::new(HgDagger::new(obs, space, c.clone(), seed).map_err(core)?)
-            }
-            AlgorithmConfig::Bc(c) => {
-                Box::new(iil_core::Bc::new(obs, space, c.clone(), seed).map_err(core)?)
-            }
-        })
     }
 }
 

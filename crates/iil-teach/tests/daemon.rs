@@ -65,7 +65,7 @@ fn lockstep_logs_through_the_daemon_equal_the_in_process_runs() {
     let (mut late, mut reacting_late) = (0, 0);
     for (credit, preset) in CREDIT {
         for env in ["CartPole-v0", "Reacher-v5"] {
-            for algorithm in AlgorithmName::ALL {
+            for &algorithm in AlgorithmName::ALL {
                 for teacher in algorithm.teachers() {
                     if teacher == TeacherKind::NaiveKeyboard && env == "CartPole-v0" {
                         continue;

@@ -124,8 +124,8 @@ fn daemon_blocks(doc: &str) -> Vec<((String, AlgorithmName), Vec<String>)> {
         let [_, _, env, algorithm] = words[..] else {
             panic!("`{line}`: a daemon example names its session: ```json daemon ENV ALGORITHM")
         };
-        let algorithm = AlgorithmName::ALL
-            .into_iter()
+        let algorithm = *AlgorithmName::ALL
+            .iter()
             .find(|a| a.to_string() == algorithm)
             .unwrap_or_else(|| panic!("`{line}`: unknown algorithm {algorithm}"));
         let lines = blocks(doc, info).concat();

@@ -14,7 +14,7 @@ const ENVS: [&str; 3] = ["CartPole-v0", "Reacher-v5", "ReacherFixedGoal-v5"];
 #[test]
 fn every_algorithm_and_teacher_runs_on_every_env() {
     for env in ENVS {
-        for algorithm in AlgorithmName::ALL {
+        for &algorithm in AlgorithmName::ALL {
             for teacher in algorithm.teachers() {
                 if teacher == iil_teach::teacher::TeacherKind::NaiveKeyboard && env == "CartPole-v0"
                 {

@@ -60,6 +60,22 @@ pub enum CorrectionReference {
 
 impl crate::Algorithm for TipsConfig {
     const FEEDBACK: crate::FeedbackKind = crate::FeedbackKind::State;
+
+    fn agent(
+        self,
+        obs_dim: usize,
+        space: crate::ActionSpace,
+        features: impl FnOnce() -> Box<dyn super::StateFeatures>,
+        seed: u64,
+    ) -> Result<Box<dyn crate::Agent>, crate::CoreError> {
+        Ok(Box::new(super::Tips::new(
+            obs_dim,
+            space,
+            features(),
+            self,
+            seed,
+        )?))
+    }
 }
 
 /// TIPS (thesis Table 4.1).

@@ -85,10 +85,11 @@ pub struct RunArgs {
 }
 
 fn parse_algorithm(s: &str) -> Result<AlgorithmName, String> {
-    AlgorithmName::ALL
-        .into_iter()
-        .find(|a| a.name() == s)
-        .ok_or_else(|| format!("unknown algorithm {s:?}; one of d-coach, tips, hg-dagger, bc"))
+    let all = AlgorithmName::ALL.iter().copied();
+    all.clone().find(|a| a.name() == s).ok_or_else(|| {
+        let names: Vec<&str> = all.map(AlgorithmName::name).collect();
+        format!("unknown algorithm {s:?}; one of {}", names.join(", "))
+    })
 }
 
 fn parse_teacher(s: &str) -> Result<TeacherKind, String> {
