@@ -252,3 +252,37 @@ def test_a_bad_jobs_count_is_named():
     done = subprocess.run([sys.executable, "-m", "iil.report", "x.mcap", "-o", "r", "--jobs",
                            "0"], capture_output=True, text=True)
     assert done.returncode == 2 and "--jobs must be >= 1, got 0" in done.stderr
+
+
+def test_a_band_shades_no_further_than_the_runs_reached():
+    # Two runs at the step limit and one below it: mean ± std would shade above 200.
+    b = curves.band([np.array([200.0, 200.0]), np.array([200.0, 200.0]), np.array([140.0, 200.0])])
+    assert b.mean[0] + b.std[0] > 200.0
+    assert b.high[0] == 200.0 and b.low[0] == pytest.approx(b.mean[0] - b.std[0])
+    assert b.low[1] == b.high[1] == 200.0
+
+
+def test_every_figure_gives_an_algorithm_one_colour():
+    from iil.report import figures
+
+    styles = figures._styles(["tips", "d-coach", "tips", "sac"])
+    assert [c for c, _ in styles] == ["C1", "C0", "C1", "C4"]
+    # Two groups of one algorithm in a panel: one colour, two line styles.
+    assert styles[0][1] != styles[2][1]
+    assert figures.color_of("D-COACH") == figures.color_of("d-coach")
+
+
+def test_test_returns_all_equal_are_a_dot_not_a_flat_box():
+    from matplotlib.figure import Figure
+
+    from iil.report import figures
+
+    ax = Figure().subplots()
+    figures._boxes(ax, [np.full(50, 200.0), np.array([120.0, 180.0, 200.0])], ["solved", "mixed"])
+    dots = [line for line in ax.lines if line.get_marker() == "D"]
+    assert len(dots) == 1 and list(dots[0].get_xdata()) == [1]
+    assert any("all 200" in t.get_text() for t in ax.texts)
+    # The one box is the second sample's: its median line sits at 180.
+    medians = [line for line in ax.lines if line.get_marker() != "D"
+               and len(set(line.get_ydata())) == 1 and line.get_ydata()[0] == 180.0]
+    assert medians

@@ -15,12 +15,16 @@ FloatArray = npt.NDArray[np.float64]
 @dataclass(frozen=True)
 class Band:
     """Mean ± spread at each episode: `episode` from 1, `mean`, `std` (the population
-    standard deviation, 0 for one run) and `runs`, how many runs reached that episode."""
+    standard deviation, 0 for one run), `runs`, how many runs reached that episode, and the
+    shade `low`..`high`: mean ± std clipped to the smallest and largest value any run had at
+    that episode (the std of returns capped at a limit would otherwise shade past it)."""
 
     episode: npt.NDArray[np.int64]
     mean: FloatArray
     std: FloatArray
     runs: npt.NDArray[np.int64]
+    low: FloatArray
+    high: FloatArray
 
 
 def aligned(series: Sequence[FloatArray]) -> FloatArray:
@@ -48,4 +52,6 @@ def band(series: Sequence[FloatArray], window: int = 1) -> Band:
     runs = np.sum(~np.isnan(matrix), axis=0)
     mean = np.nanmean(matrix, axis=0)
     std = np.nanstd(matrix, axis=0)
-    return Band(np.arange(1, matrix.shape[1] + 1), mean, std, runs.astype(np.int64))
+    low = np.maximum(mean - std, np.nanmin(matrix, axis=0))
+    high = np.minimum(mean + std, np.nanmax(matrix, axis=0))
+    return Band(np.arange(1, matrix.shape[1] + 1), mean, std, runs.astype(np.int64), low, high)

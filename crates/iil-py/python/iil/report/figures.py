@@ -72,7 +72,7 @@ def initial_state_returns(groups: Sequence[Group], path: pathlib.Path) -> None:
     # Panels of many conditions (scenario 2: 16) one per row, a box every 0.9 inch.
     fig, axes = _grid(len(panels), max(4.0, 0.9 * widest), 3.4, columns=1 if widest > 4 else 2)
     for ax, (label, pooled) in zip(axes, panels):
-        ax.boxplot([p.returns for p in pooled], tick_labels=[p.condition.label for p in pooled])
+        _boxes(ax, [p.returns for p in pooled], [p.condition.label for p in pooled])
         for i, p in enumerate(pooled, start=1):
             ax.annotate(f"{np.median(p.returns):.1f}\n({p.returns.size})", (i, 1.0),
                         xycoords=("data", "axes fraction"), ha="center", va="bottom",
@@ -82,6 +82,21 @@ def initial_state_returns(groups: Sequence[Group], path: pathlib.Path) -> None:
         ax.set_ylabel("test return")
         ax.tick_params(axis="x", labelsize=7, rotation=20)
     _save(fig, path, "Test returns by initial-state interval")
+
+
+def _boxes(ax: Axes, samples: Sequence[FloatArray], labels: Sequence[str]) -> None:
+    """A box per sample; a sample whose values are all equal (every test episode solved to
+    the step limit) is a dot with its value, not a box of no height."""
+    spread = [i for i, v in enumerate(samples) if np.ptp(v) > 0]
+    if spread:
+        ax.boxplot([samples[i] for i in spread], positions=[i + 1 for i in spread])
+    for i, v in enumerate(samples):
+        if np.ptp(v) == 0:
+            ax.plot(i + 1, v[0], "D", color="k", ms=5)
+            ax.annotate(f"all {v[0]:g}", (i + 1, v[0]), xytext=(0, -11),
+                        textcoords="offset points", ha="center", fontsize=7)
+    ax.set_xticks(range(1, len(samples) + 1), labels)
+    ax.set_xlim(0.5, len(samples) + 0.5)
 
 
 def initial_state_scatter(group: Group, path: pathlib.Path) -> None:
@@ -115,18 +130,18 @@ def against_env_steps(groups: Sequence[Group], baselines: Sequence[BaselineRun],
     envs = sorted({b.env for b in baselines})
     fig, axes = _grid(len(envs), 6.0, 4.0)
     for ax, env in zip(axes, envs):
-        lines: list[tuple[str, list[tuple[npt.NDArray[np.int64], FloatArray]]]] = []
+        lines: list[tuple[str, str, list[tuple[npt.NDArray[np.int64], FloatArray]]]] = []
         for algo in sorted({b.algo for b in baselines if b.env == env}):
             runs = [b for b in baselines if b.env == env and b.algo == algo]
-            lines.append((f"{runs[0].label}, {len(runs)} seeds",
+            lines.append((algo, f"{runs[0].label}, {len(runs)} seeds",
                           [(b.env_steps, b.means) for b in runs]))
         for group in (g for g in groups if g.env == env):
-            lines.append((f"{group.label}, {len(group.runs)} seeds",
+            lines.append((group.algorithm, f"{group.label}, {len(group.runs)} seeds",
                           [_taught(r) for r in group.runs]))
         threshold = next(b.threshold for b in baselines if b.env == env)
-        for color, (label, series) in zip(_colors(), lines):
+        for (color, style), (_, label, series) in zip(_styles([a for a, _, _ in lines]), lines):
             for i, (steps, means) in enumerate(series):
-                ax.plot(steps, means, color=color, lw=1.0, alpha=0.8,
+                ax.plot(steps, means, color=color, ls=style, lw=1.0, alpha=0.8,
                         label=label if i == 0 else None)
                 hit = np.flatnonzero(means >= threshold)
                 if hit.size:
@@ -156,13 +171,15 @@ def _curves(groups: Sequence[Group], path: pathlib.Path, window: int,
     subs: npt.NDArray[Any] = np.asarray(fig.subfigures(len(envs), 1, squeeze=False))
     for sub, env in zip(subs.ravel(), envs):
         row = sub.subplots(1, 2)
-        for color, group in zip(_colors(), [g for g in groups if g.env == env]):
+        shown = [g for g in groups if g.env == env]
+        for (color, style), group in zip(_styles([g.algorithm for g in shown]), shown):
             series = [values(r) for r in group.runs]
             for s in series:
-                row[0].plot(np.arange(1, len(s) + 1), s, color=color, alpha=0.3, lw=0.8)
+                row[0].plot(np.arange(1, len(s) + 1), s, color=color, ls=style, alpha=0.3,
+                            lw=0.8)
             runs = f"{len(series)} run" + ("s" if len(series) > 1 else "")
-            _band(row[0], curves.band(series), color, f"{group.label} ({runs})")
-            _band(row[1], curves.band(series, window), color, group.label)
+            _band(row[0], curves.band(series), color, style, f"{group.label} ({runs})")
+            _band(row[1], curves.band(series, window), color, style, group.label)
         row[0].set_title(f"{env}: raw (thin: each run; band: mean ± std)", fontsize=9)
         row[1].set_title(f"{env}: smoothed over {window} episodes (mean ± std)", fontsize=9)
         for ax in row:
@@ -177,13 +194,35 @@ def _curves(groups: Sequence[Group], path: pathlib.Path, window: int,
     fig.savefig(path, dpi=DPI, bbox_inches="tight")
 
 
-def _band(ax: Axes, b: curves.Band, color: str, label: str) -> None:
-    ax.plot(b.episode, b.mean, color=color, lw=1.8, label=label)
-    ax.fill_between(b.episode, b.mean - b.std, b.mean + b.std, color=color, alpha=0.2)
+def _band(ax: Axes, b: curves.Band, color: str, style: str, label: str) -> None:
+    """The mean and the shaded mean ± std, the shade clipped to the values the runs reached
+    (a return of 200 ± 20 on CartPole is no more than 200)."""
+    ax.plot(b.episode, b.mean, color=color, ls=style, lw=1.8, label=label)
+    ax.fill_between(b.episode, b.low, b.high, color=color, alpha=0.2)
 
 
-def _colors() -> list[str]:
-    return [f"C{i}" for i in range(10)] * 10
+#: One colour per algorithm in every figure (RL baselines by their algorithm's name too);
+#: groups of one algorithm in a panel differ by line style.
+ALGORITHM_COLORS = {"d-coach": "C0", "tips": "C1", "hg-dagger": "C2", "bc": "C3",
+                    "sac": "C4", "ppo": "C5", "dqn": "C6", "td3": "C8"}
+LINE_STYLES = ("-", "--", ":", "-.")
+
+
+def color_of(algorithm: str) -> str:
+    """The algorithm's colour (grey for one the table does not know)."""
+    return ALGORITHM_COLORS.get(algorithm.lower(), "C7")
+
+
+def _styles(algorithms: Sequence[str]) -> list[tuple[str, str]]:
+    """(colour, line style) of each of a panel's lines: its algorithm's colour, the styles in
+    turn among the lines of one algorithm."""
+    seen: dict[str, int] = {}
+    styles = []
+    for algorithm in algorithms:
+        n = seen.get(algorithm, 0)
+        seen[algorithm] = n + 1
+        styles.append((color_of(algorithm), LINE_STYLES[n % len(LINE_STYLES)]))
+    return styles
 
 
 def _grid(n: int, width: float, height: float, columns: int = 2) -> tuple[Figure, list[Axes]]:

@@ -43,6 +43,11 @@ class Group:
         return str(self.runs[0].config.get("env", "?"))
 
     @property
+    def algorithm(self) -> str:
+        """The algorithm's name."""
+        return str(self.runs[0].config.get("algorithm", {}).get("name", "?"))
+
+    @property
     def slug(self) -> str:
         """The label as a file name."""
         return re.sub(r"[^A-Za-z0-9.=_-]+", "_", self.label).strip("_")
