@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every test of the project, on a fresh machine: installs what the tests need (a venv with
-# Gymnasium + MuJoCo + Box2D, pytest, maturin), checks formatting and lints, runs the Rust
+# Gymnasium + MuJoCo + Box2D, pytest, maturin), checks formatting, lints and API docs, runs the Rust
 # tests of the whole workspace in release (learning tests need the speed; one build serves
 # all), installs the Python package into the venv as a user does and runs the Python tests
 # (mypy included).
@@ -17,6 +17,9 @@ export IIL_PYTHON="$venv/bin/python"
 echo "== Rust: formatting and lints (cargo fmt --check, cargo clippy -D warnings)"
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --release --locked -- -D warnings
+
+echo "== Rust: the API docs build without a broken link (cargo doc -D warnings)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --release --locked --quiet
 
 echo "== Rust: cargo test --workspace --release"
 cargo test --workspace --release --locked

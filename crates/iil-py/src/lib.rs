@@ -3,7 +3,7 @@
 //! Thin by design: every behaviour lives in the Rust crates; this crate converts values
 //! (observations to numpy arrays, option dicts to JSON objects, records to JSON), releases
 //! the GIL around Rust's work, calls back into Python for a Python teacher and maps errors
-//! to Python exceptions in one place ([`error::Error`]).
+//! to Python exceptions in one place (`error::Error`).
 
 mod convert;
 mod env;

@@ -37,7 +37,7 @@ pub struct KukaReachOptions {
     /// Another URDF file for the arm (default: the bundled `data/kuka_iiwa/kuka_iiwa.urdf`).
     pub urdf: Option<String>,
     /// The camera position (m); it looks at the fixed point `CAMERA_LOOK_AT`. The default,
-    /// [`CAMERA_EYE`], is behind and above the far edge of the table on the +y side.
+    /// `CAMERA_EYE`, is behind and above the far edge of the table on the +y side.
     pub camera_eye: [f32; 3],
 }
 

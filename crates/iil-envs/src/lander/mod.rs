@@ -154,7 +154,7 @@ impl LanderOptions {
 /// The expert is Gymnasium's `heuristic`, unchanged, on the observation; it solves both ids
 /// here as on Box2D (measured below). Feedback: see `feedback.rs` (`docs/envs.md`, "Feedback
 /// mappings"): continuous UP/DOWN → main ±1, LEFT/RIGHT → lateral ∓/±1; discrete DOWN → 0,
-/// LEFT → 1, UP → 2, RIGHT → 3; state space φ = (obs[3], obs[5]).
+/// LEFT → 1, UP → 2, RIGHT → 3; state space φ = (`obs[3]`, `obs[5]`).
 ///
 /// ## Physics: rapier instead of Box2D
 /// Same bodies, masses (lander 4.817 kg, legs 0.0711 kg), joints, limits and motors, densities,

@@ -6,6 +6,7 @@
 //! [`Teacher`]: crate::contract::Teacher
 //! [`TeacherView`]: crate::contract::TeacherView
 //! [`Feedback`]: iil_core::Feedback
+//! [`Person`]: crate::person::Person
 //!
 //! The scripted teachers of `docs/teachers.md` are the env's expert seen through a [`Person`]
 //! model (p(t), dead zone, error rate, delay, press duration):
