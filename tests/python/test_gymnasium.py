@@ -176,3 +176,22 @@ def test_time_limit_and_the_rust_limit_agree():
         steps += 1
         done = terminated or truncated
     assert (steps, truncated, terminated) == (200, True, False)
+
+
+def test_an_env_option_sets_the_step_limit_above_the_ids():
+    # `max_episode_steps` as the env's own option: CartPole-v0 balanced for 350 steps.
+    env = iil.envs.IilEnv("CartPole-v0", max_episode_steps=350)
+    env.reset(seed=0)
+    steps, truncated = 0, False
+    while not truncated:
+        _, _, terminated, truncated, _ = env.step(int(env.iil.expert()))
+        assert not terminated, "the expert balances the pole"
+        steps += 1
+    assert steps == 350
+
+
+def test_the_vector_env_takes_a_step_limit():
+    envs = gymnasium.make_vec("iil/CartPole-v0", num_envs=2, max_episode_steps=3)
+    envs.reset(seed=0)
+    truncated = [envs.step(np.zeros(2, dtype=np.int64))[3] for _ in range(3)]
+    assert not truncated[1].any() and truncated[2].all()

@@ -45,7 +45,7 @@ pub use frame_png::write_png;
 pub use lander::{LanderOptions, LunarLander};
 pub(crate) use options::episode_options;
 pub use options::{EnvOption, Options};
-pub use registry::{REGISTRY, Registration, ids, make, registration, spec};
+pub use registry::{REGISTRY, Registration, STEP_LIMIT_OPTION, ids, make, registration, spec};
 pub use sample::sample_action;
 pub use space::{Action, Image, Observation, Space};
 pub use vector::{EnvVec, ObsRows, StepRows, VecEnv, make_vec};

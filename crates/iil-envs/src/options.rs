@@ -61,6 +61,7 @@ pub(crate) fn merge_options<T: Serialize + DeserializeOwned + JsonSchema>(
     env: &str,
     base: &T,
     overrides: &Options,
+    also: &[&str],
 ) -> Result<T, EnvError> {
     let mut merged = match serde_json::to_value(base) {
         Ok(serde_json::Value::Object(map)) => map,
@@ -75,14 +76,15 @@ pub(crate) fn merge_options<T: Serialize + DeserializeOwned + JsonSchema>(
         merged.insert(key.clone(), value.clone());
     }
     serde_json::from_value(serde_json::Value::Object(merged))
-        .map_err(|e| bad_options::<T>(env, overrides, e))
+        .map_err(|e| bad_options::<T>(env, overrides, also, e))
 }
 
 /// The error of `overrides` that do not parse as `T`: the first key `T` does not have or whose
-/// value does not parse on its own, and the keys `T` has.
+/// value does not parse on its own, and the keys `T` has with the keys `also` taken beside them.
 fn bad_options<T: DeserializeOwned + JsonSchema>(
     env: &str,
     overrides: &Options,
+    also: &[&str],
     error: serde_json::Error,
 ) -> EnvError {
     let keys = properties::<T>();
@@ -100,7 +102,12 @@ fn bad_options<T: DeserializeOwned + JsonSchema>(
         },
         None => error.to_string(),
     };
-    let names: Vec<&str> = keys.keys().map(String::as_str).collect();
+    let mut names: Vec<&str> = keys
+        .keys()
+        .map(String::as_str)
+        .chain(also.iter().copied())
+        .collect();
+    names.sort_unstable();
     EnvError::BadOption {
         env: env.to_string(),
         message: format!("{what} (its options: {})", names.join(", ")),
@@ -149,7 +156,7 @@ pub(crate) fn episode_options<T: Serialize + DeserializeOwned + JsonSchema + Clo
     overrides: Option<&Options>,
 ) -> Result<T, EnvError> {
     match overrides {
-        Some(o) if !o.is_empty() => merge_options(env, base, o),
+        Some(o) if !o.is_empty() => merge_options(env, base, o, &[]),
         _ => Ok(base.clone()),
     }
 }
@@ -173,7 +180,7 @@ mod tests {
     }
 
     fn error(json: &str) -> String {
-        merge_options("Demo-v0", &Demo::default(), &options(json))
+        merge_options("Demo-v0", &Demo::default(), &options(json), &[])
             .unwrap_err()
             .to_string()
     }
@@ -210,7 +217,7 @@ mod tests {
             start: None,
         };
         assert_eq!(
-            merge_options("D", &base, &options(r#"{"width": 3.0}"#)).unwrap(),
+            merge_options("D", &base, &options(r#"{"width": 3.0}"#), &[]).unwrap(),
             Demo { width: 3.0, ..base }
         );
         assert_eq!(episode_options("D", &base, None).unwrap(), base);

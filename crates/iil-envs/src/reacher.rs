@@ -336,7 +336,7 @@ impl Env for Reacher {
         let tip = self.fingertip();
         let reward_dist = -(tip[0] - self.goal[0]).hypot(tip[1] - self.goal[1]);
         let reward_ctrl = -(a[0] * a[0] + a[1] * a[1]);
-        let truncated = self.steps >= MAX_EPISODE_STEPS;
+        let truncated = self.steps >= self.spec.max_episode_steps;
         self.needs_reset = truncated;
         Ok(Step {
             obs: self.observation(),

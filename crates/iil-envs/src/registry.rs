@@ -54,7 +54,13 @@ impl Registration {
                 let (spec, options) = parse::<F>(id, options)?;
                 F::make(spec, options)
             },
-            options: |id| option_schema(&F::defaults(id)),
+            options: |id| {
+                let mut options = option_schema(&F::defaults(id));
+                if let Ok(spec) = F::spec(id, &F::defaults(id)) {
+                    options.push(step_limit_option(spec.max_episode_steps));
+                }
+                options
+            },
         }
     }
 
@@ -80,8 +86,45 @@ pub(crate) fn parse<F: Family>(
     id: &'static str,
     options: &Options,
 ) -> Result<(EnvSpec, F::Options), EnvError> {
-    let options = merge_options(id, &F::defaults(id), options)?;
-    Ok((F::spec(id, &options)?, options))
+    let (limit, own) = step_limit(id, options)?;
+    let options = merge_options(id, &F::defaults(id), &own, &[STEP_LIMIT_OPTION])?;
+    let mut spec = F::spec(id, &options)?;
+    if let Some(limit) = limit {
+        spec.max_episode_steps = limit;
+    }
+    Ok((spec, options))
+}
+
+/// The option every env takes besides its own: the step at which an episode is truncated
+/// (default: the id's limit), as `gymnasium.make(id, max_episode_steps=N)` sets it.
+pub const STEP_LIMIT_OPTION: &str = "max_episode_steps";
+
+/// `options` without [`STEP_LIMIT_OPTION`], and its value (a positive integer).
+fn step_limit(id: &str, options: &Options) -> Result<(Option<usize>, Options), EnvError> {
+    let mut own = options.clone();
+    let Some(value) = own.remove(STEP_LIMIT_OPTION) else {
+        return Ok((None, own));
+    };
+    match value.as_u64().and_then(|n| usize::try_from(n).ok()) {
+        Some(n) if n >= 1 => Ok((Some(n), own)),
+        _ => Err(EnvError::BadOption {
+            env: id.to_string(),
+            message: format!("`{STEP_LIMIT_OPTION}` = {value} is not a positive integer"),
+        }),
+    }
+}
+
+/// The schema entry of [`STEP_LIMIT_OPTION`] with the id's limit as its default.
+fn step_limit_option(default: usize) -> EnvOption {
+    EnvOption {
+        name: STEP_LIMIT_OPTION.to_string(),
+        default: default.into(),
+        schema: serde_json::json!({
+            "type": "integer",
+            "minimum": 1,
+            "description": "The step at which an episode is truncated (every env takes it).",
+        }),
+    }
 }
 
 /// All registered envs, in a stable order.

@@ -402,7 +402,7 @@ impl Env for KukaReach {
         let episode = self.episode.as_mut().expect("checked above");
         episode.steps += 1;
         let terminated = success || outside;
-        let truncated = !terminated && episode.steps >= MAX_EPISODE_STEPS;
+        let truncated = !terminated && episode.steps >= self.spec.max_episode_steps;
         episode.done = terminated || truncated;
         let mut info = vec![("distance", distance), ("target", episode.target as f64)];
         if episode.done {

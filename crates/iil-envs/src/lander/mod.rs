@@ -315,7 +315,7 @@ impl Env for LunarLander {
         self.throttle = throttle;
         let t = self.episode.advance(throttle, &mut self.rng);
         let terminated = t.outcome != Outcome::Flying;
-        let truncated = self.episode.steps >= MAX_EPISODE_STEPS;
+        let truncated = self.episode.steps >= self.spec.max_episode_steps;
         self.running = !(terminated || truncated);
         Ok(Step {
             obs: Observation::Vector(t.obs.to_vec()),

@@ -37,12 +37,9 @@ class IilVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         max_episode_steps: int | None = None,
         **options: Any,
     ) -> None:
+        if max_episode_steps is not None:
+            options["max_episode_steps"] = max_episode_steps
         self.iil = _iil.make_vec(env_id, num_envs, options or None)
-        if max_episode_steps not in (None, self.iil.max_episode_steps):
-            raise ValueError(
-                f"{env_id}: max_episode_steps={max_episode_steps}; the Rust envs truncate at "
-                f"{self.iil.max_episode_steps} (wrap single envs in TimeLimit for another limit)"
-            )
         self.num_envs = num_envs
         self.single_observation_space = to_space(self.iil.observation_space)
         self.single_action_space = to_space(self.iil.action_space)
