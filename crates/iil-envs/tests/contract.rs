@@ -248,7 +248,9 @@ fn render_draws_a_frame_of_its_size_and_leaves_the_env_as_it_was() {
         let mut drawn = make(r.id);
         drawn.reset(Some(1), None).unwrap();
         let mut undrawn = drawn.clone();
-        let frame = drawn.render().unwrap_or_else(|| panic!("{} draws nothing", r.id));
+        let frame = drawn
+            .render()
+            .unwrap_or_else(|| panic!("{} draws nothing", r.id));
         assert_eq!((frame.width, frame.height), drawn.frame_size(), "{}", r.id);
         // Drawing changes nothing the env steps from.
         let action = drawn.expert();

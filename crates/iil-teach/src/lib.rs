@@ -1,8 +1,9 @@
 #![warn(missing_docs)]
 //! The teaching side of iil: the daemon's protocol ([`protocol`], `docs/protocol.md`), a
 //! person's keys ([`keys`]), the person model of the scripted teachers ([`person`]), the typed
-//! records of a session ([`records`]), the MCAP log of a run ([`log`], `docs/mcap.md`) and the
-//! run configs shipped by name ([`configs`]).
+//! records of a session ([`records`]), the MCAP log of a run ([`log`], `docs/mcap.md`), videos
+//! of its episodes replayed from it ([`replay`]) and the run configs shipped by name
+//! ([`configs`]).
 //! The binary `iil-teach` is a thin layer over this library.
 //!
 //! ```
@@ -32,6 +33,7 @@ pub mod log;
 pub mod person;
 pub mod protocol;
 pub mod records;
+pub mod replay;
 pub mod results;
 pub mod run_config;
 pub mod session;

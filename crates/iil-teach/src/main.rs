@@ -8,13 +8,14 @@ use std::{
 
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
-use iil_teach::log;
+use iil_teach::{log, replay};
 
 mod cli;
 
 /// The iil teaching workbench: teach an agent with a scripted teacher (`run`, `experiment`, the
 /// shipped configs `configs`), serve a teaching session to a teacher outside the process
-/// (`serve`, `teacher`) and read the MCAP logs of teaching runs (`inspect`, `recover`).
+/// (`serve`, `teacher`), read the MCAP logs of teaching runs (`inspect`, `recover`) and make
+/// videos of their episodes (`render`).
 #[derive(Parser)]
 #[command(name = "iil-teach", version)]
 struct Cli {
@@ -88,6 +89,25 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// A video of one logged episode (MP4, GIF or WebP), replayed from the log and checked
+    /// against it bit for bit.
+    ///
+    /// The env is rebuilt from the log's `iil.config` record, reset with the run's seed and
+    /// stepped with the logged executed actions, every episode before the chosen one included
+    /// (the env's random stream runs across them); at every step the observation (or camera
+    /// image), the state, the reward and the episode's end must be the logged ones. Each frame
+    /// is the env's picture with the proposed action (thin blue arrow), the executed one (wide
+    /// green arrow), the teacher's correction (magenta arrows beside them, one per corrected
+    /// component) and the phase, episode, step and actions as text; an episode of T steps gives
+    /// T + 1 frames. Default: the last training episode, at the env's frame size and control
+    /// rate. MP4 is written by ffmpeg (on PATH), GIF and WebP by iil-teach itself. Progress goes
+    /// to stderr.
+    ///
+    /// Exit status: 0 the video is written; 3 the log cannot be replayed exactly (a mismatch,
+    /// a resumed session, no config: the reason and the first step that differs on stderr; no
+    /// video is written); 1 another error (no such episode, an unreadable file, no ffmpeg for
+    /// MP4); 2 a usage error.
+    Render(cli::RenderArgs),
     /// Rebuild a log whose writer died into a clean, finished MCAP file.
     ///
     /// Every intact chunk, metadata record and attachment of IN is copied to OUT, in order,
@@ -113,6 +133,8 @@ enum Command {
 const EXIT_DAMAGED: u8 = 3;
 /// `inspect`'s exit status for a file that ends early (cut), with nothing damaged before.
 const EXIT_INCOMPLETE: u8 = 4;
+/// `render`'s exit status for a log the env does not reproduce exactly.
+const EXIT_NOT_REPLAYABLE: u8 = 3;
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     let mut stdout = io::stdout();
@@ -128,6 +150,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Teacher(args) => cli::teacher(&args, &mut stdout)?,
         Command::Tui(args) => {
             cli::tui(&args, &mut stdout)?;
+        }
+        Command::Render(args) => {
+            if let Err(e) = cli::render(&args, &mut stdout) {
+                let replay = e.downcast_ref::<replay::ReplayError>();
+                if matches!(replay, Some(replay::ReplayError::NotReplayable { .. })) {
+                    eprintln!("iil-teach: {}: {}", args.log.display(), report(&e));
+                    return Ok(ExitCode::from(EXIT_NOT_REPLAYABLE));
+                }
+                return Err(e);
+            }
         }
         Command::Inspect { file, json } => {
             let inspection =

@@ -318,7 +318,8 @@ impl ResolvedRun {
     }
 }
 
-fn test_options(base: &Options, replaced: &Options) -> Options {
+/// `base` with `replaced`'s keys replaced: the env options of a test phase.
+pub(crate) fn test_options(base: &Options, replaced: &Options) -> Options {
     let mut options = base.clone();
     options.extend(replaced.clone());
     options

@@ -302,23 +302,8 @@ fn a_resumed_session_continues_from_the_last_checkpoint_into_a_new_log() {
     let run = resolve("episodes = 3\neval_episodes = 1\ntest_episodes = 1\n", &out);
     let path = run.log_path.clone();
     let daemon = serve(run.clone(), &socket, Clock::Lockstep, None);
-    let mut c = Client::connect(&socket);
-    let mut executed = 0;
-    let mut trains = 0;
     // Step through training episode 0 and its evaluation; checkpoint at episode 1's start.
-    loop {
-        let o = c.next_observation(&mut executed).unwrap();
-        if o.phase == Phase::Train && o.step == 0 {
-            trains += 1;
-            if trains == 2 {
-                c.send(br#"{"type":"checkpoint"}"#);
-                c.send(br#"{"type":"shutdown"}"#);
-                break;
-            }
-        }
-        c.send(format!(r#"{{"type":"step","step":{}}}"#, o.step).as_bytes());
-    }
-    while c.recv().is_some() {}
+    Client::connect(&socket).checkpoint_at_train_episode(1);
     let first = daemon.join().unwrap().unwrap();
     assert_eq!(first.training.len(), 1);
     let checkpoint = daemon::read_checkpoint(&path).unwrap();

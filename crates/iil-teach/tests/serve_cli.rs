@@ -77,14 +77,7 @@ fn sigterm_mid_episode_finishes_the_step_and_closes_the_log_cleanly() {
 fn the_external_teacher_teaches_through_the_socket() {
     let out = dir("teacher-cli");
     let socket = out.join("t.sock");
-    let args = [
-        "--episodes",
-        "2",
-        "--eval-episodes",
-        "1",
-        "--test-episodes",
-        "1",
-    ];
+    let args = support::TWO_EPISODES;
     let mut daemon = serve(&args, &out.join("served"), &socket);
     support::wait_for(&socket);
     let teacher = Command::new(BIN)

@@ -44,10 +44,21 @@ const CAMERA_FOV_Y: f32 = 44.0;
 /// The side of the square picture a person watches through (`Env::scene`).
 pub const VIEWER_SIZE: usize = 256;
 
+/// The length of a full tip move's arrow in the viewer, m.
+const MOVE_ARROW: f32 = 0.15;
+
 /// The viewer's picture on the left, the agent's camera image at the right's top, in a view
-/// box measured in viewer pixels.
-fn viewer_scene(viewer: crate::Image, observed: crate::Image) -> crate::scene::Scene {
-    use crate::scene::{Rgba, Scene as View, ViewBox};
+/// box measured in viewer pixels; the action axes start at the tool tip in the viewer's
+/// picture and point along the tip's moves (`KukaReach-v0`: −x, +x, −y, +y, −z, +z;
+/// `KukaReachContinuous-v0`: +x, +y, +z).
+fn viewer_scene(
+    viewer: &Renderer,
+    picture: crate::Image,
+    observed: crate::Image,
+    tip: Point3<f64>,
+    continuous: bool,
+) -> crate::scene::Scene {
+    use crate::scene::{ActionAxis, Rgba, Scene as View, ViewBox};
     let side = VIEWER_SIZE as f32;
     let view = ViewBox {
         x0: 0.0,
@@ -56,8 +67,31 @@ fn viewer_scene(viewer: crate::Image, observed: crate::Image) -> crate::scene::S
         y1: side,
     };
     let mut scene = View::new(view, Rgba::rgb(40, 40, 40));
-    scene.picture(0, [0.0, 0.0], [side, side], viewer);
+    scene.picture(0, [0.0, 0.0], [side, side], picture);
     scene.picture(0, [side, side / 2.0], [side / 2.0, side / 2.0], observed);
+    // A pixel's (column, row) in the picture, as a point of the view box (y up).
+    let camera = viewer.camera();
+    let seen = |p: Point3<f64>| {
+        camera
+            .project(point_from_na(&p))
+            .map(|[col, row]| [col + 0.5, side - (row + 0.5)])
+    };
+    let axis = |axis: usize, sign: f32| {
+        let mut to = tip;
+        to[axis] += f64::from(sign * MOVE_ARROW);
+        let (origin, direction) = match (seen(tip), seen(to)) {
+            (Some(a), Some(b)) => (a, [b[0] - a[0], b[1] - a[1]]),
+            (origin, _) => (origin.unwrap_or_default(), [0.0; 2]),
+        };
+        ActionAxis { origin, direction }
+    };
+    scene.actions = if continuous {
+        (0..3).map(|i| axis(i, 1.0)).collect()
+    } else {
+        (0..6)
+            .map(|a| axis(a / 2, if a % 2 == 0 { -1.0 } else { 1.0 }))
+            .collect()
+    };
     scene
 }
 
@@ -428,12 +462,13 @@ impl Env for KukaReach {
     /// The viewer's picture, with the agent's camera image beside it at twice its size.
     fn scene(&mut self) -> Option<crate::scene::Scene> {
         let eye = self.options.camera_eye;
+        let observed = KukaReach::render(self);
+        let (tip, continuous) = (self.tip(), self.feedback.continuous);
         let viewer = self
             .viewer
-            .get_or_insert_with(|| Renderer::new(camera(eye, VIEWER_SIZE, VIEWER_SIZE)))
-            .render(&self.scene);
-        let observed = KukaReach::render(self);
-        Some(viewer_scene(viewer, observed))
+            .get_or_insert_with(|| Renderer::new(camera(eye, VIEWER_SIZE, VIEWER_SIZE)));
+        let picture = viewer.render(&self.scene);
+        Some(viewer_scene(viewer, picture, observed, tip, continuous))
     }
 
     fn frame_size(&self) -> (usize, usize) {

@@ -51,6 +51,11 @@ impl Renderer {
         }
     }
 
+    /// The camera it renders from.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
     /// The image of `scene` from the camera.
     pub fn render(&mut self, scene: &Scene) -> Image {
         let fixed: Vec<Drawable> = scene.drawables(false).collect();

@@ -321,7 +321,11 @@ impl Env for LunarLander {
     }
 
     fn scene(&mut self) -> Option<crate::scene::Scene> {
-        Some(scene::scene(&self.episode, self.throttle))
+        Some(scene::scene(
+            &self.episode,
+            self.throttle,
+            self.continuous(),
+        ))
     }
 
     fn expert(&self) -> Action {

@@ -1,13 +1,19 @@
 //! The lander as Gymnasium draws it (`lunar_lander.py`, 600 × 400 at 30 px/m): black sky over
 //! the white moon, the helipad's flags, the purple hull and legs at their bodies' poses (a leg
-//! touching the ground lit), and the flames of the engines the last action fired.
+//! touching the ground lit), and the flames of the engines the last action fired. The action
+//! axes point the way each engine pushes the hull (the engines' own impulses: the main engine
+//! along the body's up axis, the side engines along its x axis), a full push ending at the
+//! hull's centre, so they stay in view while the lander starts at the top of the sky.
 
 use rapier2d::prelude::{Pose, Vector};
 
-use super::engines::Throttle;
+use super::engines::{Throttle, main_engine, side_engine};
 use super::episode::Episode;
 use super::world::{H, LANDER_POLY, LEG_H, LEG_W, SCALE, W};
-use crate::scene::{Rgba, Scene, ViewBox};
+use crate::scene::{ActionAxis, Rgba, Scene, ViewBox};
+
+/// The length of a full-power engine's arrow, m.
+const PUSH_ARROW: f32 = 1.6;
 
 const SKY: Rgba = Rgba::rgb(0, 0, 0);
 const MOON: Rgba = Rgba::rgb(255, 255, 255);
@@ -17,8 +23,9 @@ const TOUCHING: Rgba = Rgba::rgb(102, 204, 102);
 const FLAG: Rgba = Rgba::rgb(204, 204, 0);
 const FLAME: Rgba = Rgba::rgb(255, 153, 26);
 
-/// The scene of `episode` with the engines of `throttle` burning.
-pub(super) fn scene(episode: &Episode, throttle: Throttle) -> Scene {
+/// The scene of `episode` with the engines of `throttle` burning, with the action axes of the
+/// `continuous` lander ([main, lateral]) or the discrete one (nothing, left, main, right).
+pub(super) fn scene(episode: &Episode, throttle: Throttle, continuous: bool) -> Scene {
     let view = ViewBox {
         x0: 0.0,
         y0: 0.0,
@@ -60,7 +67,36 @@ pub(super) fn scene(episode: &Episode, throttle: Throttle) -> Scene {
         scene.polygon(3, pixels(pose, &leg), fill).stroke = Some((OUTLINE, 1.0 / SCALE));
     }
     scene.polygon(4, pixels(hull, &LANDER_POLY), BODY).stroke = Some((OUTLINE, 1.0 / SCALE));
+    scene.actions = action_axes(episode, continuous);
     scene
+}
+
+/// Where the engines push the hull: along each engine's impulse (without dispersion), a full
+/// push ending at the hull's centre.
+fn action_axes(episode: &Episode, continuous: bool) -> Vec<ActionAxis> {
+    let pose = episode.world.lander_state();
+    let axis = |impulse: Vector| {
+        let push = impulse.normalize() * PUSH_ARROW;
+        let tail = pose.position - push;
+        ActionAxis {
+            origin: [tail.x, tail.y],
+            direction: [push.x, push.y],
+        }
+    };
+    let main = axis(main_engine(pose.position, pose.angle, 1.0, [0.0; 2]).impulse);
+    let side = |direction: f32| {
+        axis(side_engine(pose.position, pose.angle, 1.0, direction, [0.0; 2]).impulse)
+    };
+    if continuous {
+        // Lateral > 0.5 fires the right engine (direction +1), < −0.5 the left one.
+        vec![main, side(1.0)]
+    } else {
+        let nothing = ActionAxis {
+            direction: [0.0; 2],
+            ..main
+        };
+        vec![nothing, side(-1.0), main, side(1.0)]
+    }
 }
 
 /// A flame per burning engine, its length the engine's power: the main one under the hull,

@@ -1,9 +1,10 @@
 //! Reacher seen from above, coloured as `reacher.xml`: the arena and its walls, both links,
 //! the fingertip and the target — the target always, though `ReacherFixedGoal-v5` hides it
-//! from the agent's observation (a person teaching that task sees it).
+//! from the agent's observation (a person teaching that task sees it). The two torques act at
+//! the ends of their links: a positive one turns its link anticlockwise.
 
 use super::arm::{LINK0_LENGTH, fingertip};
-use crate::scene::{Rgba, Scene, ViewBox};
+use crate::scene::{ActionAxis, Rgba, Scene, ViewBox};
 
 /// The arena's walls stand at ±0.3 m; the view keeps them in.
 const HALF_VIEW: f32 = 0.33;
@@ -14,6 +15,9 @@ const WALL_RADIUS: f32 = 0.02;
 const LINK_RADIUS: f32 = 0.01;
 const TARGET_RADIUS: f32 = 0.009;
 const ROOT_RADIUS: f32 = 0.011;
+
+/// The length of a full torque's arrow, m.
+const TORQUE_ARROW: f32 = 0.08;
 
 const GROUND: Rgba = Rgba::rgb(230, 230, 230);
 const WALLS: Rgba = Rgba::rgb(230, 102, 153);
@@ -50,5 +54,11 @@ pub(crate) fn scene(q: [f64; 2], goal: [f64; 2]) -> Scene {
     );
     scene.circle(3, [0.0, 0.0], ROOT_RADIUS, WALLS);
     scene.circle(3, at(tip), LINK_RADIUS, FINGERTIP);
+    // Each torque's arrow at its link's end, square to the link, anticlockwise.
+    let turns = |end: [f64; 2], angle: f64| ActionAxis {
+        origin: at(end),
+        direction: [-angle.sin() as f32, angle.cos() as f32].map(|c| c * TORQUE_ARROW),
+    };
+    scene.actions = vec![turns(elbow, q[0]), turns(tip, q[0] + q[1])];
     scene
 }

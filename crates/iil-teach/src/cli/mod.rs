@@ -1,14 +1,18 @@
-//! The `run` and `experiment` commands: a config from a file (or a shipped one, listed by
-//! `configs`) and flags, then the loop.
+//! The commands: `run` and `experiment` (a config from a file, or a shipped one listed by
+//! `configs`, and flags, then the loop), `serve` and `teacher`, `tui`, and `render` (a video of
+//! a logged episode).
 
 mod configs;
 mod experiment;
+mod render;
 mod run;
 mod serve;
 mod tui;
+mod video;
 
 pub use configs::list_configs;
 pub use experiment::{ExperimentArgs, experiment};
+pub use render::{RenderArgs, render};
 pub use run::{RunArgs, run};
 pub use serve::{ServeArgs, TeacherArgs, serve, teacher};
 pub use tui::{TuiArgs, tui};

@@ -2,31 +2,15 @@
 //! env and the algorithm's full config, the `agent.safetensors` attachment holds its state.
 
 use iil_core::{Agent, Mode};
-use serde::Deserialize;
 
-use crate::algorithm::{AlgorithmConfig, AlgorithmName};
+use super::logged_run::LoggedRun;
+use crate::algorithm::AlgorithmConfig;
 use crate::convert::to_env_action;
-
-/// The parts of the `iil.config` record an agent is rebuilt from.
-#[derive(Deserialize)]
-struct LoggedRun {
-    env: String,
-    #[serde(default)]
-    env_options: iil_envs::Options,
-    algorithm: LoggedAlgorithm,
-}
-
-#[derive(Deserialize)]
-struct LoggedAlgorithm {
-    name: AlgorithmName,
-    config: serde_json::Value,
-}
 
 /// The agent of the run whose `iil.config` record is `config` (JSON), in the state `state`
 /// (an `Agent::save` checkpoint). The error says which part could not be used.
 pub fn final_agent(config: &str, state: &[u8]) -> Result<Box<dyn Agent>, String> {
-    let run: LoggedRun =
-        serde_json::from_str(config).map_err(|e| format!("the iil.config record: {e}"))?;
+    let run = LoggedRun::parse(config)?;
     let env = iil_envs::make(&run.env, &run.env_options).map_err(|e| e.to_string())?;
     let algorithm = AlgorithmConfig::resolve(run.algorithm.name, &run.env, &run.algorithm.config)
         .map_err(|e| e.to_string())?;

@@ -7,6 +7,7 @@
 //!   existing one).
 //! - [`scan`] reads any log linearly, a finished one, one whose writer died or one with damaged
 //!   chunks (skipped and named).
+//! - [`scan_while`] is [`scan`] that stops where its reader has what it needs.
 //! - [`recover`] rebuilds a clean file from what [`scan`] can read; [`inspect`] summarises it,
 //!   with the teacher's reaction delay estimated by [`delay`].
 //!
@@ -33,6 +34,7 @@ mod file;
 mod final_agent;
 mod image;
 mod inspect;
+mod logged_run;
 mod observer;
 mod recover;
 mod scan;
@@ -44,11 +46,12 @@ pub use file::NewLog;
 pub use final_agent::{final_agent, policy_action};
 pub use image::{RawImage, Time, base64};
 pub use inspect::{Inspection, RunStats, TargetOutcome, inspect, inspect_reader};
+pub(crate) use logged_run::LoggedRun;
 pub use observer::{
     AGENT_ATTACHMENT, CHECKPOINT_ATTACHMENT, CLIENT_METADATA, CLOCK_METADATA, PROGRESS_ATTACHMENT,
 };
 pub use recover::{Recovery, recover, recover_to};
-pub use scan::{Damage, Item, MAX_RECORD_BYTES, ScanEnd, scan};
+pub use scan::{Damage, Item, MAX_RECORD_BYTES, ScanEnd, scan, scan_while};
 pub use topic::Topic;
 pub use writer::{
     CONFIG_METADATA, JSON_MEDIA_TYPE, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write_options,

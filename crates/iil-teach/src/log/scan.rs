@@ -9,7 +9,7 @@
 //! to.) Reading ends at the data end record, or where the file ends (a writer that died leaves
 //! a cut record there).
 
-use std::{collections::BTreeMap, fmt, io::Read, sync::Arc};
+use std::{collections::BTreeMap, convert::Infallible, fmt, io::Read, ops::ControlFlow, sync::Arc};
 
 use mcap::{
     Attachment, Channel, Message,
@@ -91,26 +91,46 @@ pub fn scan(
     input: impl Read,
     mut visit: impl FnMut(Item) -> Result<(), LogError>,
 ) -> Result<ScanEnd, LogError> {
+    match scan_while(input, |item| {
+        visit(item).map(ControlFlow::<Infallible>::Continue)
+    })? {
+        ControlFlow::Continue(end) => Ok(end),
+        ControlFlow::Break(never) => match never {},
+    }
+}
+
+/// [`scan`] until `visit` breaks: reading ends there, the rest of the file unread, with what
+/// `visit` broke with; `Continue` with how the scan ended when it read the whole file.
+pub fn scan_while<B>(
+    input: impl Read,
+    mut visit: impl FnMut(Item) -> Result<ControlFlow<B>, LogError>,
+) -> Result<ControlFlow<B, ScanEnd>, LogError> {
     let mut source = Source::new(input);
     let mut scanner = Scanner {
         channels: ChannelAccumulator::default(),
         chunks_found: 0,
         end: ScanEnd::default(),
     };
-    header(&mut source, &mut visit)?;
+    if let ControlFlow::Break(b) = header(&mut source, &mut visit)? {
+        return Ok(ControlFlow::Break(b));
+    }
+    let ended = |end| Ok(ControlFlow::Continue(end));
     loop {
         let start = source.offset();
         let Some(&opcode) = source.peek(1)?.first() else {
-            return Ok(scanner.stopped(NO_DATA_END.into()));
+            return ended(scanner.stopped(NO_DATA_END.into()));
         };
         let (reason, cut) = match record_at(&mut source)? {
             Ok((decoded, length)) => {
                 source.advance(length);
-                if scanner.deliver(decoded, opcode, start, length, &mut visit)? {
-                    scanner.end.complete = true;
-                    return Ok(scanner.end);
+                match scanner.deliver(decoded, opcode, start, length, &mut visit)? {
+                    Delivered::Record => continue,
+                    Delivered::DataEnd => {
+                        scanner.end.complete = true;
+                        return ended(scanner.end);
+                    }
+                    Delivered::Broken(b) => return Ok(ControlFlow::Break(b)),
                 }
-                continue;
             }
             Err(Bad::Cut(reason)) => (reason, true),
             Err(Bad::Damaged(reason)) => (reason, false),
@@ -118,11 +138,11 @@ pub fn scan(
         let found = resync(&mut source)?;
         if cut && !found {
             // Nothing intact after it: the file was cut here (its writer died).
-            return Ok(scanner.stopped(format!("cut at byte {start}: {reason}")));
+            return ended(scanner.stopped(format!("cut at byte {start}: {reason}")));
         }
         scanner.skipped(opcode, start, source.offset(), reason);
         if !found {
-            return Ok(scanner.stopped(NO_DATA_END.into()));
+            return ended(scanner.stopped(NO_DATA_END.into()));
         }
     }
 }
@@ -130,11 +150,21 @@ pub fn scan(
 /// Why a scan of a file that ends after a whole record (or damage) stopped.
 const NO_DATA_END: &str = "the file ends without a data end record";
 
+/// What delivering a record came to.
+enum Delivered<B> {
+    /// Its items (or none, if it was damage): reading goes on.
+    Record,
+    /// The data end record.
+    DataEnd,
+    /// The visitor broke off with this.
+    Broken(B),
+}
+
 /// Checks the magic and delivers the header record, which must follow it.
-fn header(
+fn header<B>(
     source: &mut Source<impl Read>,
-    visit: &mut impl FnMut(Item) -> Result<(), LogError>,
-) -> Result<(), LogError> {
+    visit: &mut impl FnMut(Item) -> Result<ControlFlow<B>, LogError>,
+) -> Result<ControlFlow<B>, LogError> {
     let magic = source.peek(mcap::MAGIC.len())?;
     if magic.is_empty() {
         return Err(LogError::NotMcap("the file is empty".into()));
@@ -362,19 +392,19 @@ struct Scanner {
 }
 
 impl Scanner {
-    /// Delivers the items of a record read whole (`opcode`, at `start`, `length` bytes long);
-    /// true at the data end record. A record whose items cannot all be delivered (a message on
-    /// a channel no intact record defined) is damage: none of it is delivered.
-    fn deliver(
+    /// Delivers the items of a record read whole (`opcode`, at `start`, `length` bytes long).
+    /// A record whose items cannot all be delivered (a message on a channel no intact record
+    /// defined) is damage: none of it is delivered.
+    fn deliver<B>(
         &mut self,
         decoded: Decoded,
         opcode: u8,
         start: u64,
         length: usize,
-        visit: &mut impl FnMut(Item) -> Result<(), LogError>,
-    ) -> Result<bool, LogError> {
+        visit: &mut impl FnMut(Item) -> Result<ControlFlow<B>, LogError>,
+    ) -> Result<Delivered<B>, LogError> {
         let (records, chunk) = match decoded {
-            Decoded::Record(Record::DataEnd(_)) => return Ok(true),
+            Decoded::Record(Record::DataEnd(_)) => return Ok(Delivered::DataEnd),
             Decoded::Record(record) => (vec![record], false),
             Decoded::Chunk(records) => (records, true),
         };
@@ -382,18 +412,20 @@ impl Scanner {
             Ok(items) => items,
             Err(reason) => {
                 self.skipped(opcode, start, start + length as u64, reason);
-                return Ok(false);
+                return Ok(Delivered::Record);
             }
         };
-        for item in items {
-            visit(item)?;
+        let chunk_end = chunk.then_some(Item::ChunkEnd);
+        for item in items.into_iter().chain(chunk_end) {
+            if matches!(item, Item::ChunkEnd) {
+                self.chunks_found += 1;
+                self.end.chunks += 1;
+            }
+            if let ControlFlow::Break(b) = visit(item)? {
+                return Ok(Delivered::Broken(b));
+            }
         }
-        if chunk {
-            self.chunks_found += 1;
-            self.end.chunks += 1;
-            visit(Item::ChunkEnd)?;
-        }
-        Ok(false)
+        Ok(Delivered::Record)
     }
 
     /// The items of `records`, each channel linked to its schema and each message to its

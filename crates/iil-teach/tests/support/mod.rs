@@ -6,6 +6,7 @@ pub mod shape;
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::net::UnixStream;
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 use iil_teach::algorithm::AlgorithmName;
@@ -117,6 +118,22 @@ impl Client {
         }
     }
 
+    /// Steps the session (without feedback) to training episode `episode`'s first step,
+    /// checkpoints it there and shuts it down, reading the daemon's messages to its end.
+    pub fn checkpoint_at_train_episode(&mut self, episode: u64) {
+        let mut executed = 0;
+        loop {
+            let o = self.next_observation(&mut executed).unwrap();
+            if o.phase == Phase::Train && o.step == 0 && o.episode == episode {
+                self.send(br#"{"type":"checkpoint"}"#);
+                self.send(br#"{"type":"shutdown"}"#);
+                break;
+            }
+            self.send(format!(r#"{{"type":"step","step":{}}}"#, o.step).as_bytes());
+        }
+        while self.recv().is_some() {}
+    }
+
     /// Answers every observation with `step` until the daemon closes; returns the number of
     /// `executed` messages.
     pub fn step_to_the_end(&mut self) -> u64 {
@@ -223,6 +240,30 @@ pub fn topic<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> Vec<(u
     .unwrap();
     out
 }
+
+/// The `iil-teach` binary run with `args`, its output captured.
+pub fn iil_teach(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_iil-teach"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// A command's output as text.
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// The flags of a short run: two training episodes, each with one evaluation episode, and
+/// one test episode.
+pub const TWO_EPISODES: [&str; 6] = [
+    "--episodes",
+    "2",
+    "--eval-episodes",
+    "1",
+    "--test-episodes",
+    "1",
+];
 
 /// The flags of a short served or in-process run: one episode of each phase.
 pub const ONE_EPISODE_EACH: [&str; 6] = [
