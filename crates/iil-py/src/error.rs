@@ -2,9 +2,17 @@
 
 use iil_envs::EnvError;
 use iil_teach::contract::ConfigError;
-use iil_teach::contract::RunError;
+use iil_teach::contract::{LogError, RunError};
+use iil_teach::replay::ReplayError;
 use pyo3::PyErr;
 use pyo3::exceptions::{PyKeyError, PyOSError, PyRuntimeError, PyValueError};
+
+pyo3::create_exception!(
+    iil._iil,
+    NotReplayableError,
+    PyValueError,
+    "A log its env does not reproduce exactly (a mismatch, a resumed session, no config): the message names the first step that differs."
+);
 
 /// Every error the bindings can raise.
 #[derive(Debug, thiserror::Error)]
@@ -28,6 +36,9 @@ pub enum Error {
     /// A Python value that does not convert.
     #[error("{0}")]
     Value(String),
+    /// A logged episode gives no frames.
+    #[error(transparent)]
+    Replay(#[from] ReplayError),
 }
 
 impl From<Error> for PyErr {
@@ -39,7 +50,15 @@ impl From<Error> for PyErr {
                 PyValueError::new_err(message)
             }
             Error::Run(_) | Error::State(_) => PyRuntimeError::new_err(message),
-            Error::Io(_) => PyOSError::new_err(message),
+            Error::Io(_)
+            | Error::Replay(ReplayError::Read {
+                source: LogError::Read(_),
+                ..
+            }) => PyOSError::new_err(message),
+            Error::Replay(ReplayError::NotReplayable { .. }) => {
+                NotReplayableError::new_err(message)
+            }
+            Error::Replay(_) => PyValueError::new_err(message),
         }
     }
 }

@@ -36,5 +36,10 @@ fn _iil(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(teach::configs, m)?)?;
     m.add_function(wrap_pyfunction!(teach::experiment, m)?)?;
     m.add_function(wrap_pyfunction!(log::scan_log, m)?)?;
+    m.add_function(wrap_pyfunction!(log::replay_frames, m)?)?;
+    m.add(
+        "NotReplayableError",
+        m.py().get_type::<error::NotReplayableError>(),
+    )?;
     Ok(())
 }

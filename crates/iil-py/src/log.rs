@@ -1,5 +1,6 @@
 //! `scan_log`: the records of an iil log for `iil.log`, read by iil-teach's front-to-back scan
-//! ([`iil_teach::log::scan`]), which skips (and names) damaged records and ends at a cut one.
+//! ([`iil_teach::log::scan`]), which skips (and names) damaged records and ends at a cut one;
+//! `replay_frames`: the frames of a logged episode, replayed ([`iil_teach::replay`]).
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -7,8 +8,11 @@ use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 use iil_teach::log::{Item, scan};
+use iil_teach::records::Phase;
+use iil_teach::replay::{Choice, Replay};
 
 use iil_teach::contract::LogError;
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
@@ -77,6 +81,57 @@ pub fn scan_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     }
     dict.set_item("attachments", attachments)?;
     Ok(dict)
+}
+
+/// The frames of one episode of the log at `path`, replayed from it with its overlays, as a
+/// `T × H × W × 3` uint8 array (T = the episode's steps + 1): the episode `episode` of
+/// `phase` (`"train"`, `"eval"`, `"test"` or `"pretrain"`; default its last), or with
+/// `solved` the training episode at which the run was solved; `size` (width, height) pixels,
+/// by default the env's frame size. A log the env does not reproduce exactly raises
+/// `NotReplayableError`, a missing episode ValueError. The GIL is released while it replays.
+#[pyfunction]
+#[pyo3(signature = (path, phase = "train", episode = None, solved = false, size = None))]
+pub fn replay_frames<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    phase: &str,
+    episode: Option<u64>,
+    solved: bool,
+    size: Option<(usize, usize)>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let phase = Phase::ALL
+        .into_iter()
+        .find(|p| p.name() == phase)
+        .ok_or_else(|| {
+            Error::Value(format!(
+                "unknown phase {phase:?}; one of train, eval, test, pretrain"
+            ))
+        })?;
+    let choice = match (solved, episode) {
+        (true, Some(_)) => {
+            return Err(Error::Value("give episode or solved=True, not both".into()).into());
+        }
+        (true, None) => Choice::Solved,
+        (false, Some(n)) => Choice::Episode(phase, n),
+        (false, None) => Choice::Last(phase),
+    };
+    // The frames go straight into the array's one buffer.
+    let replayed = py.detach(|| -> Result<_, Error> {
+        let replay = Replay::open(&path, choice, size)?;
+        let (w, h) = replay.frame_size();
+        let t = replay.episode().length as usize + 1;
+        let mut pixels = Vec::with_capacity(t * h * w * 3);
+        replay.run(
+            |frame| {
+                pixels.extend_from_slice(&frame.rgb);
+                Ok::<_, Error>(())
+            },
+            |_| {},
+        )?;
+        Ok((pixels, [t, h, w, 3]))
+    });
+    let (pixels, shape) = replayed?;
+    Ok(PyArray1::from_vec(py, pixels).reshape(shape)?.into_any())
 }
 
 fn read(path: &Path) -> Result<Scanned, Error> {

@@ -18,10 +18,10 @@ use iil_envs::{Action, Image, Options};
 use iil_teach::contract::StepIndex;
 use iil_teach::log::{CONFIG_METADATA, Item, scan, write_options};
 use iil_teach::protocol::Clock;
-use iil_teach::records::{AppliedFeedback, Phase, Transition};
+use iil_teach::records::{AppliedFeedback, EvaluationSummary, Phase, Transition};
 use iil_teach::replay::{CORRECTION, Choice, Replay, ReplayError, frames};
 use mcap::write::NoSeek;
-use support::{Client, TWO_EPISODES, dir, iil_teach, resolve, serve, text, transitions};
+use support::{Client, TWO_EPISODES, dir, iil_teach, resolve, serve, text, topic, transitions};
 
 /// The short runs: a shipped config (or an env) per env id with a config, each algorithm's
 /// feedback kind among them (TIPS' state corrections and pre-training, HG-DAgger's
@@ -274,6 +274,27 @@ fn gif_and_webp_videos_decode_to_the_episodes_frames() {
         ]);
         assert!(!o.status.success() && text(&o.stderr).contains("--force"));
     }
+    // --solved: the training episode whose evaluation first reached the threshold.
+    let evaluations: Vec<(u64, EvaluationSummary)> = topic(log("cartpole"), "/iil/evaluation");
+    let solved = evaluations
+        .iter()
+        .find(|(_, e)| e.solved)
+        .unwrap()
+        .1
+        .after_episode;
+    let video = out.join("solved.gif");
+    let o = iil_teach(&[
+        "render",
+        log("cartpole").to_str().unwrap(),
+        "--solved",
+        "-o",
+        video.to_str().unwrap(),
+    ]);
+    let stdout = text(&o.stdout);
+    assert!(
+        stdout.contains(&format!("train episode {solved} of CartPole-v0")),
+        "{stdout}"
+    );
     let o = iil_teach(&[
         "render",
         log("cartpole").to_str().unwrap(),

@@ -12,6 +12,7 @@ __all__ = [
     "__version__",
     "Env",
     "Intervention",
+    "NotReplayableError",
     "RunConfig",
     "Session",
     "VecEnv",
@@ -20,6 +21,7 @@ __all__ = [
     "ids",
     "make",
     "make_vec",
+    "replay_frames",
     "scan_log",
 ]
 
@@ -122,3 +124,13 @@ def ids() -> list[str]: ...
 def configs() -> list[str]: ...
 def experiment(configs: Sequence[RunConfig], jobs: int | None = None, log: bool = True) -> list[str]: ...
 def scan_log(path: str | PathLike[str]) -> dict[str, Any]: ...
+def replay_frames(
+    path: str | PathLike[str],
+    phase: str = "train",
+    episode: int | None = None,
+    solved: bool = False,
+    size: tuple[int, int] | None = None,
+) -> npt.NDArray[np.uint8]: ...
+
+class NotReplayableError(ValueError):
+    """A log its env does not reproduce exactly (a mismatch, a resumed session, no config)."""

@@ -9,13 +9,15 @@ official `mcap` package's reader with `linear=True`).
 >>> w["policy.network.0.weight"].shape
 (16, 4)
 
+`frames` replays one episode of a log into a numpy array of pictures (`iil.log.replay`).
+
 `read` scans a log front to back up to its last complete record; for a log whose writer was
 killed (no footer) it warns (`TruncatedLogWarning`) and sets `log.complete` to False; damaged
 records are skipped, everything intact around them read, named in `log.damaged` with a
 `DamagedLogWarning`.
 """
 
-from iil.log.frames import stack
+from iil.log.replay import NotReplayableError, frames
 from iil.log.run_log import Log, read, weights
 from iil.log.safetensors import SafeTensors, SafeTensorsError
 from iil.log.safetensors import parse as parse_safetensors
@@ -28,6 +30,7 @@ from iil.log.scan import (
     TruncatedLogWarning,
     scan,
 )
+from iil.log.tables import stack
 
 __all__ = [
     "Attachment",
@@ -36,9 +39,11 @@ __all__ = [
     "Log",
     "LogError",
     "LogMessage",
+    "NotReplayableError",
     "SafeTensors",
     "SafeTensorsError",
     "TruncatedLogWarning",
+    "frames",
     "parse_safetensors",
     "read",
     "scan",

@@ -14,7 +14,7 @@ import numpy as np
 import numpy.typing as npt
 import pandas as pd
 
-from iil.log import frames, safetensors
+from iil.log import safetensors, tables
 from iil.log.scan import MAGIC, Attachment, LogError, attachments, scan
 
 #: The metadata record holding the run's configuration.
@@ -28,7 +28,7 @@ SAFETENSORS = "application/x-safetensors"
 
 @dataclass(frozen=True)
 class Log:
-    """A run's log: its configuration and one DataFrame per channel (`iil.log.frames`)."""
+    """A run's log: its configuration and one DataFrame per channel (`iil.log.tables`)."""
 
     path: pathlib.Path
     #: False for a file without footer (a writer that died), read up to its last complete
@@ -101,11 +101,11 @@ def read(
         crate_version=crate_version,
         config=config,
         client=_client(contents.metadata.get(CLIENT_METADATA)),
-        transitions=frames.frame(messages, frames.TRANSITION, keep_transition),
-        feedback=frames.frame(messages, frames.FEEDBACK),
-        episodes=frames.frame(messages, frames.EPISODE),
-        evaluations=frames.frame(messages, frames.EVALUATION),
-        images=frames.frame(messages, frames.CAMERA),
+        transitions=tables.frame(messages, tables.TRANSITION, keep_transition),
+        feedback=tables.frame(messages, tables.FEEDBACK),
+        episodes=tables.frame(messages, tables.EPISODE),
+        evaluations=tables.frame(messages, tables.EVALUATION),
+        images=tables.frame(messages, tables.CAMERA),
         attachments=contents.attachments,
         schemas={name: json.loads(data) for name, data in contents.schemas.items()},
     )
