@@ -16,7 +16,7 @@ use std::sync::OnceLock;
 
 use iil_envs::{Action, Image, Options};
 use iil_teach::contract::StepIndex;
-use iil_teach::log::{CONFIG_METADATA, Item, scan, write_options};
+use iil_teach::log::{CONFIG_METADATA, Item, RawImage, scan, write_options};
 use iil_teach::protocol::Clock;
 use iil_teach::records::{AppliedFeedback, EvaluationSummary, Phase, Transition};
 use iil_teach::replay::{CORRECTION, Choice, Replay, ReplayError, frames};
@@ -199,6 +199,36 @@ fn a_tampered_log_is_refused_at_the_step_it_parts_from_the_env() {
         "{stderr}"
     );
     assert!(!video.exists());
+
+    // An image observation is checked on /iil/camera: one changed pixel of the KUKA camera's
+    // fifth image (the observation of training episode 0's step 4) is refused there.
+    let camera = out.join("camera.mcap");
+    let mut images = 0;
+    rewrite(log("kuka"), &camera, true, |topic, data| {
+        let mut data = data.to_vec();
+        if topic == "/iil/camera" {
+            images += 1;
+            if images == 5 {
+                let mut image: RawImage = serde_json::from_slice(&data).unwrap();
+                let c = if image.data.starts_with('A') {
+                    "B"
+                } else {
+                    "A"
+                };
+                image.data.replace_range(0..1, c);
+                data = serde_json::to_vec(&image).unwrap();
+            }
+        }
+        Some(data)
+    });
+    let (at, reason) = not_replayable(frames(&camera, Choice::Last(Phase::Train), None));
+    let step4 = StepIndex {
+        phase: Phase::Train,
+        episode: 0,
+        step: 4,
+    };
+    assert_eq!(at, Some(step4), "{reason}");
+    assert!(reason.contains("camera image"), "{reason}");
 
     // Without its config there is no env to replay.
     let bare = out.join("bare.mcap");

@@ -1,9 +1,8 @@
 //! The lander as Gymnasium draws it (`lunar_lander.py`, 600 × 400 at 30 px/m): black sky over
 //! the white moon, the helipad's flags, the purple hull and legs at their bodies' poses (a leg
 //! touching the ground lit), and the flames of the engines the last action fired. The action
-//! axes point the way each engine pushes the hull (the engines' own impulses: the main engine
-//! along the body's up axis, the side engines along its x axis), a full push ending at the
-//! hull's centre, so they stay in view while the lander starts at the top of the sky.
+//! axes start at the hull's centre and point the way each engine pushes it (the engines' own
+//! impulses: the main engine along the body's up axis, the side engines along its x axis).
 
 use rapier2d::prelude::{Pose, Vector};
 
@@ -71,15 +70,14 @@ pub(super) fn scene(episode: &Episode, throttle: Throttle, continuous: bool) -> 
     scene
 }
 
-/// Where the engines push the hull: along each engine's impulse (without dispersion), a full
-/// push ending at the hull's centre.
+/// Where the engines push the hull: from its centre along each engine's impulse (without
+/// dispersion).
 fn action_axes(episode: &Episode, continuous: bool) -> Vec<ActionAxis> {
     let pose = episode.world.lander_state();
     let axis = |impulse: Vector| {
         let push = impulse.normalize() * PUSH_ARROW;
-        let tail = pose.position - push;
         ActionAxis {
-            origin: [tail.x, tail.y],
+            origin: [pose.position.x, pose.position.y],
             direction: [push.x, push.y],
         }
     };

@@ -7,10 +7,10 @@ use iil_envs::{Env, Image, Observation};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+use super::ReplayError;
 use super::index::{EpisodeRef, parse};
 use super::overlay::{self, Note};
 use super::text::Painter;
-use super::{ReplayError, step_name};
 use crate::contract::StepIndex;
 use crate::log::{LoggedRun, RawImage, Topic, base64};
 use crate::records::{EpisodeSummary, Phase, Transition};
@@ -51,7 +51,7 @@ pub(super) struct Replayer<'a> {
     images: Images,
     /// Steps replayed.
     steps: u64,
-    /// The text of the chosen episode's frames (made when it begins).
+    /// The text of the chosen episode's frames (made at its first frame).
     painter: Option<Painter>,
     /// The chosen episode has ended.
     done: bool,
@@ -167,9 +167,6 @@ impl<'a> Replayer<'a> {
             .reset(self.next_seed.take(), None)
             .map_err(env_refused)?;
         self.images.replayed(open.at(), &self.obs)?;
-        if self.is_target(&open) {
-            self.painter = Some(Painter::for_height(self.size.1));
-        }
         self.open = Some(open);
         Ok(open)
     }
@@ -396,10 +393,7 @@ fn same_image(at: StepIndex, logged: &RawImage, replayed: &Image) -> Result<(), 
     if (logged.width, logged.height) != size || logged.data != base64(&replayed.rgb) {
         return Err(ReplayError::not_replayable(
             Some(at),
-            format!(
-                "the replayed camera image differs from the logged one ({})",
-                step_name(at)
-            ),
+            "the replayed camera image differs from the logged one",
         ));
     }
     Ok(())
