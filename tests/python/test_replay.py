@@ -109,6 +109,8 @@ def test_bad_choices_are_value_errors(cartpole):
         iil.log.frames(cartpole, episode=9)
     with pytest.raises(ValueError, match="unknown phase"):
         iil.log.frames(cartpole, phase="warmup")
+    with pytest.raises(ValueError, match="size"):
+        iil.log.frames(cartpole, size=(0, 100))
     with pytest.raises(ValueError, match="not both"):
         iil.log.frames(cartpole, episode=0, solved=True)
     with pytest.raises(OSError):

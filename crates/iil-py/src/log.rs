@@ -107,6 +107,9 @@ pub fn replay_frames<'py>(
                 "unknown phase {phase:?}; one of train, eval, test, pretrain"
             ))
         })?;
+    if size.is_some_and(|(w, h)| w == 0 || h == 0) {
+        return Err(Error::Value(format!("size {size:?} is not (width, height) in pixels")).into());
+    }
     let choice = match (solved, episode) {
         (true, Some(_)) => {
             return Err(Error::Value("give episode or solved=True, not both".into()).into());

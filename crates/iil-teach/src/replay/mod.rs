@@ -124,8 +124,7 @@ impl Replay {
             )
         })?;
         let run = LoggedRun::parse(config).map_err(|e| ReplayError::not_replayable(None, e))?;
-        let env = iil_envs::make(&run.env, &run.env_options)
-            .map_err(|e| ReplayError::not_replayable(None, format!("its env: {e}")))?;
+        let env = replayer::make(&run, &run.env_options)?;
         let episode = index.pick(choice)?;
         Ok(Replay {
             path: path.to_path_buf(),

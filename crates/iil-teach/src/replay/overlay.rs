@@ -26,7 +26,7 @@ const WIDTH: f32 = 1.0 / 120.0;
 
 /// What one frame of an episode shows.
 pub(super) enum Note<'a> {
-    /// The state before a step, with what was done at it.
+    /// The state before a step, with what was done at it, and the episode's steps.
     Step(&'a Transition, u64),
     /// The state after the episode's last step.
     End(&'a EpisodeSummary),

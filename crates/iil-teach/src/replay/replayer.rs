@@ -298,7 +298,10 @@ impl<'a> Replayer<'a> {
 }
 
 /// The env of `run` with `options`.
-fn make(run: &LoggedRun, options: &iil_envs::Options) -> Result<Box<dyn Env>, ReplayError> {
+pub(super) fn make(
+    run: &LoggedRun,
+    options: &iil_envs::Options,
+) -> Result<Box<dyn Env>, ReplayError> {
     iil_envs::make(&run.env, options)
         .map_err(|e| ReplayError::not_replayable(None, format!("its env: {e}")))
 }
