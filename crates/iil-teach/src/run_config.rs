@@ -325,7 +325,8 @@ fn env_spec(id: &str, options: &Options, options_key: &str) -> Result<EnvSpec, C
     })
 }
 
-fn test_options(base: &Options, replaced: &Options) -> Options {
+/// `base` with `replaced`'s keys replaced: the env options of a test phase.
+pub(crate) fn test_options(base: &Options, replaced: &Options) -> Options {
     let mut options = base.clone();
     options.extend(replaced.clone());
     options
