@@ -9,6 +9,11 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 venv="${IIL_VENV:-$root/.venv}"
 
+echo "== system packages: ffmpeg (iil-teach render's MP4 test)"
+if ! command -v ffmpeg > /dev/null; then
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq ffmpeg > /dev/null
+fi
+
 echo "== test environment: $venv"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet -r requirements-test.txt
