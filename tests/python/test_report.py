@@ -1,6 +1,7 @@
 """`python -m iil.report` turns the logs of `iil-teach run` into figures and a table; the
 pieces (grouping, curves, start conditions, the table) measured on their own."""
 
+import pathlib
 import re
 import subprocess
 import sys
@@ -49,6 +50,8 @@ def test_report_writes_its_figures_and_table(runs, tmp_path):
             "test_returns.png", "initial_states.png"} <= names
     # One scatter per group whose test episodes start in an interval (not the zero state).
     assert len([n for n in names if n.startswith("initial_state_scatter_")]) == 4
+    # A strip of replayed frames per group.
+    assert len([n for n in names if n.startswith("episodes_")]) == 5
     for f in figures:
         assert f.read_bytes()[:8] == PNG and f.stat().st_size > 10_000, f
         assert f"]({f.name})" in readme
@@ -202,7 +205,7 @@ def test_baselines_are_drawn_beside_the_taught_runs(runs, tmp_path):
     done = subprocess.run([sys.executable, "-m", "iil.report", str(runs), str(jsonl),
                            "-o", str(out)], cwd=ROOT, check=True, capture_output=True, text=True)
     assert "6 runs in 5 groups and 2 RL baseline runs" in done.stdout
-    assert "10 figures" in done.stdout
+    assert "15 figures" in done.stdout  # 10, and a strip of frames per group
     png = out / "env_steps.png"
     assert png.read_bytes()[:8] == PNG and png.stat().st_size > 10_000
     readme = (out / "README.md").read_text()
@@ -286,3 +289,20 @@ def test_test_returns_all_equal_are_a_dot_not_a_flat_box():
     medians = [line for line in ax.lines if line.get_marker() != "D"
                and len(set(line.get_ydata())) == 1 and line.get_ydata()[0] == 180.0]
     assert medians
+
+
+def test_a_strip_shows_the_first_solved_last_and_a_test_episode():
+    from iil.report import figures
+    from iil.report.runs import Run
+
+    def run(evals, tests):
+        n = len(evals)
+        return Run(pathlib.Path("x.mcap"), "x", 0, {}, None, True, np.zeros(n),
+                   np.array(evals), np.zeros(n), np.full(n, 10), np.zeros(n), 0,
+                   np.zeros(tests), np.zeros((tests, 4)))
+
+    assert figures.strip_episodes(run([False, True, True, True], 2)) == [
+        ("first training episode", "train", 0), ("solved at episode 2", "train", 1),
+        ("last training episode (4)", "train", 3), ("first test episode", "test", 0)]
+    # Never solved, no test phase, one episode: the first alone.
+    assert figures.strip_episodes(run([False], 0)) == [("first training episode", "train", 0)]

@@ -6,7 +6,9 @@ writes `report/README.md` (one table row per run group: seeds, solved-at median 
 taught steps to solve, final evaluation mean, test mean, feedback rate) and the PNG figures it
 links: learning curves, feedback-rate curves and the training episodes' returns (raw and
 smoothed, mean ± std over seeds; under direct control the training returns are the teacher's),
-test-return histograms, and the initial-state plots of scenario 2 (test returns per
+test-return histograms, a strip of frames per group (its first run's first, solved-at and last
+training episodes and first test episode, replayed from the log with the actions drawn), and
+the initial-state plots of scenario 2 (test returns per
 initial-state interval or fixed state, one panel per series of groups that differ only in how
 their test phase starts, and, for groups tested from an interval, against each test episode's
 initial state); with RL baselines (the JSON lines of `python -m iil.baselines`), their
@@ -74,6 +76,10 @@ def write(paths: Iterable[str | os.PathLike[str]], out: str | os.PathLike[str],
             figures.initial_state_scatter(
                 g, draw(f"Test return vs initial state: {g.label}",
                         f"initial_state_scatter_{g.slug}.png"))
+    for g in groups:
+        path = out / f"episodes_{g.slug}.png"
+        if figures.episode_strip(g, path):
+            drawn.append((f"Episodes: {g.label}", path))
     if baselines:
         figures.against_env_steps(groups, baselines,
                                   draw("RL baselines and taught runs against env steps",

@@ -14,6 +14,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator, NullFormatter
 
+import iil.log
 from iil.report import curves, initial_states
 from iil.report.baselines import BaselineRun
 from iil.report.groups import Group
@@ -82,6 +83,51 @@ def initial_state_returns(groups: Sequence[Group], path: pathlib.Path) -> None:
         ax.set_ylabel("test return")
         ax.tick_params(axis="x", labelsize=7, rotation=20)
     _save(fig, path, "Test returns by initial-state interval")
+
+
+#: Frames shown of each episode of a strip, evenly spaced from its first to its last.
+STRIP_FRAMES = 6
+#: The frames' size in a strip (width, height): small enough for a page of strips.
+STRIP_SIZE = (240, 160)
+
+
+def strip_episodes(run: Run) -> list[tuple[str, str, int]]:
+    """The episodes a run's strip shows, as (title, phase, episode index): its first, its
+    solved-at (when it was solved elsewhere than there) and its last training episode, and its
+    first test episode."""
+    last = run.train_lengths.size - 1
+    chosen = [("first training episode", "train", 0)]
+    if run.solved_at is not None and 0 < run.solved_at - 1 < last:
+        chosen.append((f"solved at episode {run.solved_at}", "train", run.solved_at - 1))
+    if last > 0:
+        chosen.append((f"last training episode ({last + 1})", "train", last))
+    if run.test_returns.size:
+        chosen.append(("first test episode", "test", 0))
+    return chosen
+
+
+def episode_strip(group: Group, path: pathlib.Path) -> bool:
+    """A strip of frames of the group's first run, replayed from its log (`iil.log.frames`):
+    a row per episode of `strip_episodes`, `STRIP_FRAMES` frames each, with the actions drawn.
+    Returns False (no figure) for a log the env does not reproduce exactly."""
+    run = group.runs[0]
+    try:
+        rows = [(title, iil.log.frames(run.path, episode=i, phase=phase, size=STRIP_SIZE))
+                for title, phase, i in strip_episodes(run)]
+    except iil.log.NotReplayableError:
+        return False
+    fig = Figure(figsize=(2.0 * STRIP_FRAMES, 1.5 * len(rows) + 0.5), layout="constrained")
+    axes = np.asarray(fig.subplots(len(rows), STRIP_FRAMES, squeeze=False))
+    for row, (title, frames) in zip(axes, rows):
+        picks = np.linspace(0, len(frames) - 1, STRIP_FRAMES).round().astype(int)
+        for ax, t in zip(row, picks):
+            ax.imshow(frames[t])
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_xlabel(f"step {t}", fontsize=7)
+        row[0].set_ylabel(title, fontsize=7)
+    _save(fig, path, f"Episodes of {run.name} (seed {run.seed}): {group.label}")
+    return True
 
 
 def _boxes(ax: Axes, samples: Sequence[FloatArray], labels: Sequence[str]) -> None:
