@@ -87,8 +87,9 @@ def initial_state_returns(groups: Sequence[Group], path: pathlib.Path) -> None:
 
 #: Frames shown of each episode of a strip, evenly spaced from its first to its last.
 STRIP_FRAMES = 6
-#: The frames' size in a strip (width, height): small enough for a page of strips.
-STRIP_SIZE = (240, 160)
+#: The frames' height in a strip, in pixels (the width keeps the env's frame's proportions):
+#: small enough for a page of strips.
+STRIP_HEIGHT = 160
 
 
 def strip_episodes(run: Run) -> list[tuple[str, str, int]]:
@@ -109,14 +110,23 @@ def strip_episodes(run: Run) -> list[tuple[str, str, int]]:
 def episode_strip(group: Group, path: pathlib.Path) -> bool:
     """A strip of frames of the group's first run, replayed from its log (`iil.log.frames`):
     a row per episode of `strip_episodes`, `STRIP_FRAMES` frames each, with the actions drawn.
-    Returns False (no figure) for a log the env does not reproduce exactly."""
+    Returns False (no figure) for an env that draws nothing or a log the env does not
+    reproduce exactly."""
     run = group.runs[0]
+    env = iil.make(str(run.config.get("env")), run.config.get("env_options") or None)
+    frame = env.render()
+    if frame is None:
+        return False
+    height, width = frame.shape[:2]
+    size = (round(STRIP_HEIGHT * width / height), STRIP_HEIGHT)
     try:
-        rows = [(title, iil.log.frames(run.path, episode=i, phase=phase, size=STRIP_SIZE))
+        rows = [(title, iil.log.frames(run.path, episode=i, phase=phase, size=size))
                 for title, phase, i in strip_episodes(run)]
     except iil.log.NotReplayableError:
         return False
-    fig = Figure(figsize=(2.0 * STRIP_FRAMES, 1.5 * len(rows) + 0.5), layout="constrained")
+    aspect = width / height
+    fig = Figure(figsize=(1.5 * aspect * STRIP_FRAMES, 1.5 * len(rows) + 0.5),
+                 layout="constrained")
     axes = np.asarray(fig.subplots(len(rows), STRIP_FRAMES, squeeze=False))
     for row, (title, frames) in zip(axes, rows):
         picks = np.linspace(0, len(frames) - 1, STRIP_FRAMES).round().astype(int)
@@ -126,7 +136,7 @@ def episode_strip(group: Group, path: pathlib.Path) -> bool:
             ax.set_yticks([])
             ax.set_xlabel(f"step {t}", fontsize=7)
         row[0].set_ylabel(title, fontsize=7)
-    _save(fig, path, f"Episodes of {run.name} (seed {run.seed}): {group.label}")
+    _save(fig, path, f"{group.label}, seed {run.seed}")
     return True
 
 
