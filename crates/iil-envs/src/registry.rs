@@ -2,6 +2,8 @@
 //! says what it would be without building it, `registration(id).options()` lists what options it
 //! takes. Options are parsed once, into the env's typed options struct, here.
 
+use std::borrow::Cow;
+
 use schemars::JsonSchema;
 use serde::{Serialize, de::DeserializeOwned};
 
@@ -100,13 +102,17 @@ pub(crate) fn parse<F: Family>(
 pub const STEP_LIMIT_OPTION: &str = "max_episode_steps";
 
 /// `options` without [`STEP_LIMIT_OPTION`], and its value (a positive integer).
-fn step_limit(id: &str, options: &Options) -> Result<(Option<usize>, Options), EnvError> {
-    let mut own = options.clone();
-    let Some(value) = own.remove(STEP_LIMIT_OPTION) else {
-        return Ok((None, own));
+fn step_limit<'a>(
+    id: &str,
+    options: &'a Options,
+) -> Result<(Option<usize>, Cow<'a, Options>), EnvError> {
+    let Some(value) = options.get(STEP_LIMIT_OPTION) else {
+        return Ok((None, Cow::Borrowed(options)));
     };
+    let mut own = options.clone();
+    own.remove(STEP_LIMIT_OPTION);
     match value.as_u64().and_then(|n| usize::try_from(n).ok()) {
-        Some(n) if n >= 1 => Ok((Some(n), own)),
+        Some(n) if n >= 1 => Ok((Some(n), Cow::Owned(own))),
         _ => Err(EnvError::BadOption {
             env: id.to_string(),
             message: format!("`{STEP_LIMIT_OPTION}` = {value} is not a positive integer"),

@@ -93,6 +93,12 @@ impl PyEnv {
         space_dict(py, &self.inner.spec().action_space)
     }
 
+    /// The (width, height) of `render()`'s pictures.
+    #[getter]
+    fn frame_size(&self) -> (usize, usize) {
+        self.inner.frame_size()
+    }
+
     #[getter]
     fn max_episode_steps(&self) -> usize {
         self.inner.spec().max_episode_steps

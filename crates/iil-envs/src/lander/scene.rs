@@ -50,8 +50,7 @@ pub(super) fn scene(episode: &Episode, throttle: Throttle, continuous: bool) -> 
     let hull = world.lander().position();
     flames(&mut scene, hull, throttle);
     let pixels = |pose: &Pose, corners: &[(f32, f32)]| -> Vec<[f32; 2]> {
-        let at = |&(x, y): &(f32, f32)| pose.transform_point(Vector::new(x / SCALE, y / SCALE));
-        corners.iter().map(at).map(|p| [p.x, p.y]).collect()
+        corners.iter().map(|&(x, y)| on(pose, x, y)).collect()
     };
     let contacts = world.leg_contacts();
     let leg = [
@@ -100,10 +99,7 @@ fn action_axes(episode: &Episode, continuous: bool) -> Vec<ActionAxis> {
 /// A flame per burning engine, its length the engine's power: the main one under the hull,
 /// a side one pushing against the side it fires from.
 fn flames(scene: &mut Scene, hull: &Pose, throttle: Throttle) {
-    let at = |x: f32, y: f32| {
-        let p = hull.transform_point(Vector::new(x / SCALE, y / SCALE));
-        [p.x, p.y]
-    };
+    let at = |x: f32, y: f32| on(hull, x, y);
     if throttle.main > 0.0 {
         let length = 10.0 + 25.0 * throttle.main;
         let flame = vec![at(-6.0, -10.0), at(6.0, -10.0), at(0.0, -10.0 - length)];
@@ -117,4 +113,10 @@ fn flames(scene: &mut Scene, hull: &Pose, throttle: Throttle) {
         let flame = vec![at(side, 3.0), at(side, -3.0), at(tip, 0.0)];
         scene.polygon(2, flame, FLAME);
     }
+}
+
+/// The world point of a body's point (`x`, `y`) given in Gymnasium's pixels.
+fn on(pose: &Pose, x: f32, y: f32) -> [f32; 2] {
+    let p = pose.transform_point(Vector::new(x / SCALE, y / SCALE));
+    [p.x, p.y]
 }

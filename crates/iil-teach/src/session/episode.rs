@@ -113,7 +113,7 @@ impl<R: Record> Session<R> {
             state: &state,
             proposed: &proposed,
         })?;
-        let stepped = self.decide(at, &episode.obs, proposed.clone())?;
+        let stepped = self.decide(at, &episode.obs, &proposed)?;
         let step = self.env.step(&to_env_action(&stepped.executed))?;
         observation_vector(&step.obs, &mut episode.next_obs);
         self.learn_from_step(episode, &stepped.executed)?;
@@ -154,33 +154,33 @@ impl<R: Record> Session<R> {
         &mut self,
         at: StepIndex,
         obs: &[f32],
-        proposed: Action,
+        proposed: &Action,
     ) -> Result<Stepped, RunError> {
         if at.phase != Phase::Train {
             return Ok(Stepped {
                 feedback: None,
                 label: None,
                 credited_steps: None,
-                executed: proposed,
+                executed: proposed.clone(),
                 expert: None,
             });
         }
         let feedback = self.teacher.feedback(TeacherView {
             env: self.env.as_ref(),
             obs,
-            proposed: &proposed,
+            proposed,
             t: self.taught_steps,
         })?;
-        self.credit.push(at.step, obs, &proposed);
+        self.credit.push(at.step, obs, proposed);
         let (label, credited_steps) = match &feedback {
             Some(f) => {
-                let (label, steps) = self.label_and_learn(at.step, obs, &proposed, f)?;
+                let (label, steps) = self.label_and_learn(at.step, obs, proposed, f)?;
                 (Some(label), Some(steps))
             }
             None => (None, None),
         };
         let expert = Some(self.env.expert());
-        let executed = label.as_ref().map_or(proposed, |l| l.action.clone());
+        let executed = label.as_ref().map_or(proposed, |l| &l.action).clone();
         Ok(Stepped {
             feedback,
             label,

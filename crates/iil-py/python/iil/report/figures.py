@@ -110,14 +110,10 @@ def strip_episodes(run: Run) -> list[tuple[str, str, int]]:
 def episode_strip(group: Group, path: pathlib.Path) -> bool:
     """A strip of frames of the group's first run, replayed from its log (`iil.log.frames`):
     a row per episode of `strip_episodes`, `STRIP_FRAMES` frames each, with the actions drawn.
-    Returns False (no figure) for an env that draws nothing or a log the env does not
-    reproduce exactly."""
+    Returns False (no figure) for a log the env does not reproduce exactly."""
     run = group.runs[0]
     env = iil.make(str(run.config.get("env")), run.config.get("env_options") or None)
-    frame = env.render()
-    if frame is None:
-        return False
-    height, width = frame.shape[:2]
+    width, height = env.frame_size
     size = (round(STRIP_HEIGHT * width / height), STRIP_HEIGHT)
     try:
         rows = [(title, iil.log.frames(run.path, episode=i, phase=phase, size=size))
