@@ -69,6 +69,7 @@ fn main() -> anyhow::Result<()> {
         transport: Transport::Socket(socket.clone()),
         clock: Clock::Realtime { hz },
         resume: None,
+        watch: Vec::new(),
     };
     let daemon = std::thread::spawn({
         let stop = Arc::clone(&stop);

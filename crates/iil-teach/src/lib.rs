@@ -24,6 +24,8 @@
 
 pub mod algorithm;
 pub mod configs;
+#[cfg(feature = "cli")]
+pub mod connection;
 pub mod contract;
 pub mod convert;
 pub mod credit;
@@ -41,3 +43,5 @@ pub mod session;
 pub mod teacher;
 #[cfg(feature = "cli")]
 pub mod tui;
+#[cfg(feature = "cli")]
+pub mod web;

@@ -72,6 +72,15 @@ enum Command {
     /// daemon teaches one session with one teacher). A typed key is a tap (one tick); key
     /// repeat holds it until the repeat stops (docs/teaching.md, "Teaching as a person").
     Tui(cli::TuiArgs),
+    /// The browser client for a person teaching through a daemon (`serve --socket PATH`).
+    ///
+    /// Serves one page (and its WebSocket) on loopback and prints its URL with a random token;
+    /// the page draws the env's scene at every step, sends the keyboard as key events (real
+    /// presses and releases), and has the session's controls (start, pause, resume,
+    /// checkpoint, watch the evaluations), its numbers and live charts. One browser at a
+    /// time; the daemon's session waits before each training episode until the person starts
+    /// it (docs/teaching.md, "Teaching from a browser").
+    Web(cli::WebArgs),
     /// Summarise a run's MCAP log: runs, episodes, evaluations, feedback, channels.
     ///
     /// Reads the file front to back, so it also works on a log whose writer died (no
@@ -151,6 +160,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Tui(args) => {
             cli::tui(&args, &mut stdout)?;
         }
+        Command::Web(args) => cli::web(&args, &mut stdout)?,
         Command::Render(args) => {
             if let Err(e) = cli::render(&args, &mut stdout) {
                 let replay = e.downcast_ref::<replay::ReplayError>();

@@ -320,6 +320,7 @@ fn a_resumed_session_continues_from_the_last_checkpoint_into_a_new_log() {
             transport: Transport::Socket(out.join("never.sock")),
             clock: Clock::Lockstep,
             resume: Some(path.clone()),
+            watch: Vec::new(),
         },
         Arc::new(AtomicBool::new(false)),
     )
@@ -452,15 +453,31 @@ fn the_realtime_clock_ticks_applies_keys_and_logs_its_jitter() {
         "log time {} is not wall time (≥ {begin})",
         times[0]
     );
-    let spans: Vec<u64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-    let median = {
-        let mut s = spans.clone();
-        s.sort_unstable();
-        s[s.len() / 2]
+    // Training steps are paced at the clock; evaluation and test steps run as fast as the
+    // machine goes (no one watches them).
+    let spans = |phase: Phase| -> Vec<u64> {
+        let mut spans: Vec<u64> = steps
+            .windows(2)
+            .zip(times.windows(2))
+            .filter(|(s, _)| s[0].phase == phase && s[1].phase == phase)
+            .filter(|(s, _)| s[0].episode == s[1].episode)
+            .map(|(_, t)| t[1] - t[0])
+            .collect();
+        spans.sort_unstable();
+        spans
     };
+    let median = |s: &[u64]| s[s.len() / 2];
+    let train = spans(Phase::Train);
     assert!(
-        (15_000_000..30_000_000).contains(&median),
-        "median tick {median} ns"
+        (15_000_000..30_000_000).contains(&median(&train)),
+        "median training tick {} ns",
+        median(&train)
+    );
+    let eval = spans(Phase::Eval);
+    assert!(
+        median(&eval) < 5_000_000,
+        "evaluation steps are not paced: median {} ns",
+        median(&eval)
     );
     assert_eq!(key_events, 2, "the press and the release on /iil/feedback");
     assert_eq!(
@@ -476,7 +493,8 @@ fn the_realtime_clock_ticks_applies_keys_and_logs_its_jitter() {
         .iter()
         .map(|c| c["ticks"].parse::<u64>().unwrap())
         .sum();
-    assert_eq!(ticks, steps.len() as u64);
+    let paced = steps.iter().filter(|t| t.phase == Phase::Train).count();
+    assert_eq!(ticks, paced as u64, "one tick per training step");
     for c in &clocks {
         let p = |k: &str| c[k].parse::<u64>().unwrap();
         assert!(

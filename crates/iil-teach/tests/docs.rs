@@ -103,13 +103,20 @@ fn daemon_examples_parse_exactly_and_cover_every_type() {
         "checkpointed",
         "error",
         "status",
+        "waiting",
+        "finished",
     ];
     assert_eq!(seen, all.iter().map(|s| s.to_string()).collect());
 }
 
+/// Which session a daemon example is from: the env, the algorithm, and whether the client
+/// introduced itself as a person's client does (`person`: `hello` with `scenes` and
+/// `wait_for_start`).
+type SessionKind = (String, AlgorithmName, bool);
+
 /// The daemon's example blocks with the session each is from: ```` ```json daemon ENV
-/// ALGORITHM ```` (the env and the algorithm of the session the daemon sent them in).
-fn daemon_blocks(doc: &str) -> Vec<((String, AlgorithmName), Vec<String>)> {
+/// ALGORITHM [person] ````.
+fn daemon_blocks(doc: &str) -> Vec<(SessionKind, Vec<String>)> {
     let mut infos: Vec<&str> = doc
         .lines()
         .filter(|l| l.starts_with("```json daemon"))
@@ -121,25 +128,34 @@ fn daemon_blocks(doc: &str) -> Vec<((String, AlgorithmName), Vec<String>)> {
     for info in infos {
         let line = info;
         let words: Vec<&str> = info.split_whitespace().collect();
-        let [_, _, env, algorithm] = words[..] else {
-            panic!("`{line}`: a daemon example names its session: ```json daemon ENV ALGORITHM")
+        let (env, algorithm, person) = match words[..] {
+            [_, _, env, algorithm] => (env, algorithm, false),
+            [_, _, env, algorithm, "person"] => (env, algorithm, true),
+            _ => panic!(
+                "`{line}`: a daemon example names its session: ```json daemon ENV ALGORITHM [person]"
+            ),
         };
         let algorithm = *AlgorithmName::ALL
             .iter()
             .find(|a| a.to_string() == algorithm)
             .unwrap_or_else(|| panic!("`{line}`: unknown algorithm {algorithm}"));
         let lines = blocks(doc, info).concat();
-        out.push(((env.to_string(), algorithm), lines));
+        out.push(((env.to_string(), algorithm, person), lines));
     }
     out
 }
 
 /// A session of `env` taught with `algorithm` (one training episode, 9 evaluations, one test
 /// episode, 10 ticks of late credit), served over a socket to a client that answers every tick
-/// with `step` and at the first observation asks for `status` and a `checkpoint`: every
-/// message the daemon sent, and the run.
-fn real_session(env: &str, algorithm: AlgorithmName) -> (Vec<DaemonMessage>, ResolvedRun) {
-    let out = support::dir(&format!("docs-{env}-{algorithm}"));
+/// with `step` and at the first observation asks for `status` and a `checkpoint` (a `person`'s
+/// client first says `hello` with `scenes` and `wait_for_start`, and answers `waiting` with
+/// `resume`): every message the daemon sent, and the run.
+fn real_session(
+    env: &str,
+    algorithm: AlgorithmName,
+    person: bool,
+) -> (Vec<DaemonMessage>, ResolvedRun) {
+    let out = support::dir(&format!("docs-{env}-{algorithm}-{person}"));
     let tips = match algorithm {
         AlgorithmName::Tips => "[algorithm.config.dynamics]\npretraining_steps = 60\n",
         _ => "",
@@ -152,9 +168,15 @@ fn real_session(env: &str, algorithm: AlgorithmName) -> (Vec<DaemonMessage>, Res
     let socket = out.join("d.sock");
     let daemon = support::serve(run.clone(), &socket, Clock::Lockstep, None);
     let mut client = support::Client::connect(&socket);
+    if person {
+        client.send(br#"{"type":"hello","protocol":1,"scenes":true,"wait_for_start":true}"#);
+    }
     let mut messages = Vec::new();
     let mut asked = false;
     while let Some(m) = client.recv() {
+        if matches!(m, DaemonMessage::Waiting { .. }) {
+            client.send(br#"{"type":"resume"}"#);
+        }
         let answer = match &m {
             DaemonMessage::Observation(o) => Some(o.step),
             DaemonMessage::Late(l) => Some(l.step),
@@ -180,8 +202,8 @@ const FREE_STRINGS: [&str; 2] = ["run", "message"];
 fn daemon_examples_are_what_a_real_session_of_their_env_sends() {
     let doc = doc();
     let mut wrong = Vec::new();
-    for ((env, algorithm), lines) in daemon_blocks(&doc) {
-        let (sent, run) = real_session(&env, algorithm);
+    for ((env, algorithm, person), lines) in daemon_blocks(&doc) {
+        let (sent, run) = real_session(&env, algorithm, person);
         for line in lines {
             let example: DaemonMessage = serde_json::from_str(&line).unwrap();
             let real = match &example {

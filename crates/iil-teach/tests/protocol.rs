@@ -5,8 +5,8 @@ use iil_teach::{
     keys::{KeyEvent, KeyInput},
     protocol::{
         CheckpointedMessage, Clock, DaemonMessage, ErrorCode, ErrorReply, Expect, FeedbackSpace,
-        ImageRef, Inbox, LateMessage, MAX_LINE_BYTES, ObsPayload, ObservationMessage,
-        PROTOCOL_VERSION, Ready, StatusReply, TeacherMessage, decode,
+        FinishedMessage, ImageRef, Inbox, LateMessage, MAX_LINE_BYTES, ObsPayload,
+        ObservationMessage, PROTOCOL_VERSION, Ready, StatusReply, TeacherMessage, decode,
     },
     records::{EpisodeSummary, EvaluationSummary, Phase},
 };
@@ -36,10 +36,14 @@ fn every_teacher_message_round_trips() {
         TeacherMessage::Hello {
             protocol: 1,
             client: Some("tui".into()),
+            scenes: false,
+            wait_for_start: false,
         },
         TeacherMessage::Hello {
             protocol: 1,
             client: None,
+            scenes: true,
+            wait_for_start: true,
         },
         TeacherMessage::Feedback {
             step: 3,
@@ -61,6 +65,10 @@ fn every_teacher_message_round_trips() {
         TeacherMessage::Reset {},
         TeacherMessage::Pause {},
         TeacherMessage::Resume {},
+        TeacherMessage::Watch {
+            phases: vec![Phase::Eval, Phase::Test],
+        },
+        TeacherMessage::Watch { phases: vec![] },
         TeacherMessage::Checkpoint {},
         TeacherMessage::Status {},
         TeacherMessage::Shutdown {},
@@ -79,6 +87,12 @@ fn every_teacher_message_round_trips() {
         serde_json::to_string(&TeacherMessage::Reset {}).unwrap(),
         r#"{"type":"reset"}"#
     );
+}
+
+fn cartpole_scene() -> iil_envs::scene::Scene {
+    let mut env = iil_envs::make("CartPole-v0", &iil_envs::Options::new()).unwrap();
+    env.reset(Some(0), None).unwrap();
+    env.scene().unwrap()
 }
 
 #[test]
@@ -121,6 +135,28 @@ fn every_daemon_message_round_trips() {
             obs: ObsPayload::Vector(vec![0.01, -0.2, 0.03, 0.4]),
             state: vec![0.01, -0.2, 0.03, 0.4],
             proposed: Action::Discrete(1),
+            scene: None,
+        }),
+        DaemonMessage::Observation(ObservationMessage {
+            episode: 2,
+            step: 0,
+            phase: Phase::Train,
+            obs: ObsPayload::Vector(vec![0.01, -0.2, 0.03, 0.4]),
+            state: vec![0.01, -0.2, 0.03, 0.4],
+            proposed: Action::Discrete(1),
+            scene: Some(cartpole_scene()),
+        }),
+        DaemonMessage::Waiting { episode: 3 },
+        DaemonMessage::Finished(FinishedMessage {
+            run: "r".into(),
+            episodes: 10,
+            threshold: 195.0,
+            solved_at: Some(4),
+            final_eval_mean: Some(200.0),
+            test_returns: vec![200.0, 199.0],
+            test_mean: Some(199.5),
+            global_step: 21_000,
+            feedback_count: 120,
         }),
         DaemonMessage::Observation(ObservationMessage {
             episode: 0,
@@ -134,6 +170,7 @@ fn every_daemon_message_round_trips() {
             }),
             state: vec![0.0; 3],
             proposed: Action::Continuous(vec![0.1, 0.2, 0.3]),
+            scene: None,
         }),
         DaemonMessage::EpisodeEnd(EpisodeSummary {
             run: "r".into(),

@@ -393,7 +393,12 @@ proptest! {
         let message = match kind {
             0 => TeacherMessage::Feedback { step, h },
             1 => TeacherMessage::Step { step },
-            2 => TeacherMessage::Hello { protocol: 1, client: Some(client) },
+            2 => TeacherMessage::Hello {
+                protocol: 1,
+                client: Some(client),
+                scenes: false,
+                wait_for_start: false,
+            },
             _ => TeacherMessage::Checkpoint {},
         };
         let line = serde_json::to_string(&message).unwrap();

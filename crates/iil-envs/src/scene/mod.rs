@@ -22,11 +22,14 @@
 //! ```
 
 mod raster;
+mod wire;
+
+use serde::{Deserialize, Serialize};
 
 use crate::{Action, Image};
 
-/// An sRGB colour with alpha.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+/// An sRGB colour with alpha (in JSON `[r, g, b, a]`).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Rgba(pub u8, pub u8, pub u8, pub u8);
 
 impl Rgba {
@@ -37,7 +40,7 @@ impl Rgba {
 }
 
 /// The world rectangle a scene shows (x to the right, y up).
-#[derive(Copy, Clone, Debug, PartialEq)]
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ViewBox {
     /// Left edge.
     pub x0: f32,
@@ -56,8 +59,9 @@ impl ViewBox {
     }
 }
 
-/// A shape's geometry, in world coordinates.
-#[derive(Clone, Debug, PartialEq)]
+/// A shape's geometry, in world coordinates (in JSON tagged by `"kind"`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Geometry {
     /// A closed polygon.
     Polygon {
@@ -82,13 +86,15 @@ pub enum Geometry {
         origin: [f32; 2],
         /// Its width and height.
         size: [f32; 2],
-        /// The picture, row 0 at the top.
+        /// The picture, row 0 at the top (in JSON `{height, width, rgb}`, the bytes in
+        /// base64).
+        #[serde(with = "wire::picture")]
         image: Image,
     },
 }
 
 /// One shape of a scene.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Shape {
     /// What it is and where.
     pub geometry: Geometry,
@@ -108,7 +114,7 @@ pub const OVERLAY_LAYER: u8 = 200;
 /// axis per component (a positive value pushes along `direction`); a discrete one has one per
 /// action, drawn at v = 1 for the action taken (a zero `direction` for an action that pushes
 /// nothing, as the lander's "do nothing").
-#[derive(Copy, Clone, Debug, PartialEq)]
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ActionAxis {
     /// Where the component acts (the body it moves).
     pub origin: [f32; 2],
@@ -125,8 +131,9 @@ impl ActionAxis {
     }
 }
 
-/// What a person sees of an env now.
-#[derive(Clone, Debug, PartialEq)]
+/// What a person sees of an env now. Its JSON form (serde) is what a viewer outside the
+/// process draws (the daemon's `observation.scene`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
     /// The world rectangle shown.
     pub view: ViewBox,

@@ -1,6 +1,6 @@
 //! The commands: `run` and `experiment` (a config from a file, or a shipped one listed by
-//! `configs`, and flags, then the loop), `serve` and `teacher`, `tui`, and `render` (a video of
-//! a logged episode).
+//! `configs`, and flags, then the loop), `serve` and `teacher`, the clients of a person (`tui`
+//! and `web`), and `render` (a video of a logged episode).
 
 mod configs;
 mod experiment;
@@ -9,6 +9,7 @@ mod run;
 mod serve;
 mod tui;
 mod video;
+mod web;
 
 pub use configs::list_configs;
 pub use experiment::{ExperimentArgs, experiment};
@@ -16,6 +17,7 @@ pub use render::{RenderArgs, render};
 pub use run::{RunArgs, run};
 pub use serve::{ServeArgs, TeacherArgs, serve, teacher};
 pub use tui::{TuiArgs, tui};
+pub use web::{WebArgs, web};
 
 use std::{fs::File, io::BufWriter, path::Path};
 

@@ -11,6 +11,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 use iil_teach::daemon::{self, ServeOptions, Transport};
 use iil_teach::protocol::{Clock, ErrorCode};
+use iil_teach::records::Phase;
 use iil_teach::session::realtime_priority;
 
 use super::{RunArgs, opt, shown};
@@ -42,6 +43,22 @@ pub struct ServeArgs {
     /// `--credit-delay`.
     #[arg(long, value_name = "MS", conflicts_with = "credit_delay")]
     pub credit_delay_ms: Option<f64>,
+    /// With the realtime clock, pace these phases besides training at the clock too, so a
+    /// person watches them (comma-separated: pretrain, eval, test); unwatched phases run as
+    /// fast as the machine goes. A client changes it with `watch`.
+    #[arg(long, value_name = "PHASES", value_delimiter = ',', value_parser = phase, requires = "hz")]
+    pub watch: Vec<Phase>,
+}
+
+/// A phase by its protocol name.
+fn phase(name: &str) -> Result<Phase, String> {
+    Phase::ALL
+        .into_iter()
+        .find(|p| p.name() == name)
+        .ok_or_else(|| {
+            let names: Vec<_> = Phase::ALL.iter().map(|p| p.name()).collect();
+            format!("no phase {name:?}; the phases: {}", names.join(", "))
+        })
 }
 
 /// `ms` of reaction time in ticks of `hz`, rounded to the nearest.
@@ -116,6 +133,7 @@ pub fn serve(args: &ServeArgs) -> anyhow::Result<()> {
         transport,
         clock,
         resume: args.resume.clone(),
+        watch: args.watch.clone(),
     };
     if let Some(priority) = args.rt_priority {
         realtime_priority(priority)

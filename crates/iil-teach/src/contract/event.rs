@@ -3,11 +3,12 @@
 
 use iil_core::Action;
 use iil_envs::Image;
+use iil_envs::scene::Scene;
 
 use super::RunError;
 use crate::records::{
     ClientInfo, EpisodeSummary, EvaluationSummary, FeedbackEvent, FeedbackSignal, FeedbackSource,
-    Phase, Progress, TickStats, TrainingRecord, Transition,
+    Phase, Progress, RunSummary, TickStats, TrainingRecord, Transition,
 };
 
 /// Which step, where.
@@ -51,6 +52,9 @@ pub enum SessionEvent<'a> {
         state: &'a [f32],
         /// The agent's proposed action.
         proposed: &'a Action,
+        /// What a person sees of the env now, when an observer draws it
+        /// ([`Observer::wants_scene`]).
+        scene: Option<&'a Scene>,
     },
     /// A feedback event: one the teacher gave the loop, or one received raw by a teacher
     /// outside the process ([`Requests::received`]).
@@ -107,10 +111,12 @@ pub enum SessionEvent<'a> {
     Resumed(&'a Progress),
     /// An observer asked to [`hold`](Requests::hold): the session waits and tells again.
     Held,
-    /// The session is over: the agent's final state (`Agent::save`).
+    /// The session is over: the agent's final state (`Agent::save`) and the run's summary.
     Finished {
         /// The agent's state.
         agent_state: &'a [u8],
+        /// What the run reports.
+        summary: &'a RunSummary,
     },
 }
 
@@ -127,6 +133,9 @@ pub struct Requests {
     pub hold: bool,
     /// The client that introduced itself (`hello`).
     pub client: Option<ClientInfo>,
+    /// With the realtime clock: the phases besides training whose steps are paced at the
+    /// clock (watched), replacing the ones before; the others run as fast as the machine goes.
+    pub watch: Option<Vec<Phase>>,
     /// Raw feedback events received, with their arrival (ns since the session started) and
     /// sender.
     pub received: Vec<(u64, FeedbackSource, FeedbackSignal)>,
@@ -134,13 +143,14 @@ pub struct Requests {
 
 impl Requests {
     /// Both observers' requests: each flag asked by either, the client introduced first, the
-    /// events received in order.
+    /// events received in order, the later watch.
     pub fn merge(mut self, other: Requests) -> Requests {
         self.checkpoint |= other.checkpoint;
         self.end_episode |= other.end_episode;
         self.stop |= other.stop;
         self.hold |= other.hold;
         self.client = self.client.or(other.client);
+        self.watch = other.watch.or(self.watch);
         self.received.extend(other.received);
         self
     }
@@ -154,6 +164,13 @@ pub trait Observer: Send {
     fn notify(&mut self, now_ns: u64, event: &SessionEvent<'_>) -> Result<Requests, RunError> {
         let _ = (now_ns, event);
         Ok(Requests::default())
+    }
+
+    /// Whether the observer draws the env in `phase`: the session then gives each
+    /// [`SessionEvent::Step`] of the phase its scene (default: no; a scene costs a little).
+    fn wants_scene(&self, phase: Phase) -> bool {
+        let _ = phase;
+        false
     }
 }
 

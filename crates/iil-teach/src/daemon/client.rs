@@ -67,6 +67,8 @@ pub fn teach(
             run.teacher_kind,
             run.teacher.preset.name()
         )),
+        scenes: false,
+        wait_for_start: false,
     };
     send(&hello)?;
     let mut taught = Taught::default();
@@ -121,7 +123,10 @@ pub fn teach(
             DaemonMessage::Error(e) => taught.errors.push(e),
             DaemonMessage::Evaluation(_)
             | DaemonMessage::Status(_)
-            | DaemonMessage::Checkpointed(_) => {}
+            | DaemonMessage::Checkpointed(_)
+            | DaemonMessage::Finished(_)
+            // It never asks to wait for a start.
+            | DaemonMessage::Waiting { .. } => {}
         }
     }
     Ok(taught)

@@ -30,8 +30,13 @@ pub use socket::Socket;
 
 use crate::contract::{Record, RunError};
 use crate::protocol::{Clock, DaemonMessage};
+use crate::records::Phase;
 use crate::run_config::ResolvedRun;
 use crate::session::{RunSummary, Session};
+
+/// How long the daemon waits after `ready` for the client's first line before the session's
+/// first step (a `hello` takes effect from that step).
+pub const GREETING: Duration = Duration::from_millis(500);
 
 /// Where the teacher is.
 #[derive(Clone, Debug, PartialEq)]
@@ -51,6 +56,8 @@ pub struct ServeOptions {
     pub clock: Clock,
     /// Continue from the last checkpoint of this log.
     pub resume: Option<PathBuf>,
+    /// With the realtime clock: the phases besides training paced at it from the start.
+    pub watch: Vec<Phase>,
 }
 
 /// Everything serving can fail with.
@@ -151,11 +158,14 @@ pub fn serve(
             let mut link = link;
             // A client that is already gone shows as a closed connection at the first wait.
             let _ = link.send(&DaemonMessage::Ready(wire::ready(run, env, clock)));
-            Ok(Box::new(RemoteTeacher::new(link, setup, stop)))
+            let mut teacher = RemoteTeacher::new(link, setup, stop);
+            teacher.greet(GREETING);
+            Ok(Box::new(teacher))
         })
     })?;
     if let Clock::Realtime { hz } = clock {
         session.realtime(hz);
+        session.watch(&options.watch);
     }
     if let Some(c) = &checkpoint {
         session.resume(&c.progress, &c.agent_state)?;

@@ -24,10 +24,10 @@ use crate::keys::{KeyInput, KeyTracker};
 use crate::log::Topic;
 use crate::protocol::{
     CheckpointedMessage, Clock, DaemonMessage, ErrorCode, ErrorReply, ExecutedMessage, Expect,
-    FeedbackSpace, ImageRef, LateMessage, ObsPayload, ObservationMessage, PROTOCOL_VERSION,
-    StatusReply, TeacherMessage, decode,
+    FeedbackSpace, FinishedMessage, ImageRef, LateMessage, ObsPayload, ObservationMessage,
+    PROTOCOL_VERSION, StatusReply, TeacherMessage, decode,
 };
-use crate::records::{ClientInfo, FeedbackSignal, FeedbackSource, Phase};
+use crate::records::{ClientInfo, FeedbackSignal, FeedbackSource, Phase, RunSummary};
 use crate::teacher::TeacherKind;
 
 /// How often a wait looks at the stop flag (a signal).
@@ -75,6 +75,14 @@ pub struct RemoteTeacher {
     asked: Requests,
     /// The client's first message arrived (and was recorded as [`ClientInfo`]).
     introduced: bool,
+    /// The client draws scenes (`hello.scenes`).
+    scenes: bool,
+    /// The client starts each training episode (`hello.wait_for_start`).
+    wait_for_start: bool,
+    /// The phases besides training the client watches (`watch`).
+    watched: Vec<Phase>,
+    /// A training episode's first step is shown and waits for `resume`.
+    waiting: bool,
     global_step: u64,
     feedback_count: u64,
 }
@@ -97,9 +105,20 @@ impl RemoteTeacher {
             gone: false,
             asked: Requests::default(),
             introduced: false,
+            scenes: false,
+            wait_for_start: false,
+            watched: Vec::new(),
+            waiting: false,
             global_step: 0,
             feedback_count: 0,
         }
+    }
+
+    /// Waits up to `within` for the client's first line, so that a `hello` sent at once after
+    /// `ready` applies from the session's first step (its scenes, its start).
+    pub fn greet(&mut self, within: Duration) {
+        let deadline = Instant::now() + within;
+        self.pump(true, |t| t.introduced || Instant::now() >= deadline);
     }
 
     fn lockstep(&self) -> bool {
@@ -191,16 +210,23 @@ impl RemoteTeacher {
         if !self.introduced {
             self.introduced = true;
             let (client, protocol) = match &message {
-                TeacherMessage::Hello { protocol, client } => {
-                    (client.clone().unwrap_or_default(), *protocol)
-                }
+                TeacherMessage::Hello {
+                    protocol, client, ..
+                } => (client.clone().unwrap_or_default(), *protocol),
                 _ => (String::new(), PROTOCOL_VERSION),
             };
             self.asked.client = Some(ClientInfo { client, protocol });
         }
         let taught = self.current.is_some_and(|c| c.phase == Phase::Train);
         match message {
-            TeacherMessage::Hello { .. } => {}
+            TeacherMessage::Hello {
+                scenes,
+                wait_for_start,
+                ..
+            } => {
+                self.scenes = scenes;
+                self.wait_for_start = wait_for_start;
+            }
             TeacherMessage::Feedback { step, .. } | TeacherMessage::Intervene { step, .. }
                 if !taught =>
             {
@@ -243,6 +269,10 @@ impl RemoteTeacher {
             }
             TeacherMessage::Pause {} => self.paused = true,
             TeacherMessage::Resume {} => self.paused = false,
+            TeacherMessage::Watch { phases } => {
+                self.watched.clone_from(&phases);
+                self.asked.watch = Some(phases);
+            }
             TeacherMessage::Checkpoint {} => self.asked.checkpoint = true,
             TeacherMessage::Status {} => {
                 let status = self.status();
@@ -281,9 +311,29 @@ impl RemoteTeacher {
     /// in lockstep, waits for its answer; either way notes the keys of the tick.
     fn tick(&mut self, at: StepIndex, message: DaemonMessage) {
         if !self.lockstep() {
-            self.pump(false, |_| false);
-            self.step_keys = self.keys.tick(self.now());
+            self.realtime_keys();
         }
+        self.show(at, message);
+        if self.lockstep() {
+            self.lockstep_answer();
+        }
+    }
+
+    /// Realtime: takes what arrived since the last tick (answers naming the step shown then)
+    /// and the keys held or pressed meanwhile.
+    fn realtime_keys(&mut self) {
+        self.pump(false, |_| false);
+        self.step_keys = self.keys.tick(self.now());
+    }
+
+    /// Lockstep: waits for the answer to the step shown; the keys sent meanwhile count.
+    fn lockstep_answer(&mut self) {
+        self.pump(true, |t| t.answered);
+        self.step_keys = self.keys.tick(self.now());
+    }
+
+    /// Shows the tick `at`: an answer naming it counts from now.
+    fn show(&mut self, at: StepIndex, message: DaemonMessage) {
         self.current = Some(at);
         self.answered = false;
         // Lockstep: the answer comes now. Realtime: the answer that arrived since the last
@@ -292,9 +342,44 @@ impl RemoteTeacher {
             self.answer = None;
         }
         self.send(&message);
-        if self.lockstep() {
-            self.pump(true, |t| t.answered);
-            self.step_keys = self.keys.tick(self.now());
+    }
+
+    /// The first step of a training episode, when the client starts episodes: shows it and
+    /// pauses (`waiting`); once `resume` ends the hold, the step takes its answer and keys.
+    fn wait_for_start(&mut self, at: StepIndex, message: DaemonMessage) {
+        if !self.lockstep() {
+            self.realtime_keys();
+        }
+        self.show(at, message);
+        self.send(&DaemonMessage::Waiting {
+            episode: at.episode,
+        });
+        self.paused = true;
+        self.waiting = true;
+        self.asked.hold = true;
+    }
+
+    /// The episode the client was `waiting` with starts.
+    fn started(&mut self) {
+        self.waiting = false;
+        match self.lockstep() {
+            true => self.lockstep_answer(),
+            false => self.realtime_keys(),
+        }
+    }
+
+    /// The run's summary for the client.
+    fn finished(&self, summary: &RunSummary) -> FinishedMessage {
+        FinishedMessage {
+            run: summary.name.clone(),
+            episodes: summary.training.len() as u64,
+            threshold: summary.threshold,
+            solved_at: summary.solved_at,
+            final_eval_mean: summary.final_eval_mean(),
+            test_returns: summary.test_returns.clone(),
+            test_mean: summary.test_mean(),
+            global_step: self.global_step,
+            feedback_count: self.feedback_count,
         }
     }
 
@@ -347,6 +432,7 @@ impl Observer for RemoteTeacher {
                 image,
                 state,
                 proposed,
+                scene,
             } => {
                 let obs = match image {
                     Some(frame) => ObsPayload::Image(ImageRef {
@@ -364,8 +450,12 @@ impl Observer for RemoteTeacher {
                     obs,
                     state: state.to_vec(),
                     proposed: crate::convert::to_env_action(proposed),
+                    scene: scene.cloned(),
                 });
-                self.tick(at, message);
+                match self.wait_for_start && at.phase == Phase::Train && at.step == 0 {
+                    true => self.wait_for_start(at, message),
+                    false => self.tick(at, message),
+                }
             }
             SessionEvent::Late { at, tick, ticks } => {
                 let message = DaemonMessage::Late(LateMessage {
@@ -404,6 +494,9 @@ impl Observer for RemoteTeacher {
                     !t.paused || t.asked.stop || t.asked.checkpoint || t.asked.end_episode
                 });
                 self.asked.hold = self.paused && !self.asked.stop;
+                if !self.asked.hold && self.waiting {
+                    self.started();
+                }
             }
             SessionEvent::Checkpointed(progress) => {
                 self.send(&DaemonMessage::Checkpointed(CheckpointedMessage {
@@ -421,6 +514,9 @@ impl Observer for RemoteTeacher {
             SessionEvent::Evaluation(evaluation) => {
                 self.send(&DaemonMessage::Evaluation(evaluation.clone()));
             }
+            SessionEvent::Finished { summary, .. } => {
+                self.send(&DaemonMessage::Finished(self.finished(summary)));
+            }
             // Part of the log, not of what the client is shown.
             SessionEvent::Tick
             | SessionEvent::Camera(_)
@@ -428,10 +524,13 @@ impl Observer for RemoteTeacher {
             | SessionEvent::Transition(_)
             | SessionEvent::Trained(_)
             | SessionEvent::Client(_)
-            | SessionEvent::Checkpoint { .. }
-            | SessionEvent::Finished { .. } => return Ok(Requests::default()),
+            | SessionEvent::Checkpoint { .. } => return Ok(Requests::default()),
         }
         self.check_signal();
         Ok(self.take())
+    }
+
+    fn wants_scene(&self, phase: Phase) -> bool {
+        self.scenes && (phase == Phase::Train || self.watched.contains(&phase))
     }
 }

@@ -75,7 +75,7 @@ impl<W: Write> RunLog<W> {
                 self.attach_json(now_ns, PROGRESS_ATTACHMENT, &json)?;
                 self.close_chunk()
             }
-            SessionEvent::Finished { agent_state } => {
+            SessionEvent::Finished { agent_state, .. } => {
                 self.attach(now_ns, AGENT_ATTACHMENT, agent_state)
             }
             SessionEvent::Step { .. }

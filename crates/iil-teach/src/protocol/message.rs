@@ -1,6 +1,7 @@
 //! The messages of the protocol, both directions, as serde types: one JSON object per line,
 //! tagged by `"type"`, unknown fields refused.
 
+use iil_envs::scene::Scene;
 use iil_envs::{Action, Space};
 use serde::{Deserialize, Serialize};
 
@@ -21,6 +22,13 @@ pub enum TeacherMessage {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         /// The client's name, for the log.
         client: Option<String>,
+        /// Every `observation` of a paced phase carries the env's scene (the client draws it).
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        scenes: bool,
+        /// Before each training episode the daemon pauses and says `waiting`; `resume` starts
+        /// the episode (when the person is ready).
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        wait_for_start: bool,
     },
     /// A correction for step `step`, in the space of [`FeedbackSpace`]: h per component, each
     /// in [−1, 1] or `null` (not corrected); for a discrete action space, `[k]`.
@@ -54,8 +62,14 @@ pub enum TeacherMessage {
     Reset {},
     /// Stop the clock after the current step.
     Pause {},
-    /// Restart the clock.
+    /// Restart the clock (and start a training episode the daemon is `waiting` with).
     Resume {},
+    /// With the realtime clock: pace these phases besides training at the clock (a person
+    /// watches them; `[]`: none, the default), the others run as fast as the machine goes.
+    Watch {
+        /// The phases watched.
+        phases: Vec<Phase>,
+    },
     /// Attach the current weights (and buffers, counters) to the log.
     Checkpoint {},
     /// Ask for a [`StatusReply`].
@@ -66,7 +80,7 @@ pub enum TeacherMessage {
 
 impl TeacherMessage {
     /// The `"type"` of every teacher message.
-    pub const TYPES: [&'static str; 11] = [
+    pub const TYPES: [&'static str; 12] = [
         "hello",
         "feedback",
         "intervene",
@@ -75,6 +89,7 @@ impl TeacherMessage {
         "reset",
         "pause",
         "resume",
+        "watch",
         "checkpoint",
         "status",
         "shutdown",
@@ -114,6 +129,38 @@ pub enum DaemonMessage {
     Error(ErrorReply),
     /// The answer to `status`.
     Status(StatusReply),
+    /// Paused before training episode `episode` (`hello.wait_for_start`): `resume` starts it.
+    Waiting {
+        /// The training episode about to start.
+        episode: u64,
+    },
+    /// The run is over (the last message before the daemon closes the connection): what it
+    /// reports.
+    Finished(FinishedMessage),
+}
+
+/// The `finished` message: the run's summary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FinishedMessage {
+    /// The run's name.
+    pub run: String,
+    /// The training episodes taught.
+    pub episodes: u64,
+    /// The env's solved threshold.
+    pub threshold: f64,
+    /// The first training episode (from 1) whose evaluation mean reached the threshold.
+    pub solved_at: Option<u64>,
+    /// The last evaluation mean.
+    pub final_eval_mean: Option<f64>,
+    /// The test phase's returns.
+    pub test_returns: Vec<f64>,
+    /// Their mean.
+    pub test_mean: Option<f64>,
+    /// Steps over all phases.
+    pub global_step: u64,
+    /// Training steps (and late ticks) with feedback.
+    pub feedback_count: u64,
 }
 
 /// The session's clock (`docs/daemon.md`, "Clocks").
@@ -216,6 +263,9 @@ pub struct ObservationMessage {
     pub state: Vec<f32>,
     /// The agent's proposed action.
     pub proposed: Action,
+    /// What a person sees of the env (`hello.scenes`; steps of paced phases only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene: Option<Scene>,
 }
 
 /// The `executed` message.

@@ -27,8 +27,8 @@ pub use decode::{Expect, Inbox, decode};
 pub use error::{ErrorCode, ErrorReply};
 pub use lines::LineReader;
 pub use message::{
-    CheckpointedMessage, Clock, DaemonMessage, ExecutedMessage, FeedbackSpace, ImageRef,
-    LateMessage, ObsPayload, ObservationMessage, Ready, StatusReply, TeacherMessage,
+    CheckpointedMessage, Clock, DaemonMessage, ExecutedMessage, FeedbackSpace, FinishedMessage,
+    ImageRef, LateMessage, ObsPayload, ObservationMessage, Ready, StatusReply, TeacherMessage,
 };
 
 /// The protocol version this crate speaks (`hello`'s and `ready`'s `"protocol"`).

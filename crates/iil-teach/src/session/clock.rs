@@ -5,7 +5,7 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use super::Session;
 use crate::contract::{Record, RunError, SessionEvent};
-use crate::records::TickStats;
+use crate::records::{Phase, TickStats};
 
 /// Sleep until this long before a deadline, then spin to it: the OS timer wakes a sleeper
 /// tens of µs to a few ms late on a loaded machine; a spinning thread that keeps its core is
@@ -24,6 +24,9 @@ pub struct Ticker {
     jitter: Vec<u64>,
     /// Ticks that woke more than a period late (the loop fell behind and was re-anchored).
     missed: u64,
+    /// Steps ran unpaced since the last tick ([`Ticker::skip`]): the next tick is a period
+    /// from its wait.
+    skipped: bool,
 }
 
 impl Ticker {
@@ -41,6 +44,7 @@ impl Ticker {
             next: start + period,
             jitter: Vec::new(),
             missed: 0,
+            skipped: false,
         }
     }
 
@@ -56,6 +60,9 @@ impl Ticker {
 
     /// Waits for the next tick; returns the wall time (Unix ns) it woke at.
     pub fn wait(&mut self) -> u64 {
+        if std::mem::take(&mut self.skipped) {
+            self.restart();
+        }
         let deadline = self.next;
         let now = Instant::now();
         if deadline > now + SPIN {
@@ -74,6 +81,13 @@ impl Ticker {
             self.next = woke + self.period;
         }
         self.wall_ns(woke)
+    }
+
+    /// A step that is not paced goes now: returns the wall time (Unix ns); the next
+    /// [`Ticker::wait`] ticks a period after it starts waiting.
+    pub fn skip(&mut self) -> u64 {
+        self.skipped = true;
+        self.wall_ns(Instant::now())
     }
 
     /// The wall time (Unix ns) of `instant`.
@@ -123,11 +137,13 @@ pub fn realtime_priority(priority: i32) -> std::io::Result<()> {
 }
 
 impl<R: Record> Session<R> {
-    /// Realtime: waits for the next tick; the log time becomes its wall time, and the
-    /// observers hear of the tick (the log closes an idle chunk older than a second).
-    pub(super) fn tick(&mut self) -> Result<(), RunError> {
+    /// Realtime: a step of `phase` waits for the next tick when the phase is paced (training,
+    /// and the phases watched), else goes at once; the log time becomes the wall time, and
+    /// the observers hear of the tick (the log closes an idle chunk older than a second).
+    pub(super) fn tick(&mut self, phase: Phase) -> Result<(), RunError> {
+        let paced = phase == Phase::Train || self.watched.contains(&phase);
         if let Some(ticker) = &mut self.ticker {
-            self.now_ns = ticker.wait();
+            self.now_ns = if paced { ticker.wait() } else { ticker.skip() };
             self.notify(SessionEvent::Tick)?;
         }
         Ok(())
@@ -176,6 +192,21 @@ mod tests {
             Ok(p) => assert_eq!(p, libc::SCHED_FIFO),
             Err(e) => assert_eq!(e.kind(), std::io::ErrorKind::PermissionDenied, "{e}"),
         }
+    }
+
+    #[test]
+    fn a_tick_after_skipped_steps_is_a_period_after_its_wait() {
+        let mut t = Ticker::new(100.0);
+        let first = t.wait();
+        std::thread::sleep(Duration::from_millis(35));
+        let skipped = t.skip();
+        let next = t.wait();
+        assert!(next - skipped >= 10_000_000, "{}", next - skipped);
+        // The wait after the unpaced steps is no jitter and no missed tick.
+        let stats = t.take_stats();
+        assert_eq!((stats.ticks, stats.missed), (2, 0), "{stats:?}");
+        assert!(stats.max_ns < 10_000_000, "{stats:?}");
+        assert!(skipped - first >= 35_000_000);
     }
 
     #[test]

@@ -103,6 +103,13 @@ impl<R: Record> Session<R> {
         Ok(())
     }
 
+    /// Whether anyone draws the env in `phase` ([`Observer::wants_scene`]).
+    pub(super) fn wants_scene(&self, phase: Phase) -> bool {
+        self.record.wants_scene(phase)
+            || self.observers.iter().any(|o| o.wants_scene(phase))
+            || self.teacher.wants_scene(phase)
+    }
+
     /// Tells `event` to the record, the other observers and the teacher, in that order;
     /// returns what they ask.
     fn tell(&mut self, event: &SessionEvent<'_>) -> Result<Requests, RunError> {
@@ -134,6 +141,9 @@ impl<R: Record> Session<R> {
             let progress = self.checkpoint()?;
             let reply = self.tell(&SessionEvent::Checkpointed(&progress))?;
             self.act_on(reply)?;
+        }
+        if let Some(phases) = asked.watch {
+            self.watch(&phases);
         }
         self.pending.end_episode |= asked.end_episode;
         self.pending.stop |= asked.stop;

@@ -94,8 +94,8 @@ impl<R: Record> Session<R> {
     /// learns from it, the env executes, the observers hear of it. Returns whether the step
     /// ended the episode.
     fn step(&mut self, episode: &mut Episode) -> Result<bool, RunError> {
-        self.tick()?;
         let phase = episode.phase;
+        self.tick(phase)?;
         let at = StepIndex {
             phase,
             episode: episode.summary.episode,
@@ -103,6 +103,10 @@ impl<R: Record> Session<R> {
         };
         let proposed = self.agent.act(&episode.obs, Self::mode(phase))?;
         let state = self.env.state();
+        let scene = match self.wants_scene(phase) {
+            true => self.env.scene(),
+            false => None,
+        };
         self.notify(SessionEvent::Step {
             at,
             obs: &episode.obs,
@@ -112,6 +116,7 @@ impl<R: Record> Session<R> {
             }),
             state: &state,
             proposed: &proposed,
+            scene: scene.as_ref(),
         })?;
         let stepped = self.decide(at, &episode.obs, &proposed)?;
         let step = self.env.step(&to_env_action(&stepped.executed))?;
@@ -337,7 +342,7 @@ impl<R: Record> Session<R> {
             if self.pending.stop {
                 break;
             }
-            self.tick()?;
+            self.tick(Phase::Train)?;
             let at = StepIndex {
                 phase: Phase::Train,
                 episode,

@@ -41,13 +41,12 @@
 mod clock;
 mod control;
 mod episode;
-mod report;
 
 use std::io::Write;
 use std::path::Path;
 
+pub use crate::records::{RunSummary, mean};
 pub use clock::{Ticker, realtime_priority};
-pub use report::{RunSummary, mean};
 
 use iil_core::{Agent, Mode, Updates};
 use iil_envs::Env;
@@ -95,6 +94,8 @@ pub struct Session<R: Record> {
     pending: control::Pending,
     /// The realtime clock (`None`: lockstep, simulated time).
     ticker: Option<Ticker>,
+    /// The phases besides training paced at the realtime clock (watched by a person).
+    watched: Vec<Phase>,
     /// The agent's state at the start of the current training episode.
     last_good: Option<Vec<u8>>,
     /// Updates undone in the current training episode.
@@ -179,6 +180,7 @@ impl<R: Record> Session<R> {
             frames: 0,
             pending: control::Pending::default(),
             ticker: None,
+            watched: Vec::new(),
             last_good: None,
             trouble: 0,
             policy_updates: 0,
@@ -192,12 +194,20 @@ impl<R: Record> Session<R> {
     }
 
     /// Ticks the loop at `hz` (the realtime clock): log times become wall time (Unix ns) and
-    /// every episode's tick jitter is logged as an `iil.clock` metadata record.
+    /// every episode's tick jitter is logged as an `iil.clock` metadata record. Training
+    /// steps are paced at the clock; the other phases run as fast as the machine goes unless
+    /// watched ([`Session::watch`]).
     pub fn realtime(&mut self, hz: f64) -> &Ticker {
         let ticker = Ticker::new(hz);
         self.now_ns = ticker.wall_ns(ticker.start());
         self.origin_ns = self.now_ns;
         self.ticker.insert(ticker)
+    }
+
+    /// With the realtime clock, paces the steps of `phases` too (a person watches them), and
+    /// no longer those of phases watched before.
+    pub fn watch(&mut self, phases: &[Phase]) {
+        self.watched = phases.to_vec();
     }
 
     /// The run being taught.
@@ -294,10 +304,12 @@ impl<R: Record> Session<R> {
     /// record's output.
     pub fn finish(mut self) -> Result<(RunSummary, R::Output), RunError> {
         let state = self.agent.save()?;
+        let summary = std::mem::take(&mut self.summary);
         self.notify(SessionEvent::Finished {
             agent_state: &state,
+            summary: &summary,
         })?;
-        Ok((self.summary, self.record.close()?))
+        Ok((summary, self.record.close()?))
     }
 
     fn evaluate(&mut self, after_episode: u64) -> Result<EvaluationSummary, RunError> {

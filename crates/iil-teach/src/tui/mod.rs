@@ -11,10 +11,9 @@
 //!
 //! The pieces: [`App`] (the state: daemon messages and keys in, teacher messages out),
 //! [`view`] (the screen, drawn into a ratatui buffer), [`keymap`] (which terminal key means
-//! what), [`Connection`] (the socket) and the loop of [`run`].
+//! what), [`Connection`](crate::connection::Connection) (the socket) and the loop of [`run`].
 
 mod app;
-mod connection;
 mod error;
 pub mod keymap;
 pub mod releases;
@@ -32,8 +31,8 @@ use ratatui::crossterm::{
     terminal::supports_keyboard_enhancement,
 };
 
+use crate::connection::{Connection, Incoming};
 pub use app::{App, KeyedSteps, STATUS_PERIOD};
-pub use connection::{Connection, Incoming};
 pub use error::TuiError;
 use releases::{Releases, TerminalKey};
 
@@ -87,6 +86,8 @@ pub fn run(options: &TuiOptions) -> Result<Outcome, TuiError> {
     connection.send(&[TeacherMessage::Hello {
         protocol: PROTOCOL_VERSION,
         client: Some("iil-teach tui".into()),
+        scenes: false,
+        wait_for_start: false,
     }])?;
     let report = match options.releases {
         ReleaseChoice::Auto => supports_keyboard_enhancement().unwrap_or(false),

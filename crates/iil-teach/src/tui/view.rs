@@ -213,6 +213,7 @@ mod tests {
                 obs: ObsPayload::Vector(vec![0.0; 4]),
                 state: vec![0.5, 0.0, 0.1, 0.0],
                 proposed: Action::Discrete(1),
+                scene: None,
             }),
             t(1),
         );

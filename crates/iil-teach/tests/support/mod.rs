@@ -193,6 +193,7 @@ pub fn serve(
         transport: Transport::Socket(socket.to_path_buf()),
         clock,
         resume,
+        watch: Vec::new(),
     };
     let stop = Arc::new(AtomicBool::new(false));
     std::thread::spawn(move || daemon::serve(run, &options, stop))

@@ -124,6 +124,7 @@ impl App {
                 self.notice = Some(format!("checkpoint saved at step {}", c.global_step))
             }
             DaemonMessage::Error(e) => self.notice = Some(format!("daemon: {e}")),
+            DaemonMessage::Waiting { .. } | DaemonMessage::Finished(_) => {}
         }
     }
 

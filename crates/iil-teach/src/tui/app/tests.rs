@@ -34,6 +34,7 @@ fn observation(episode: u64, step: u64) -> DaemonMessage {
         obs: ObsPayload::Vector(vec![0.0; 4]),
         state: vec![0.0; 4],
         proposed: Action::Discrete(0),
+        scene: None,
     })
 }
 

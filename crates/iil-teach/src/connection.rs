@@ -1,17 +1,45 @@
-//! The socket to the daemon: a reader thread turning its lines into [`DaemonMessage`]s, and
-//! the writer of [`TeacherMessage`]s.
+//! A client's socket to the daemon (`iil-teach tui`, `iil-teach web`): a reader thread
+//! turning its lines into [`DaemonMessage`]s, and the writer of [`TeacherMessage`]s.
 
 use std::{
     io::{self, BufReader, BufWriter, Write},
     os::unix::net::UnixStream,
-    path::Path,
+    path::{Path, PathBuf},
     sync::mpsc::{self, Receiver, RecvTimeoutError},
     thread,
     time::Duration,
 };
 
-use super::TuiError;
-use crate::protocol::{DaemonMessage, LineReader, Ready, TeacherMessage};
+use crate::protocol::{DaemonMessage, ErrorReply, LineReader, Ready, TeacherMessage};
+
+/// Why a client could not start teaching through the daemon.
+#[derive(Debug, thiserror::Error)]
+pub enum ConnectError {
+    /// The socket could not be opened.
+    #[error("cannot connect to the daemon's socket {}: {source}", path.display())]
+    Connect {
+        /// The socket's path.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: io::Error,
+    },
+    /// The daemon answered with an error instead of `ready` (`busy`: a teacher is connected).
+    #[error("the daemon refused the connection: {0}")]
+    Refused(ErrorReply),
+    /// The daemon's first message was something else than `ready`.
+    #[error("the daemon's first message is not `ready`: {0}")]
+    NotReady(String),
+    /// No `ready` came in time.
+    #[error("the daemon sent no `ready` within {0:?}")]
+    NoReady(Duration),
+    /// The daemon closed the connection before `ready`.
+    #[error("the daemon closed the connection before sending `ready`")]
+    Closed,
+    /// Reading the socket failed.
+    #[error("reading the daemon's socket: {0}")]
+    Io(#[from] io::Error),
+}
 
 /// What came from the daemon.
 #[derive(Debug)]
@@ -34,8 +62,8 @@ pub struct Connection {
 
 impl Connection {
     /// Connects to the daemon's socket at `path`.
-    pub fn connect(path: &Path) -> Result<Self, TuiError> {
-        let connect_error = |source| TuiError::Connect {
+    pub fn connect(path: &Path) -> Result<Self, ConnectError> {
+        let connect_error = |source| ConnectError::Connect {
             path: path.to_path_buf(),
             source,
         };
@@ -67,23 +95,30 @@ impl Connection {
     }
 
     /// Waits up to `timeout` for the daemon's `ready`, which must come first.
-    pub fn ready(&self, timeout: Duration) -> Result<Ready, TuiError> {
+    pub fn ready(&self, timeout: Duration) -> Result<Ready, ConnectError> {
         match self.incoming.recv_timeout(timeout) {
             Ok(Incoming::Message(message)) => match *message {
                 DaemonMessage::Ready(ready) => Ok(ready),
-                DaemonMessage::Error(reply) => Err(TuiError::Refused(reply)),
-                other => Err(TuiError::NotReady(format!("{other:?}"))),
+                DaemonMessage::Error(reply) => Err(ConnectError::Refused(reply)),
+                other => Err(ConnectError::NotReady(format!("{other:?}"))),
             },
-            Ok(Incoming::Unreadable(problem)) => Err(TuiError::NotReady(problem)),
-            Ok(Incoming::Failed(e)) => Err(TuiError::Io(e)),
-            Ok(Incoming::Closed) | Err(RecvTimeoutError::Disconnected) => Err(TuiError::Closed),
-            Err(RecvTimeoutError::Timeout) => Err(TuiError::NoReady(timeout)),
+            Ok(Incoming::Unreadable(problem)) => Err(ConnectError::NotReady(problem)),
+            Ok(Incoming::Failed(e)) => Err(ConnectError::Io(e)),
+            Ok(Incoming::Closed) | Err(RecvTimeoutError::Disconnected) => Err(ConnectError::Closed),
+            Err(RecvTimeoutError::Timeout) => Err(ConnectError::NoReady(timeout)),
         }
     }
 
     /// The next thing from the daemon, if one has arrived.
     pub fn try_next(&self) -> Option<Incoming> {
         self.incoming.try_recv().ok()
+    }
+
+    /// Sends one line as it is (a client passing on messages it does not read) and flushes.
+    pub fn send_line(&mut self, line: &str) -> io::Result<()> {
+        self.writer.write_all(line.as_bytes())?;
+        self.writer.write_all(b"\n")?;
+        self.writer.flush()
     }
 
     /// Sends `messages`, one line each, and flushes.
