@@ -9,9 +9,13 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 venv="${IIL_VENV:-$root/.venv}"
 
-echo "== system packages: ffmpeg (iil-teach render's MP4 test)"
-if ! command -v ffmpeg > /dev/null; then
-  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq ffmpeg > /dev/null
+echo "== system packages: ffmpeg (iil-teach render's MP4 test), chromium and its driver (iil-teach web's browser tests)"
+missing=()
+command -v ffmpeg > /dev/null || missing+=(ffmpeg)
+command -v chromium > /dev/null || missing+=(chromium)
+command -v chromedriver > /dev/null || missing+=(chromium-driver)
+if [ "${#missing[@]}" -gt 0 ]; then
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" > /dev/null
 fi
 
 echo "== test environment: $venv"

@@ -5,7 +5,7 @@ use std::io::{self, Write};
 use std::os::unix::fs::PermissionsExt;
 use std::os::unix::net::{UnixListener, UnixStream};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
 use crate::protocol::{DaemonMessage, ErrorCode, ErrorReply};
@@ -30,13 +30,22 @@ impl Socket {
                 "a file is there: another daemon serves it, or it is stale (remove it)",
             ));
         }
-        // The umask makes the socket 0600 from its creation, with no window for others.
+        // The umask makes the socket 0600 from its creation, with no window for others. It
+        // is bound under a temporary name and renamed once listening: a client that sees
+        // the path can connect (between bind and listen a connect is refused).
+        static BOUND: AtomicU64 = AtomicU64::new(0);
+        let n = BOUND.fetch_add(1, Ordering::Relaxed);
+        let bound_at = path.with_file_name(format!(".iil-{}-{n}.sock", std::process::id()));
         // SAFETY: umask only swaps the process's file-mode mask.
         let old = unsafe { libc::umask(0o177) };
-        let bound = UnixListener::bind(path);
+        let bound = UnixListener::bind(&bound_at);
         // SAFETY: as above, restoring the previous mask.
         unsafe { libc::umask(old) };
         let listener = bound?;
+        if let Err(e) = std::fs::rename(&bound_at, path) {
+            let _ = std::fs::remove_file(&bound_at);
+            return Err(e);
+        }
         let socket = Socket {
             listener,
             path: path.to_path_buf(),
