@@ -66,11 +66,15 @@ enum Command {
     Teacher(cli::TeacherArgs),
     /// The terminal client for a person teaching through a daemon (`serve --socket PATH`).
     ///
-    /// Draws the env from the daemon's observations and turns the keyboard into key events:
+    /// Draws the env's scene at every step (braille; the state's numbers beside it, the
+    /// proposed action and a correction as arrows) and turns the keyboard into key events:
     /// arrows coarse, Shift+arrows or a/d/w/s fine, f/b forward/back, z hold, x nothing, space
-    /// restart; p pause/resume, r reset, c checkpoint, q quit (shuts the session down: the
-    /// daemon teaches one session with one teacher). A typed key is a tap (one tick); key
-    /// repeat holds it until the repeat stops (docs/teaching.md, "Teaching as a person").
+    /// restart. The daemon waits before each training episode until Enter (or the
+    /// `--countdown`); v watches the evaluation and test episodes (else they run as fast as
+    /// the machine goes); p pause/resume, r reset, c checkpoint, q quit (shuts the session
+    /// down: the daemon teaches one session with one teacher). At the end the run's summary
+    /// stays until a key is pressed. A typed key is a tap (one tick); key repeat holds it
+    /// until the repeat stops (docs/teaching.md, "Teaching as a person").
     Tui(cli::TuiArgs),
     /// The browser client for a person teaching through a daemon (`serve --socket PATH`).
     ///

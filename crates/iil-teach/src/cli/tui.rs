@@ -32,9 +32,14 @@ pub struct TuiArgs {
     /// terminal's repeat interval.
     #[arg(long, value_name = "MS", default_value_t = DEFAULT_REPEAT_GAP.as_millis() as u64)]
     pub repeat_gap: u64,
-    /// With the lockstep clock: steps per second the client answers at (with `step`).
+    /// With the lockstep clock: steps per second the client answers a taught or watched step
+    /// at (with `step`); the others are answered at once.
     #[arg(long, value_name = "HZ", default_value_t = 50.0)]
     pub hz: f64,
+    /// Start each training episode by itself S seconds after the daemon is ready with it
+    /// (shown counting down; Enter starts it sooner). Without it, Enter starts it.
+    #[arg(long, value_name = "S")]
+    pub countdown: Option<f64>,
     /// Seconds to wait for the daemon's `ready`.
     #[arg(long, value_name = "S", default_value_t = 30.0)]
     pub ready_timeout: f64,
@@ -54,6 +59,11 @@ pub fn tui(args: &TuiArgs, out: &mut impl Write) -> anyhow::Result<()> {
             args.ready_timeout
         );
     }
+    if let Some(s) = args.countdown
+        && !(s.is_finite() && s >= 0.0)
+    {
+        bail!("--countdown {s} must be a number of seconds >= 0");
+    }
     let options = TuiOptions {
         socket: args.connect.clone(),
         releases: match args.releases {
@@ -63,14 +73,22 @@ pub fn tui(args: &TuiArgs, out: &mut impl Write) -> anyhow::Result<()> {
         },
         repeat_gap: Duration::from_millis(args.repeat_gap),
         lockstep_hz: args.hz,
+        countdown: args.countdown.map(Duration::from_secs_f64),
         ready_timeout: Duration::from_secs_f64(args.ready_timeout),
     };
     let outcome = tui::run(&options)
         .with_context(|| format!("teaching through {}", args.connect.display()))?;
-    let said = match outcome {
+    let said = match &outcome {
         Outcome::Quit => "quit; asked the daemon to shut the session down",
+        Outcome::Finished(_) => "the run is over",
         Outcome::DaemonClosed => "the daemon closed the connection",
     };
     writeln!(out, "iil-teach tui: {said}")?;
+    // The summary stays in the terminal's scrollback once the screen is gone.
+    if let Outcome::Finished(finished) = &outcome {
+        for line in tui::view::summary(finished) {
+            writeln!(out, "  {line}")?;
+        }
+    }
     Ok(())
 }

@@ -8,6 +8,8 @@
 //! | `z` | `hold` (stop / stay here) |
 //! | `x` | `nothing` (an explicit "do nothing") |
 //! | space | `restart` (end the episode) |
+//! | Enter | start the training episode the daemon waits with |
+//! | `v` | watch the evaluation and test episodes, or stop watching them |
 //! | `p` | pause / resume the session |
 //! | `r` | reset: end the episode now |
 //! | `c` | checkpoint: attach the current weights to the log |
@@ -26,6 +28,10 @@ use crate::keys::KeyInput;
 pub enum Input {
     /// A protocol key (feedback or `restart`).
     Key(KeyInput),
+    /// Start the training episode the daemon waits with (`resume`).
+    Start,
+    /// Watch the evaluation and test episodes, or stop watching them (`watch`).
+    ToggleWatch,
     /// Pause the session, or resume it when paused.
     TogglePause,
     /// End the episode now (`reset`).
@@ -52,6 +58,7 @@ pub fn input(code: KeyCode, modifiers: KeyModifiers) -> Option<Input> {
         KeyCode::Down => feedback(Key::Down),
         KeyCode::PageUp => feedback(Key::Forward),
         KeyCode::PageDown => feedback(Key::Back),
+        KeyCode::Enter => Some(Input::Start),
         KeyCode::Char(c) => char_input(c),
         _ => None,
     }
@@ -70,6 +77,7 @@ fn char_input(c: char) -> Option<Input> {
         'z' => feedback(Key::Hold),
         'x' => feedback(Key::Nothing),
         ' ' => Some(Input::Key(KeyInput::Restart)),
+        'v' => Some(Input::ToggleWatch),
         'p' => Some(Input::TogglePause),
         'r' => Some(Input::Reset),
         'c' => Some(Input::Checkpoint),
@@ -139,7 +147,8 @@ mod tests {
         assert_eq!(input(KeyCode::Char('c'), none), Some(Input::Checkpoint));
         assert_eq!(input(KeyCode::Char('p'), none), Some(Input::TogglePause));
         assert_eq!(input(KeyCode::Char('r'), none), Some(Input::Reset));
+        assert_eq!(input(KeyCode::Char('v'), none), Some(Input::ToggleWatch));
+        assert_eq!(input(KeyCode::Enter, none), Some(Input::Start));
         assert_eq!(input(KeyCode::Char('k'), none), None);
-        assert_eq!(input(KeyCode::Enter, none), None);
     }
 }

@@ -1,25 +1,32 @@
 //! The client's state, without the terminal or the socket: daemon messages and terminal keys
 //! in, the teacher messages to send out. Times are durations since the client started.
 
+mod pace;
+
 use std::{collections::VecDeque, time::Duration};
+
+use iil_envs::Action;
 
 use super::{
     keymap::Input,
     releases::{Keyboard, Releases, TerminalKey},
-    scene::Scene,
 };
 use crate::{
     keys::{KeyEvent, KeyInput},
     protocol::{
-        Clock, DaemonMessage, ExecutedMessage, ObservationMessage, Ready, StatusReply,
-        TeacherMessage,
+        Clock, DaemonMessage, ExecutedMessage, FinishedMessage, ObservationMessage, Ready,
+        StatusReply, TeacherMessage,
     },
     records::{EpisodeSummary, EvaluationSummary, Phase},
 };
 
+use pace::Pace;
+pub use pace::{Pacing, Waiting};
+
 /// How often the client asks the daemon for its `status` (the run's feedback count, paused).
 pub const STATUS_PERIOD: Duration = Duration::from_secs(1);
-
+/// How long a correction just executed stays drawn (as the page does).
+pub const CORRECTION_SHOWN: Duration = Duration::from_millis(300);
 /// Steps of the current episode, and those during which the person had a key active.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
 pub struct KeyedSteps {
@@ -29,20 +36,12 @@ pub struct KeyedSteps {
     pub with_keys: u64,
 }
 
-/// A `step` answer the client owes the daemon (lockstep clock).
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-struct Owed {
-    step: u64,
-    due: Duration,
-}
-
 /// The terminal client's state.
 #[derive(Clone, Debug)]
 pub struct App {
     ready: Ready,
-    scene: Scene,
     keyboard: Keyboard,
-    lockstep_period: Duration,
+    pace: Pace,
     observation: Option<ObservationMessage>,
     last_episode: Option<EpisodeSummary>,
     last_evaluation: Option<EvaluationSummary>,
@@ -53,22 +52,23 @@ pub struct App {
     executed: Option<ExecutedMessage>,
     key_since_observation: bool,
     arrivals: VecDeque<Duration>,
-    owed: Option<Owed>,
-    last_due: Option<Duration>,
     next_status: Duration,
     notice: Option<String>,
     quitting: bool,
+    correction: Option<(Action, Duration)>,
+    finished: Option<FinishedMessage>,
+    now: Duration,
 }
 
 impl App {
     /// A client for the session `ready` describes. With the lockstep clock the client answers
-    /// every observation with `step` after `lockstep_period` (the pace a person watches at).
-    pub fn new(ready: Ready, releases: Releases, lockstep_period: Duration) -> Self {
+    /// every taught or watched observation with `step` after `pacing.lockstep_period` (the
+    /// pace a person watches at), the others at once.
+    pub fn new(ready: Ready, releases: Releases, pacing: Pacing) -> Self {
         App {
-            scene: Scene::for_env(&ready),
             ready,
             keyboard: Keyboard::new(releases),
-            lockstep_period,
+            pace: Pace::new(pacing),
             observation: None,
             last_episode: None,
             last_evaluation: None,
@@ -79,19 +79,20 @@ impl App {
             executed: None,
             key_since_observation: false,
             arrivals: VecDeque::new(),
-            owed: None,
-            last_due: None,
             next_status: Duration::ZERO,
             notice: None,
             quitting: false,
+            correction: None,
+            finished: None,
+            now: Duration::ZERO,
         }
     }
 
     /// A message from the daemon arrived at `now`.
     pub fn daemon(&mut self, message: DaemonMessage, now: Duration) {
+        self.now = now;
         match message {
             DaemonMessage::Ready(ready) => {
-                self.scene = Scene::for_env(&ready);
                 self.ready = ready;
                 self.observation = None;
                 self.keyed = KeyedSteps::default();
@@ -102,29 +103,37 @@ impl App {
                     "episode over: late keys still count ({}/{})",
                     l.tick, l.ticks
                 ));
-                self.owe(l.step, now);
+                self.owe(l.step, true, now);
             }
             DaemonMessage::Executed(e) => {
-                let current = self
+                let shown = self
                     .observation
                     .as_ref()
-                    .is_some_and(|o| (o.phase, o.episode, o.step) == (e.phase, e.episode, e.step));
-                if current {
+                    .filter(|o| (o.phase, o.episode, o.step) == (e.phase, e.episode, e.step));
+                if let Some(o) = shown {
                     self.episode_return += e.reward;
+                    if e.action != o.proposed {
+                        self.correction = Some((e.action.clone(), now + CORRECTION_SHOWN));
+                    }
                 }
                 self.executed = Some(e);
             }
             DaemonMessage::EpisodeEnd(e) => self.last_episode = Some(e),
             DaemonMessage::Evaluation(e) => self.last_evaluation = Some(e),
             DaemonMessage::Status(s) => {
-                self.paused = s.paused;
+                // Waiting for a start is the daemon's pause, not the person's.
+                self.paused = s.paused && self.pace.waiting().is_none();
                 self.status = Some(s);
             }
             DaemonMessage::Checkpointed(c) => {
                 self.notice = Some(format!("checkpoint saved at step {}", c.global_step))
             }
             DaemonMessage::Error(e) => self.notice = Some(format!("daemon: {e}")),
-            DaemonMessage::Waiting { .. } | DaemonMessage::Finished(_) => {}
+            DaemonMessage::Waiting { episode } => self.pace.wait(episode, now),
+            DaemonMessage::Finished(f) => {
+                self.pace.finish();
+                self.finished = Some(f);
+            }
         }
     }
 
@@ -142,7 +151,7 @@ impl App {
             self.keyed.with_keys += 1;
         }
         self.key_since_observation = !self.keyboard.held().is_empty();
-        self.owe(o.step, now);
+        self.owe(o.step, self.pace.watched(o.phase), now);
         self.arrivals.push_back(now);
         while self
             .arrivals
@@ -154,22 +163,16 @@ impl App {
         self.observation = Some(o);
     }
 
-    /// Lockstep: the daemon waits for an answer for `step`, shown at `now`. One answer every
-    /// period: after the previous answer's time, not after arrival, so the daemon's own time
-    /// per step does not slow the pace.
-    fn owe(&mut self, step: u64, now: Duration) {
-        if self.ready.clock != Clock::Lockstep {
-            return;
+    /// Lockstep: the daemon waits for an answer for `step` ([`Pace::owe`]).
+    fn owe(&mut self, step: u64, watched: bool, now: Duration) {
+        if self.ready.clock == Clock::Lockstep {
+            self.pace.owe(step, watched, now);
         }
-        let due = self.last_due.map_or(now + self.lockstep_period, |last| {
-            (last + self.lockstep_period).max(now)
-        });
-        self.last_due = Some(due);
-        self.owed = Some(Owed { step, due });
     }
 
     /// A terminal key arrived at `now`; returns the messages to send.
     pub fn input(&mut self, input: Input, what: TerminalKey, now: Duration) -> Vec<TeacherMessage> {
+        self.now = now;
         if let Input::Key(key) = input {
             return self.key(key, what, now);
         }
@@ -183,9 +186,12 @@ impl App {
                 vec![if self.paused {
                     TeacherMessage::Pause {}
                 } else {
-                    TeacherMessage::Resume {}
+                    self.pace.resume(now)
                 }]
             }
+            Input::Start if self.pace.waiting().is_some() => vec![self.pace.resume(now)],
+            Input::Start => vec![],
+            Input::ToggleWatch => vec![self.pace.toggle_watch()],
             Input::Reset => vec![TeacherMessage::Reset {}],
             Input::Checkpoint => {
                 self.notice = Some("checkpoint asked for".into());
@@ -215,25 +221,24 @@ impl App {
     }
 
     /// The messages due at `now`: releases of keys whose repeat stopped, the periodic `status`,
-    /// and with the lockstep clock the `step` answer of the latest observation.
+    /// the `resume` of a countdown that ran out, and with the lockstep clock the `step` answer
+    /// of the latest observation.
     pub fn tick(&mut self, now: Duration) -> Vec<TeacherMessage> {
+        self.now = now;
         let mut out = key_messages(self.keyboard.tick(now));
         if now >= self.next_status {
             self.next_status = now + STATUS_PERIOD;
             out.push(TeacherMessage::Status {});
         }
-        if let Some(owed) = self.owed.filter(|o| o.due <= now && !self.paused) {
-            self.owed = None;
-            out.push(TeacherMessage::Step { step: owed.step });
-        }
+        out.extend(self.pace.due(now, self.paused));
         out
     }
 
     /// The latest time the loop may sleep until before calling [`tick`](Self::tick).
     pub fn next_deadline(&self) -> Duration {
-        let owed = self.owed.map(|o| o.due);
-        [Some(self.next_status), self.keyboard.next_deadline(), owed]
+        [Some(self.next_status), self.keyboard.next_deadline()]
             .into_iter()
+            .chain(self.pace.deadlines())
             .flatten()
             .min()
             .unwrap_or(self.next_status)
@@ -247,11 +252,6 @@ impl App {
     /// The session's `ready`.
     pub fn ready(&self) -> &Ready {
         &self.ready
-    }
-
-    /// How the env is drawn.
-    pub fn scene(&self) -> &Scene {
-        &self.scene
     }
 
     /// The latest observation.
@@ -314,6 +314,37 @@ impl App {
         self.keyboard.releases()
     }
 
+    /// The training episode the daemon waits to start, if it does.
+    pub fn waiting(&self) -> Option<Waiting> {
+        self.pace.waiting()
+    }
+
+    /// With a countdown: the time until the waiting episode starts by itself.
+    pub fn countdown_left(&self) -> Option<Duration> {
+        let starts_at = self.pace.waiting()?.starts_at?;
+        Some(starts_at.saturating_sub(self.now))
+    }
+
+    /// The evaluation and test episodes are watched (`v`; off at the start, as the daemon's
+    /// default).
+    pub fn watching(&self) -> bool {
+        self.pace.watching()
+    }
+
+    /// The correction executed at the latest step, while it is drawn ([`CORRECTION_SHOWN`]):
+    /// the executed action, which differs from the proposed one.
+    pub fn correction(&self) -> Option<&Action> {
+        self.correction
+            .as_ref()
+            .filter(|(_, until)| self.now < *until)
+            .map(|(action, _)| action)
+    }
+
+    /// The run's summary, once the daemon sent `finished`.
+    pub fn finished(&self) -> Option<&FinishedMessage> {
+        self.finished.as_ref()
+    }
+
     /// Shows `text` to the person as the latest notice.
     pub fn notify(&mut self, text: String) {
         self.notice = Some(text);
@@ -333,4 +364,4 @@ fn key_messages(events: Vec<(KeyInput, KeyEvent)>) -> Vec<TeacherMessage> {
 }
 
 #[cfg(test)]
-mod tests;
+pub(super) mod tests;

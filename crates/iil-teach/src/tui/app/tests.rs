@@ -10,7 +10,8 @@ fn ms(n: u64) -> Duration {
     Duration::from_millis(n)
 }
 
-fn ready(clock: Clock) -> Ready {
+/// A CartPole session's `ready` (the screen's tests use it too).
+pub(in crate::tui) fn ready(clock: Clock) -> Ready {
     Ready {
         protocol: 1,
         env: "CartPole-v0".into(),
@@ -27,15 +28,26 @@ fn ready(clock: Clock) -> Ready {
 }
 
 fn observation(episode: u64, step: u64) -> DaemonMessage {
+    observation_in(Phase::Train, episode, step)
+}
+
+fn observation_in(phase: Phase, episode: u64, step: u64) -> DaemonMessage {
     DaemonMessage::Observation(ObservationMessage {
         episode,
         step,
-        phase: Phase::Train,
+        phase,
         obs: ObsPayload::Vector(vec![0.0; 4]),
         state: vec![0.0; 4],
         proposed: Action::Discrete(0),
         scene: None,
     })
+}
+
+fn paced(period: Duration) -> Pacing {
+    Pacing {
+        lockstep_period: period,
+        countdown: None,
+    }
 }
 
 fn realtime() -> App {
@@ -44,8 +56,12 @@ fn realtime() -> App {
         Releases::Timeout {
             repeat_gap: ms(120),
         },
-        ms(20),
+        paced(ms(20)),
     )
+}
+
+fn lockstep(pacing: Pacing) -> App {
+    App::new(ready(Clock::Lockstep), Releases::Reported, pacing)
 }
 
 fn key(key: KeyInput, event: KeyEvent) -> TeacherMessage {
@@ -198,7 +214,7 @@ fn steps_with_keys_are_counted_per_episode() {
 
 #[test]
 fn lockstep_observations_are_answered_after_the_period_unless_paused() {
-    let mut app = App::new(ready(Clock::Lockstep), Releases::Reported, ms(50));
+    let mut app = lockstep(paced(ms(50)));
     app.tick(ms(0));
     app.daemon(observation(0, 7), ms(10));
     assert_eq!(app.next_deadline(), ms(60));
@@ -217,4 +233,176 @@ fn lockstep_observations_are_answered_after_the_period_unless_paused() {
     rt.tick(ms(0));
     rt.daemon(observation(0, 0), ms(1));
     assert_eq!(rt.tick(ms(500)), vec![]);
+}
+
+#[test]
+fn a_waiting_episode_starts_on_enter_and_its_first_step_is_answered_a_period_later() {
+    let mut app = lockstep(paced(ms(50)));
+    app.tick(ms(0));
+    assert_eq!(app.input(Input::Start, TerminalKey::Down, ms(1)), vec![]);
+    app.daemon(observation(2, 0), ms(10));
+    app.daemon(DaemonMessage::Waiting { episode: 2 }, ms(10));
+    assert_eq!(
+        app.waiting(),
+        Some(Waiting {
+            episode: 2,
+            starts_at: None
+        })
+    );
+    // The daemon's pause for the start is not the person's, and holds the answer back.
+    app.daemon(DaemonMessage::Status(status(true)), ms(20));
+    assert!(!app.paused());
+    assert_eq!(app.tick(ms(900)), vec![]);
+    assert_eq!(app.countdown_left(), None);
+    assert_eq!(
+        app.input(Input::Start, TerminalKey::Down, ms(950)),
+        vec![TeacherMessage::Resume {}]
+    );
+    assert_eq!(app.waiting(), None);
+    assert_eq!(app.next_deadline(), ms(1_000));
+    assert_eq!(app.tick(ms(999)), vec![]);
+    assert_eq!(
+        app.tick(ms(1_000)),
+        vec![TeacherMessage::Status {}, TeacherMessage::Step { step: 0 }]
+    );
+    // Enter once the episode runs does nothing.
+    assert_eq!(
+        app.input(Input::Start, TerminalKey::Down, ms(1_010)),
+        vec![]
+    );
+}
+
+#[test]
+fn a_countdown_starts_the_waiting_episode_by_itself() {
+    let mut app = App::new(
+        ready(Clock::Realtime { hz: 50.0 }),
+        Releases::Reported,
+        Pacing {
+            lockstep_period: ms(20),
+            countdown: Some(ms(3_000)),
+        },
+    );
+    app.tick(ms(0));
+    app.daemon(observation(0, 0), ms(100));
+    app.daemon(DaemonMessage::Waiting { episode: 0 }, ms(100));
+    assert_eq!(app.next_deadline(), ms(1_000), "the status comes first");
+    app.tick(ms(1_000));
+    assert_eq!(app.countdown_left(), Some(ms(2_100)));
+    assert_eq!(app.next_deadline(), ms(2_000));
+    app.tick(ms(2_000));
+    assert_eq!(app.next_deadline(), ms(3_000));
+    app.tick(ms(3_000));
+    assert_eq!(app.next_deadline(), ms(3_100));
+    assert_eq!(app.tick(ms(3_099)), vec![]);
+    assert_eq!(app.countdown_left(), Some(ms(1)));
+    assert_eq!(app.tick(ms(3_100)), vec![TeacherMessage::Resume {}]);
+    assert_eq!((app.waiting(), app.countdown_left()), (None, None));
+    assert_eq!(app.tick(ms(3_200)), vec![]);
+    // Enter before the countdown ends starts the next one at once.
+    app.daemon(DaemonMessage::Waiting { episode: 1 }, ms(4_000));
+    assert_eq!(
+        app.input(Input::Start, TerminalKey::Down, ms(4_500)),
+        vec![TeacherMessage::Resume {}]
+    );
+    assert_eq!(app.tick(ms(7_500)), vec![TeacherMessage::Status {}]);
+}
+
+#[test]
+fn watching_toggles_and_lockstep_answers_unwatched_steps_at_once() {
+    let mut app = lockstep(paced(ms(50)));
+    app.tick(ms(0));
+    assert!(!app.watching());
+    app.daemon(observation_in(Phase::Eval, 0, 3), ms(10));
+    assert_eq!(app.tick(ms(10)), vec![TeacherMessage::Step { step: 3 }]);
+    app.daemon(observation_in(Phase::Pretrain, 0, 4), ms(11));
+    assert_eq!(app.tick(ms(11)), vec![TeacherMessage::Step { step: 4 }]);
+    assert_eq!(
+        app.input(Input::ToggleWatch, TerminalKey::Down, ms(12)),
+        vec![TeacherMessage::Watch {
+            phases: vec![Phase::Eval, Phase::Test]
+        }]
+    );
+    assert!(app.watching());
+    app.daemon(observation_in(Phase::Test, 0, 5), ms(20));
+    assert_eq!(app.tick(ms(20)), vec![]);
+    assert_eq!(app.tick(ms(70)), vec![TeacherMessage::Step { step: 5 }]);
+    // Pre-training is not one of the phases watched.
+    app.daemon(observation_in(Phase::Pretrain, 0, 6), ms(80));
+    assert_eq!(app.tick(ms(80)), vec![TeacherMessage::Step { step: 6 }]);
+    assert_eq!(
+        app.input(Input::ToggleWatch, TerminalKey::Down, ms(90)),
+        vec![TeacherMessage::Watch { phases: vec![] }]
+    );
+    assert!(!app.watching());
+    app.daemon(observation_in(Phase::Eval, 1, 0), ms(100));
+    assert_eq!(app.tick(ms(100)), vec![TeacherMessage::Step { step: 0 }]);
+    // A training step after the fast ones waits a whole period.
+    app.daemon(observation(2, 0), ms(110));
+    assert_eq!(app.tick(ms(159)), vec![]);
+    assert_eq!(app.tick(ms(160)), vec![TeacherMessage::Step { step: 0 }]);
+}
+
+#[test]
+fn a_correction_executed_is_shown_for_a_moment() {
+    let mut app = realtime();
+    app.daemon(observation(0, 4), ms(0));
+    let executed = |step, action| {
+        DaemonMessage::Executed(ExecutedMessage {
+            episode: 0,
+            step,
+            phase: Phase::Train,
+            action: Action::Discrete(action),
+            reward: 1.0,
+            terminated: false,
+            truncated: false,
+        })
+    };
+    // The proposed action executed is no correction.
+    app.daemon(executed(4, 0), ms(1));
+    assert_eq!(app.correction(), None);
+    app.daemon(observation(0, 5), ms(20));
+    app.daemon(executed(5, 1), ms(21));
+    assert_eq!(app.correction(), Some(&Action::Discrete(1)));
+    app.daemon(observation(0, 6), ms(40));
+    app.tick(ms(320));
+    assert_eq!(app.correction(), Some(&Action::Discrete(1)));
+    app.tick(ms(321));
+    assert_eq!(app.correction(), None);
+}
+
+#[test]
+fn finished_keeps_the_summary_and_owes_nothing() {
+    let mut app = lockstep(paced(ms(50)));
+    app.tick(ms(0));
+    app.daemon(observation(0, 9), ms(10));
+    app.daemon(finished(), ms(11));
+    assert_eq!(app.finished().unwrap().solved_at, Some(3));
+    assert_eq!(app.tick(ms(500)), vec![]);
+}
+
+fn finished() -> DaemonMessage {
+    DaemonMessage::Finished(crate::protocol::FinishedMessage {
+        run: "cartpole-person".into(),
+        episodes: 5,
+        threshold: 195.0,
+        solved_at: Some(3),
+        final_eval_mean: Some(199.5),
+        test_returns: vec![200.0, 198.0],
+        test_mean: Some(199.0),
+        global_step: 2_400,
+        feedback_count: 87,
+    })
+}
+
+fn status(paused: bool) -> StatusReply {
+    StatusReply {
+        run: "r".into(),
+        phase: Phase::Train,
+        episode: 0,
+        step: 0,
+        global_step: 0,
+        paused,
+        clock: Clock::Lockstep,
+        feedback_count: 0,
+    }
 }
