@@ -1,7 +1,8 @@
 //! End to end: `iil-teach tui` in a tmux session, connected to a real `iil-teach serve
-//! --socket` daemon (realtime clock), typed at with `tmux send-keys`, produces the key events
-//! the daemon logs on `/iil/feedback`, and the keyboard feedback on `/iil/transition`.
-//! Skipped, with the reason printed, where tmux is not installed.
+//! --socket` daemon, typed at with `tmux send-keys`: started with Enter, it produces the key
+//! events the daemon logs on `/iil/feedback` and the keyboard feedback on `/iil/transition`
+//! (realtime clock); started by its countdown, it shows the run's summary at the end until a
+//! key is pressed (lockstep). Skipped, with the reason printed, where tmux is not installed.
 
 use std::{
     fs::File,
@@ -150,31 +151,30 @@ fn read_log(path: &Path) -> (Vec<(KeyInput, KeyEvent)>, Vec<Transition>) {
     (keys, transitions)
 }
 
-#[test]
-fn tui_in_tmux_sends_keys_the_daemon_logs() {
+/// A daemon (realtime clock, CartPole-v0 and the run options `serve`, logging to
+/// `tui-tmux.mcap` in a fresh directory) and `iil-teach tui --connect` with `client` in a
+/// 100 × 30 tmux pane; `None`, said, where tmux is not installed.
+struct Taught {
+    dir: PathBuf,
+    daemon: Daemon,
+    tmux: Tmux,
+}
+
+fn teach(name: &str, serve: &[&str], client: &str) -> Option<Taught> {
     if !tmux_available() {
         println!("skipped: tmux is not installed (apt-get install tmux)");
-        return;
+        return None;
     }
     let dir =
-        PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("tui-tmux-{}", std::process::id()));
+        PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let socket = dir.join("daemon.sock");
-    // Enough training episodes (each followed by one evaluation episode) to outlast the test.
     let daemon = Command::new(BIN)
         .args(["serve", "--socket"])
         .arg(&socket)
-        .args([
-            "--hz",
-            "50",
-            "--episodes",
-            "500",
-            "--eval-episodes",
-            "1",
-            "--test-episodes",
-            "0",
-        ])
+        .args(serve)
+        .args(["--test-episodes", "0"])
         .arg("--out")
         .arg(&dir)
         .args(["--name", "tui-tmux"])
@@ -182,15 +182,14 @@ fn tui_in_tmux_sends_keys_the_daemon_logs() {
         .stderr(File::create(dir.join("serve.err")).unwrap())
         .spawn()
         .expect("starting the daemon");
-    let mut daemon = Daemon(daemon);
+    let daemon = Daemon(daemon);
     wait_path(&socket, Duration::from_secs(20));
-
     let tmux = Tmux {
-        server: format!("iil-tui-test-{}", std::process::id()),
+        server: format!("iil-{name}-{}", std::process::id()),
     };
     // The shell keeps the pane open after the client exits, to read its last words.
-    let client = format!(
-        "{BIN} tui --connect {} --releases timeout; sleep 60",
+    let command = format!(
+        "{BIN} tui --connect {} --releases timeout {client}; sleep 60",
         socket.display()
     );
     tmux.run(&[
@@ -202,8 +201,23 @@ fn tui_in_tmux_sends_keys_the_daemon_logs() {
         "100",
         "-y",
         "30",
-        &client,
+        &command,
     ]);
+    Some(Taught { dir, daemon, tmux })
+}
+
+#[test]
+fn tui_in_tmux_sends_keys_the_daemon_logs() {
+    // Enough training episodes (each followed by one evaluation episode) to outlast the test.
+    let serve = ["--hz", "50", "--episodes", "500", "--eval-episodes", "1"];
+    let Some(Taught {
+        dir,
+        mut daemon,
+        tmux,
+    }) = teach("tui-tmux", &serve, "")
+    else {
+        return;
+    };
     let screen = tmux.wait_for("CartPole-v0 · train episode", Duration::from_secs(20));
     assert!(
         screen
@@ -213,18 +227,16 @@ fn tui_in_tmux_sends_keys_the_daemon_logs() {
     );
     assert!(screen.contains("← left  → right"), "{screen}");
 
-    // At the start of a training episode (an untrained cart-pole falls in 8 steps or more,
-    // its evaluation episodes have no teacher): a tap of ←, then → typed ten times at once
-    // (key repeat): a tap, then a hold.
-    let start = Instant::now();
-    while train_step(&tmux.screen()).is_none_or(|s| s > 1) {
-        assert!(
-            start.elapsed() < Duration::from_secs(30),
-            "no training episode started"
-        );
-        thread::sleep(Duration::from_millis(5));
-    }
-    tmux.run(&["send-keys", "-t", "tui", "Left"]);
+    // The client starts each training episode itself: the daemon shows its first step and
+    // waits. Enter starts it and ← is tapped at once (an untrained cart-pole falls in 8
+    // steps or more, its evaluation episodes have no teacher); then → typed ten times at
+    // once (key repeat): a tap, then a hold.
+    let screen = tmux.wait_for(
+        "training episode 0 is ready: Enter starts it",
+        Duration::from_secs(20),
+    );
+    assert_eq!(train_step(&screen), Some(0), "{screen}");
+    tmux.run(&["send-keys", "-t", "tui", "Enter", "Left"]);
     thread::sleep(Duration::from_millis(200));
     tmux.run(&["send-keys", "-t", "tui", "-N", "10", "Right"]);
     // The hold ends 120 ms (the repeat gap) after the last repeat.
@@ -272,6 +284,34 @@ fn tui_in_tmux_sends_keys_the_daemon_logs() {
     tmux.wait_for(
         "asked the daemon to shut the session down",
         Duration::from_secs(5),
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn tui_in_tmux_counts_down_and_keeps_the_summary_until_a_key() {
+    let serve = ["--episodes", "1", "--eval-episodes", "1"];
+    let Some(Taught {
+        dir,
+        mut daemon,
+        tmux,
+    }) = teach("tui-tmux-end", &serve, "--countdown 0.5 --hz 200")
+    else {
+        return;
+    };
+    tmux.wait_for("starts it (or by itself in", Duration::from_secs(20));
+    let screen = tmux.wait_for("Press any key to leave.", Duration::from_secs(30));
+    assert!(screen.contains("training episodes    1"), "{screen}");
+    let status = wait_exit(&mut daemon, Duration::from_secs(30));
+    assert!(status.success(), "daemon: {status}");
+    // The summary waits for the person, then stays in the terminal once the screen is gone.
+    thread::sleep(Duration::from_millis(300));
+    assert!(tmux.screen().contains("Press any key to leave."));
+    tmux.run(&["send-keys", "-t", "tui", "x"]);
+    let screen = tmux.wait_for("iil-teach tui: the run is over", Duration::from_secs(5));
+    assert!(
+        screen.contains("test mean            - over 0 episodes"),
+        "{screen}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
