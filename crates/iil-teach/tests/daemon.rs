@@ -503,3 +503,79 @@ fn the_realtime_clock_ticks_applies_keys_and_logs_its_jitter() {
         assert_eq!(c["hz"], "50");
     }
 }
+
+#[test]
+fn a_persons_client_starts_episodes_watches_phases_and_sees_scenes() {
+    let out = dir("person-client");
+    let socket = out.join("p.sock");
+    let run = cartpole(&out, "");
+    let path = run.log_path.clone();
+    let daemon = serve(run, &socket, Clock::Realtime { hz: 100.0 }, None);
+    let mut c = Client::connect(&socket);
+    c.send(br#"{"type":"hello","protocol":1,"client":"t","scenes":true,"wait_for_start":true}"#);
+    c.send(br#"{"type":"watch","phases":["eval"]}"#);
+    let (mut waits, mut finished) = (Vec::new(), None);
+    let mut scenes = std::collections::BTreeMap::<Phase, (usize, usize)>::new();
+    let mut first_after_wait = None;
+    while let Some(m) = c.recv() {
+        match m {
+            DaemonMessage::Waiting { episode } => {
+                waits.push(episode);
+                // Held until the start: nothing is executed meanwhile.
+                let held = c.recv_within(Duration::from_millis(150));
+                assert!(held.is_none(), "the daemon went on while waiting: {held:?}");
+                c.send(br#"{"type":"resume"}"#);
+                first_after_wait = Some(episode);
+            }
+            DaemonMessage::Observation(o) => {
+                let seen = scenes.entry(o.phase).or_default();
+                seen.0 += 1;
+                seen.1 += usize::from(o.scene.is_some());
+            }
+            DaemonMessage::Executed(e) if first_after_wait.take().is_some() => {
+                assert_eq!(
+                    (e.phase, e.step),
+                    (Phase::Train, 0),
+                    "the waiting step runs first"
+                );
+            }
+            DaemonMessage::Finished(f) => finished = Some(f),
+            _ => {}
+        }
+    }
+    daemon.join().unwrap().unwrap();
+    assert_eq!(waits, [0, 1], "one start per training episode");
+    // Scenes come with the paced phases: training and the watched evaluations, not the tests.
+    let (train, eval, test) = (
+        scenes[&Phase::Train],
+        scenes[&Phase::Eval],
+        scenes[&Phase::Test],
+    );
+    assert_eq!(train.0, train.1, "every training observation has its scene");
+    assert_eq!(eval.0, eval.1, "the watched evaluation's too");
+    assert_eq!(test.1, 0, "the unwatched test episode's none");
+    let finished = finished.expect("`finished` before the connection closes");
+    assert_eq!((finished.episodes, finished.test_returns.len()), (2, 1));
+    // The watched evaluation steps were paced at the clock, the test steps not.
+    let (steps, _) = transitions(&path);
+    let times = support::topic::<serde_json::Value>(&path, "/iil/transition");
+    let span = |phase: Phase| {
+        let at: Vec<u64> = steps
+            .iter()
+            .zip(&times)
+            .filter(|(s, _)| s.phase == phase && s.episode == 0)
+            .map(|(_, (t, _))| *t)
+            .collect();
+        (at[at.len() - 1] - at[0]) / (at.len() as u64 - 1).max(1)
+    };
+    assert!(
+        span(Phase::Eval) >= 8_000_000,
+        "eval paced: {} ns a step",
+        span(Phase::Eval)
+    );
+    assert!(
+        span(Phase::Test) < 4_000_000,
+        "test unpaced: {} ns a step",
+        span(Phase::Test)
+    );
+}

@@ -14,7 +14,7 @@
 //!
 //! The pieces: [`App`] (the state: daemon messages and keys in, teacher messages out),
 //! [`view`] (the screen, drawn into a ratatui buffer), [`keymap`] (which terminal key means
-//! what), [`Connection`](crate::connection::Connection) (the socket) and the loop of [`run`].
+//! what), [`Connection`] (the socket) and the loop of [`run`].
 
 mod app;
 mod error;

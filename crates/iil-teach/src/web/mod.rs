@@ -5,7 +5,7 @@
 //! protocol messages to the daemon. The daemon stays GUI-less; like the terminal client this
 //! is a client of the protocol (`docs/protocol.md`).
 //!
-//! The pieces: [`http`] (the page, the token, the origin check) and the [`Relay`] loop. The
+//! The pieces: [`http`] (the page, the token, the origin check) and the relay loop. The
 //! page itself ([`http::PAGE`]) draws the scene on a canvas, sends the keyboard as `key`
 //! events, and holds the session's controls and charts.
 //!

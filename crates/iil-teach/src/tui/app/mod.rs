@@ -331,7 +331,7 @@ impl App {
         self.pace.watching()
     }
 
-    /// The correction executed at the latest step, while it is drawn ([`CORRECTION_SHOWN`]):
+    /// The correction executed at the latest step, while it is drawn (`CORRECTION_SHOWN`):
     /// the executed action, which differs from the proposed one.
     pub fn correction(&self) -> Option<&Action> {
         self.correction

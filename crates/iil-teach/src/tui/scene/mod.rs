@@ -1,7 +1,7 @@
 //! Drawing an env's [`Scene`] (`observation.scene`: what the env says a person sees) in the
 //! terminal: the view box fitted into an area with the world's proportions, the shapes by
 //! layer — polygons and circles filled and lines drawn with braille dots (2 × 4 per cell),
-//! pictures with half blocks ([`picture`]) — and actions as arrows along the scene's action
+//! pictures with half blocks (`picture`) — and actions as arrows along the scene's action
 //! axes. Nothing here knows an env: every env that has a scene is drawn the same way. An
 //! observation without a scene is shown as its state values ([`state_list`]).
 
