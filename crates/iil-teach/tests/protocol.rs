@@ -5,7 +5,7 @@ use iil_teach::{
     keys::{KeyEvent, KeyInput},
     protocol::{
         CheckpointedMessage, Clock, DaemonMessage, ErrorCode, ErrorReply, Expect, FeedbackSpace,
-        FinishedMessage, ImageRef, Inbox, LateMessage, MAX_LINE_BYTES, ObsPayload,
+        FinishedMessage, ImageRef, Inbox, KeyMeaning, LateMessage, MAX_LINE_BYTES, ObsPayload,
         ObservationMessage, PROTOCOL_VERSION, Ready, StatusReply, TeacherMessage, decode,
     },
     records::{EpisodeSummary, EvaluationSummary, Phase},
@@ -115,6 +115,10 @@ fn every_daemon_message_round_trips() {
                 KeyInput::Feedback(Key::Right),
                 KeyInput::Restart,
             ],
+            key_meanings: vec![KeyMeaning {
+                key: KeyInput::Restart,
+                meaning: "end the episode".into(),
+            }],
             clock: Clock::Realtime { hz: 50.0 },
             late_ticks: 10,
         }),

@@ -11,7 +11,7 @@ use iil_envs::{Env, Keys, Space};
 
 use crate::convert::{action_correction, to_core_action, to_env_action};
 use crate::keys::KeyInput;
-use crate::protocol::{Clock, FeedbackSpace, PROTOCOL_VERSION, Ready, TeacherMessage};
+use crate::protocol::{Clock, FeedbackSpace, KeyMeaning, PROTOCOL_VERSION, Ready, TeacherMessage};
 use crate::run_config::ResolvedRun;
 
 /// What `feedback` messages must look like for `run`'s algorithm in `env`.
@@ -53,10 +53,56 @@ pub fn ready(run: &ResolvedRun, env: &dyn Env, clock: Clock) -> Ready {
         action_space: finite(&spec.action_space),
         state_names: spec.state_names.iter().map(|s| s.to_string()).collect(),
         feedback: feedback_space(run, env),
+        key_meanings: key_meanings(&feedback_space(run, env), env, run.teacher.fine),
         keys: keys.chain(std::iter::once(KeyInput::Restart)).collect(),
         clock,
         late_ticks: run.credit_delay as u64,
     }
+}
+
+/// What each of the env's keys does, pressed alone, in the feedback space `space` (the key
+/// help a client shows): the correction the key mapping makes of it, in the space's names.
+pub fn key_meanings(space: &FeedbackSpace, env: &dyn Env, fine: f32) -> Vec<KeyMeaning> {
+    let named = |names: &[String], h: &[Option<f32>]| -> String {
+        if h.iter().all(|v| *v == Some(0.0)) {
+            return "the zero action (stop, stay)".into();
+        }
+        let parts: Vec<String> = names
+            .iter()
+            .zip(h)
+            .filter_map(|(name, v)| match v {
+                Some(0.0) => Some(format!("{name} = 0")),
+                Some(v) => Some(format!("{name} {v:+}")),
+                None => None,
+            })
+            .collect();
+        parts.join(", ")
+    };
+    let meaning = |feedback: Option<Feedback>| match (feedback, space) {
+        (None, _) => "nothing".to_string(),
+        (Some(Feedback::Action(ActionCorrection::Discrete { action })), _) => {
+            format!("action {action}")
+        }
+        (
+            Some(Feedback::Action(ActionCorrection::Shift { h })),
+            FeedbackSpace::Action { names },
+        ) => named(names, &h),
+        (Some(Feedback::State(h)), FeedbackSpace::State { features }) => named(features, &h),
+        (Some(Feedback::Intervention(action)), _) => {
+            format!("take the action {}", to_env_action(&action))
+        }
+        // A mapping answers in its space's kind (`from_keys`).
+        (Some(other), _) => format!("{other:?}"),
+    };
+    let keys = env.feedback().keys().iter().map(|&key| KeyMeaning {
+        key: KeyInput::Feedback(key),
+        meaning: meaning(from_keys(Keys::new(&[key]), space, env, fine)),
+    });
+    let restart = KeyMeaning {
+        key: KeyInput::Restart,
+        meaning: "end the episode".into(),
+    };
+    keys.chain(std::iter::once(restart)).collect()
 }
 
 /// `space` with infinite bounds as ±f32::MAX (as Gymnasium writes them): JSON has no infinity.

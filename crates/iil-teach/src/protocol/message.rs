@@ -217,10 +217,22 @@ pub struct Ready {
     pub feedback: FeedbackSpace,
     /// The keys the env gives a meaning to (the key map a client shows).
     pub keys: Vec<KeyInput>,
+    /// What each key does, pressed alone, in the feedback space (a client's key help).
+    pub key_meanings: Vec<KeyMeaning>,
     /// The session's clock.
     pub clock: Clock,
     /// The `late` ticks after each training episode (the run's credit delay; 0: none).
     pub late_ticks: u64,
+}
+
+/// One key of `ready.key_meanings`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeyMeaning {
+    /// The key.
+    pub key: KeyInput,
+    /// What it does: the correction it makes, in the feedback space's names.
+    pub meaning: String,
 }
 
 /// An image observation is not sent inline: this names the logged image instead.

@@ -28,7 +28,8 @@ pub use error::{ErrorCode, ErrorReply};
 pub use lines::LineReader;
 pub use message::{
     CheckpointedMessage, Clock, DaemonMessage, ExecutedMessage, FeedbackSpace, FinishedMessage,
-    ImageRef, LateMessage, ObsPayload, ObservationMessage, Ready, StatusReply, TeacherMessage,
+    ImageRef, KeyMeaning, LateMessage, ObsPayload, ObservationMessage, Ready, StatusReply,
+    TeacherMessage,
 };
 
 /// The protocol version this crate speaks (`hello`'s and `ready`'s `"protocol"`).

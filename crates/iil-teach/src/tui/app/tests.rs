@@ -22,6 +22,7 @@ pub(in crate::tui) fn ready(clock: Clock) -> Ready {
             .to_vec(),
         feedback: FeedbackSpace::DiscreteAction { n: 2 },
         keys: vec![LEFT, KeyInput::Feedback(Key::Right), KeyInput::Restart],
+        key_meanings: Vec::new(),
         clock,
         late_ticks: 0,
     }
