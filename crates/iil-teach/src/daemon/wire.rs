@@ -63,9 +63,10 @@ pub fn ready(run: &ResolvedRun, env: &dyn Env, clock: Clock) -> Ready {
 /// What each of the env's keys does, pressed alone, in the feedback space `space` (the key
 /// help a client shows): the correction the key mapping makes of it, in the space's names.
 pub fn key_meanings(space: &FeedbackSpace, env: &dyn Env, fine: f32) -> Vec<KeyMeaning> {
+    const STOP: &str = "the zero action (stop, stay)";
     let named = |names: &[String], h: &[Option<f32>]| -> String {
         if h.iter().all(|v| *v == Some(0.0)) {
-            return "the zero action (stop, stay)".into();
+            return STOP.into();
         }
         let parts: Vec<String> = names
             .iter()
@@ -83,6 +84,7 @@ pub fn key_meanings(space: &FeedbackSpace, env: &dyn Env, fine: f32) -> Vec<KeyM
         (Some(Feedback::Action(ActionCorrection::Discrete { action })), _) => {
             format!("action {action}")
         }
+        (Some(Feedback::Action(ActionCorrection::Stop)), _) => STOP.into(),
         (
             Some(Feedback::Action(ActionCorrection::Shift { h })),
             FeedbackSpace::Action { names },
