@@ -99,14 +99,7 @@ pub fn replay_frames<'py>(
     solved: bool,
     size: Option<(usize, usize)>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let phase = Phase::ALL
-        .into_iter()
-        .find(|p| p.name() == phase)
-        .ok_or_else(|| {
-            Error::Value(format!(
-                "unknown phase {phase:?}; one of train, eval, test, pretrain"
-            ))
-        })?;
+    let phase = Phase::from_name(phase).map_err(Error::Value)?;
     if size.is_some_and(|(w, h)| w == 0 || h == 0) {
         return Err(Error::Value(format!("size {size:?} is not (width, height) in pixels")).into());
     }

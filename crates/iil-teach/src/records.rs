@@ -29,6 +29,14 @@ impl Phase {
     /// Every phase, in run order.
     pub const ALL: [Phase; 4] = [Phase::Pretrain, Phase::Train, Phase::Eval, Phase::Test];
 
+    /// The phase of a protocol / log name; the error names the phases.
+    pub fn from_name(name: &str) -> Result<Phase, String> {
+        Phase::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| format!("unknown phase {name:?}; one of pretrain, train, eval, test"))
+    }
+
     /// The protocol / log name.
     pub fn name(self) -> &'static str {
         match self {

@@ -24,7 +24,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "N")]
     pub episode: Option<u64>,
     /// The episode's phase: train, eval, test or pretrain (default train).
-    #[arg(long, value_parser = parse_phase, conflicts_with = "solved")]
+    #[arg(long, value_parser = Phase::from_name, conflicts_with = "solved")]
     pub phase: Option<Phase>,
     /// The training episode at which the run was solved: the first whose evaluation reached
     /// the env's threshold.
@@ -44,13 +44,6 @@ pub struct RenderArgs {
     /// Overwrite FILE if it exists.
     #[arg(long)]
     pub force: bool,
-}
-
-fn parse_phase(s: &str) -> Result<Phase, String> {
-    Phase::ALL
-        .into_iter()
-        .find(|p| p.name() == s)
-        .ok_or_else(|| format!("unknown phase {s:?}; one of train, eval, test, pretrain"))
 }
 
 fn parse_fps(s: &str) -> Result<f64, String> {

@@ -46,19 +46,8 @@ pub struct ServeArgs {
     /// With the realtime clock, pace these phases besides training at the clock too, so a
     /// person watches them (comma-separated: pretrain, eval, test); unwatched phases run as
     /// fast as the machine goes. A client changes it with `watch`.
-    #[arg(long, value_name = "PHASES", value_delimiter = ',', value_parser = phase, requires = "hz")]
+    #[arg(long, value_name = "PHASES", value_delimiter = ',', value_parser = Phase::from_name, requires = "hz")]
     pub watch: Vec<Phase>,
-}
-
-/// A phase by its protocol name.
-fn phase(name: &str) -> Result<Phase, String> {
-    Phase::ALL
-        .into_iter()
-        .find(|p| p.name() == name)
-        .ok_or_else(|| {
-            let names: Vec<_> = Phase::ALL.iter().map(|p| p.name()).collect();
-            format!("no phase {name:?}; the phases: {}", names.join(", "))
-        })
 }
 
 /// `ms` of reaction time in ticks of `hz`, rounded to the nearest.
