@@ -3,6 +3,7 @@
 use iil_envs::EnvError;
 use iil_teach::contract::ConfigError;
 use iil_teach::contract::{LogError, RunError};
+use iil_teach::log::TableError;
 use iil_teach::replay::ReplayError;
 use pyo3::PyErr;
 use pyo3::exceptions::{PyKeyError, PyOSError, PyRuntimeError, PyValueError};
@@ -12,6 +13,13 @@ pyo3::create_exception!(
     NotReplayableError,
     PyValueError,
     "A log its env does not reproduce exactly (a mismatch, a resumed session, no config): the message names the first step that differs."
+);
+
+pyo3::create_exception!(
+    iil._iil,
+    UndecodableLogError,
+    PyValueError,
+    "A log message that does not decode into its channel's table (the message names it and why)."
 );
 
 /// Every error the bindings can raise.
@@ -36,6 +44,9 @@ pub enum Error {
     /// A Python value that does not convert.
     #[error("{0}")]
     Value(String),
+    /// A log message does not decode into its channel's table.
+    #[error(transparent)]
+    Table(#[from] TableError),
     /// A logged episode gives no frames.
     #[error(transparent)]
     Replay(#[from] ReplayError),
@@ -59,6 +70,7 @@ impl From<Error> for PyErr {
                 NotReplayableError::new_err(message)
             }
             Error::Replay(_) => PyValueError::new_err(message),
+            Error::Table(_) => UndecodableLogError::new_err(message),
         }
     }
 }

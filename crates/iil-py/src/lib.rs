@@ -10,6 +10,7 @@ mod env;
 mod error;
 mod log;
 mod py_teacher;
+mod tables;
 mod teach;
 mod vector;
 
@@ -21,6 +22,15 @@ use pyo3::prelude::*;
 /// no result, only where memory comes from; Python and numpy keep their own.
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+/// Hands the memory mimalloc holds freed back to the system. mimalloc keeps freed pages for
+/// the extension's next allocations, which Python's own objects cannot use: a log's decoded
+/// columns (a few hundred MB for a long run), freed as Python's objects of them are built,
+/// would otherwise add to their memory instead of making room for it.
+fn return_freed_memory() {
+    // SAFETY: mi_collect only releases memory no live allocation uses.
+    unsafe { libmimalloc_sys::mi_collect(true) }
+}
 
 #[pymodule]
 fn _iil(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -37,10 +47,15 @@ fn _iil(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(teach::configs, m)?)?;
     m.add_function(wrap_pyfunction!(teach::experiment, m)?)?;
     m.add_function(wrap_pyfunction!(log::scan_log, m)?)?;
+    m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
     m.add_function(wrap_pyfunction!(log::replay_frames, m)?)?;
     m.add(
         "NotReplayableError",
         m.py().get_type::<error::NotReplayableError>(),
+    )?;
+    m.add(
+        "UndecodableLogError",
+        m.py().get_type::<error::UndecodableLogError>(),
     )?;
     Ok(())
 }

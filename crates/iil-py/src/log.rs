@@ -1,24 +1,29 @@
 //! `scan_log`: the records of an iil log for `iil.log`, read by iil-teach's front-to-back scan
 //! ([`iil_teach::log::scan`]), which skips (and names) damaged records and ends at a cut one;
-//! `replay_frames`: the frames of a logged episode, replayed ([`iil_teach::replay`]).
+//! `read_log`: the same scan with the messages decoded into columns as it goes
+//! ([`iil_teach::log::Tables`]); `replay_frames`: the frames of a logged episode, replayed
+//! ([`iil_teach::replay`]).
 
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
-use iil_teach::log::{Item, scan};
+use iil_teach::log::{BackgroundTables, Item, Tables, Topic, TransitionRows, scan_while};
 use iil_teach::records::Phase;
 use iil_teach::replay::{Choice, Replay};
 
 use iil_teach::contract::LogError;
+use mcap::Message;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
 use crate::error::Error;
+use crate::tables::tables_to_py;
 
-/// What the scan delivered, before it becomes Python objects.
+/// What the scan delivered but the messages, before it becomes Python objects.
 #[derive(Default)]
 struct Scanned {
     /// The Header record's library string.
@@ -33,8 +38,6 @@ struct Scanned {
     channels: BTreeMap<u16, (String, String, String)>,
     /// Schema name → schema data.
     schemas: BTreeMap<String, Vec<u8>>,
-    /// (channel id, log time, sequence, data) in file order.
-    messages: Vec<(u16, u64, u32, Vec<u8>)>,
     metadata: Vec<(String, BTreeMap<String, String>)>,
     /// (name, media type, log time, create time, data).
     attachments: Vec<(String, String, u64, u64, Vec<u8>)>,
@@ -50,7 +53,66 @@ struct Scanned {
 /// read. A file that is not MCAP raises ValueError, an unreadable one OSError.
 #[pyfunction]
 pub fn scan_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
-    let scanned = py.detach(|| read(&path))?;
+    let mut messages = Vec::new();
+    let scanned = py.detach(|| {
+        read(&path, |m| {
+            messages.push((m.channel.id, m.log_time, m.sequence, m.data.into_owned()));
+            true
+        })
+    })?;
+    let dict = records_to_py(py, scanned)?;
+    let list = PyList::empty(py);
+    for (channel, log_time, sequence, data) in messages {
+        list.append((channel, log_time, sequence, PyBytes::new(py, &data)))?;
+    }
+    dict.set_item("messages", list)?;
+    Ok(dict)
+}
+
+/// [`scan_log`] with the messages of the channels `topics` (topic names) decoded into
+/// columns instead (`docs/mcap.md`, "Reading a log from Python"): `tables` maps each such
+/// topic to its columns, `{name: values}` in order of first appearance, each a numpy array
+/// (integers, floats with NaN for null and missing, booleans) or a list of the values
+/// `json.loads` gives (NaN where a message lacks the field). `episode_starts` keeps only the
+/// transitions at step 0. A message that does not decode raises `UndecodableLogError` (a
+/// ValueError).
+#[pyfunction]
+#[pyo3(signature = (path, topics, episode_starts = false))]
+pub fn read_log(
+    py: Python<'_>,
+    path: PathBuf,
+    topics: Vec<String>,
+    episode_starts: bool,
+) -> PyResult<Bound<'_, PyDict>> {
+    let topics = topics
+        .iter()
+        .map(|name| {
+            Topic::from_name(name)
+                .ok_or_else(|| Error::Value(format!("{name:?} is not a channel of an iil log")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let rows = if episode_starts {
+        TransitionRows::EpisodeStarts
+    } else {
+        TransitionRows::All
+    };
+    let (scanned, tables) = py.detach(|| -> Result<_, Error> {
+        let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
+        let mut tables = BackgroundTables::spawn(Tables::new(topics, rows)).map_err(io)?;
+        // A message that does not decode stops the scan; `finish` names it.
+        let scanned = read(&path, |m| tables.push(m));
+        let tables = tables.finish()?;
+        Ok((scanned?, tables))
+    })?;
+    // What the scan freed (its chunks, the messages) makes room for the Python objects.
+    crate::return_freed_memory();
+    let dict = records_to_py(py, scanned)?;
+    dict.set_item("tables", tables_to_py(py, tables)?)?;
+    Ok(dict)
+}
+
+/// Everything the scan read but the messages, as [`scan_log`]'s dict.
+fn records_to_py(py: Python<'_>, scanned: Scanned) -> PyResult<Bound<'_, PyDict>> {
     let dict = PyDict::new(py);
     dict.set_item("library", scanned.library)?;
     dict.set_item("complete", scanned.complete)?;
@@ -63,11 +125,6 @@ pub fn scan_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
         schemas.set_item(name, PyBytes::new(py, data))?;
     }
     dict.set_item("schemas", schemas)?;
-    let messages = PyList::empty(py);
-    for (channel, log_time, sequence, data) in scanned.messages {
-        messages.append((channel, log_time, sequence, PyBytes::new(py, &data)))?;
-    }
-    dict.set_item("messages", messages)?;
     dict.set_item("metadata", scanned.metadata)?;
     let attachments = PyList::empty(py);
     for (name, media_type, log_time, create_time, data) in scanned.attachments {
@@ -137,11 +194,15 @@ pub fn replay_frames<'py>(
     Ok(PyArray1::from_vec(py, pixels).reshape(shape)?.into_any())
 }
 
-fn read(path: &Path) -> Result<Scanned, Error> {
+/// Scans the log at `path`, handing each message to `on_message` (false: stop reading).
+fn read(
+    path: &Path,
+    mut on_message: impl FnMut(Message<'static>) -> bool,
+) -> Result<Scanned, Error> {
     let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
     let mut file = BufReader::new(File::open(path).map_err(io)?);
     let mut scanned = Scanned::default();
-    let end = scan(&mut file, |item| {
+    let flow = scan_while(&mut file, |item| {
         match item {
             Item::Header(h) => scanned.library = h.library,
             Item::Channel(channel) => {
@@ -158,10 +219,9 @@ fn read(path: &Path) -> Result<Scanned, Error> {
                 scanned.channels.insert(channel.id, definition);
             }
             Item::Message(m) => {
-                let data = m.data.into_owned();
-                scanned
-                    .messages
-                    .push((m.channel.id, m.log_time, m.sequence, data));
+                if !on_message(m) {
+                    return Ok(ControlFlow::Break(()));
+                }
             }
             Item::Metadata(m) => scanned.metadata.push((m.name, m.metadata)),
             Item::Attachment(a) => scanned.attachments.push((
@@ -173,12 +233,15 @@ fn read(path: &Path) -> Result<Scanned, Error> {
             )),
             Item::ChunkEnd => {}
         }
-        Ok(())
+        Ok(ControlFlow::Continue(()))
     })
     .map_err(|e| match e {
         LogError::Read(e) => io(e),
         e => Error::Value(e.to_string()),
     })?;
+    let ControlFlow::Continue(end) = flow else {
+        return Ok(scanned);
+    };
     scanned.complete = end.complete;
     scanned.stopped = end.stopped;
     scanned.damaged = end.damaged.iter().map(ToString::to_string).collect();

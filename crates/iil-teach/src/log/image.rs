@@ -79,6 +79,49 @@ pub fn base64(bytes: &[u8]) -> String {
     out
 }
 
+/// The bytes of standard base64 with padding ([`base64`]'s); anything else is an error.
+pub fn base64_decode(text: &str) -> Result<Vec<u8>, String> {
+    let text = text.as_bytes();
+    if text.len() % 4 != 0 {
+        return Err(format!(
+            "{} base64 characters are not groups of 4",
+            text.len()
+        ));
+    }
+    let sextet = |c: u8| match c {
+        b'A'..=b'Z' => Some(c - b'A'),
+        b'a'..=b'z' => Some(c - b'a' + 26),
+        b'0'..=b'9' => Some(c - b'0' + 52),
+        b'+' => Some(62),
+        b'/' => Some(63),
+        _ => None,
+    };
+    let mut out = Vec::with_capacity(text.len() / 4 * 3);
+    let groups = text.len() / 4;
+    for (g, group) in text.chunks(4).enumerate() {
+        // Padding only at the end: `xx==` or `xxx=`.
+        let pad = if g + 1 == groups {
+            group.iter().rev().take_while(|&&c| c == b'=').count()
+        } else {
+            0
+        };
+        if pad > 2 {
+            return Err("a base64 group of padding only".into());
+        }
+        let mut n = 0u32;
+        for (i, &c) in group.iter().enumerate() {
+            let v = if i >= 4 - pad {
+                0
+            } else {
+                sextet(c).ok_or(format!("{:?} is not a base64 character", c as char))?
+            };
+            n = n << 6 | u32::from(v);
+        }
+        out.extend_from_slice(&n.to_be_bytes()[1..4 - pad]);
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -98,6 +141,14 @@ mod tests {
             assert_eq!(base64(plain.as_bytes()), encoded);
         }
         assert_eq!(base64(&[0xff, 0xfe, 0xfd]), "//79");
+        for (plain, encoded) in cases {
+            assert_eq!(base64_decode(encoded).unwrap(), plain.as_bytes());
+        }
+        let bytes: Vec<u8> = (0..=255).collect();
+        assert_eq!(base64_decode(&base64(&bytes)).unwrap(), bytes);
+        for bad in ["Zg=", "Z===", "Zg==Zg==", "Zm9*"] {
+            assert!(base64_decode(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]

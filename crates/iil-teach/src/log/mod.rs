@@ -8,6 +8,8 @@
 //! - [`scan`] reads any log linearly, a finished one, one whose writer died or one with damaged
 //!   chunks (skipped and named).
 //! - [`scan_while`] is [`scan`] that stops where its reader has what it needs.
+//! - [`Tables`] decodes the messages a scan delivers into columns, a table per channel
+//!   (`iil.log.read`'s DataFrames).
 //! - [`recover`] rebuilds a clean file from what [`scan`] can read; [`inspect`] summarises it,
 //!   with the teacher's reaction delay estimated by [`delay`].
 //!
@@ -29,6 +31,7 @@
 //! ```
 
 mod chunks;
+pub mod columns;
 pub mod delay;
 mod file;
 mod final_agent;
@@ -38,13 +41,14 @@ mod logged_run;
 mod observer;
 mod recover;
 mod scan;
+mod tables;
 mod topic;
 mod writer;
 
 pub use chunks::ChunkPolicy;
 pub use file::NewLog;
 pub use final_agent::{final_agent, policy_action};
-pub use image::{RawImage, Time, base64};
+pub use image::{RawImage, Time, base64, base64_decode};
 pub use inspect::{Inspection, RunStats, TargetOutcome, inspect, inspect_reader};
 pub(crate) use logged_run::LoggedRun;
 pub use observer::{
@@ -52,6 +56,7 @@ pub use observer::{
 };
 pub use recover::{Recovery, recover, recover_to};
 pub use scan::{Damage, Item, MAX_RECORD_BYTES, ScanEnd, scan, scan_while};
+pub use tables::{BackgroundTables, Table, TableError, Tables, TransitionRows};
 pub use topic::Topic;
 pub use writer::{
     CONFIG_METADATA, JSON_MEDIA_TYPE, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write_options,

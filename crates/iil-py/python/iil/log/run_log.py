@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import os
 import pathlib
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,7 +15,7 @@ import numpy.typing as npt
 import pandas as pd
 
 from iil.log import safetensors, tables
-from iil.log.scan import MAGIC, Attachment, LogError, attachments, scan
+from iil.log.scan import MAGIC, Attachment, LogError, attachments, scan, scan_tables
 
 #: The metadata record holding the run's configuration.
 CONFIG_METADATA = "iil.config"
@@ -62,23 +62,58 @@ class Log:
         return weights(_pick(self.attachments, name, self.path))
 
 
+#: The DataFrames of a `Log` by attribute, and the channel each holds.
+TABLES = {
+    "transitions": tables.TRANSITION,
+    "feedback": tables.FEEDBACK,
+    "episodes": tables.EPISODE,
+    "evaluations": tables.EVALUATION,
+    "images": tables.CAMERA,
+}
+
+
 def read(
     path: str | os.PathLike[str],
     *,
     linear: bool = False,
+    only: Collection[str] | None = None,
+    episode_starts: bool = False,
     keep_transition: Callable[[dict[str, Any]], bool] | None = None,
 ) -> Log:
     """The log at `path`.
 
     The file is read front to back up to its last complete record by the extension's scan
-    (`iil.log.scan`); a file without footer issues a `TruncatedLogWarning`, one with damaged
-    records (skipped, the rest read) a `DamagedLogWarning`. `linear` reads it
-    with the `mcap` package's `StreamReader` instead (slower, an independent reader of the same
-    records). `keep_transition` keeps only the transitions whose JSON record (`docs/mcap.md`) it
-    accepts, e.g. `lambda t: t["step"] == 0` for the first state of every episode (a long
-    test phase has hundreds of thousands of transitions).
+    (`iil.log.scan`), which decodes the messages into columns as it goes; a file without
+    footer issues a `TruncatedLogWarning`, one with damaged records (skipped, the rest read)
+    a `DamagedLogWarning`. `only` names the DataFrames to fill (of "transitions", "feedback",
+    "episodes", "evaluations", "images"; the others are empty and their messages not
+    decoded), `episode_starts` keeps only each episode's first transition (step 0; the
+    others are read no further than their step), e.g. `only={"episodes", "transitions"},
+    episode_starts=True` for the episodes and the state each began in.
+
+    `linear` reads with the `mcap` package's `StreamReader` instead and decodes each message's
+    JSON here (slower, an independent reader of the same records and frames).
+    `keep_transition` keeps only the transitions whose JSON record (`docs/mcap.md`) it
+    accepts; it needs each message's JSON decoded here too (the extension's scan, then
+    `json.loads`), about 15 times slower than the columns.
     """
-    contents = scan(path, linear=linear)
+    selected = _selected(only)
+    if linear or keep_transition is not None:
+        contents = scan(path, linear=linear)
+
+        def keep(t: dict[str, Any]) -> bool:
+            return ((not episode_starts or t["step"] == 0)
+                    and (keep_transition is None or keep_transition(t)))
+
+        filtered = keep if episode_starts or keep_transition is not None else None
+        frames = {name: tables.frame(contents.messages if name in selected else [], topic,
+                                     filtered if name == "transitions" else None)
+                  for name, topic in TABLES.items()}
+    else:
+        contents, columns = scan_tables(path, [TABLES[name] for name in selected],
+                                        episode_starts)
+        frames = {name: tables.from_columns(columns.get(topic, {}), topic)
+                  for name, topic in TABLES.items()}
     record = contents.metadata.get(CONFIG_METADATA)
     if record is None:
         raise LogError(f"{os.fspath(path)} has no {CONFIG_METADATA} metadata record "
@@ -89,7 +124,6 @@ def read(
         run, crate_version = record["run"], record["crate_version"]
     except (KeyError, ValueError) as e:
         raise LogError(f"{os.fspath(path)}: bad {CONFIG_METADATA} record {record}: {e}") from e
-    messages = contents.messages
     return Log(
         path=pathlib.Path(path),
         complete=contents.complete,
@@ -101,14 +135,19 @@ def read(
         crate_version=crate_version,
         config=config,
         client=_client(contents.metadata.get(CLIENT_METADATA)),
-        transitions=tables.frame(messages, tables.TRANSITION, keep_transition),
-        feedback=tables.frame(messages, tables.FEEDBACK),
-        episodes=tables.frame(messages, tables.EPISODE),
-        evaluations=tables.frame(messages, tables.EVALUATION),
-        images=tables.frame(messages, tables.CAMERA),
         attachments=contents.attachments,
         schemas={name: json.loads(data) for name, data in contents.schemas.items()},
+        **frames,
     )
+
+
+def _selected(only: Collection[str] | None) -> list[str]:
+    """The DataFrames `only` names (all by default), checked."""
+    if only is None:
+        return list(TABLES)
+    if isinstance(only, str) or not set(only) <= TABLES.keys():
+        raise ValueError(f"only must name some of {list(TABLES)}, got {only!r}")
+    return [name for name in TABLES if name in only]
 
 
 def _client(record: dict[str, str] | None) -> str | None:

@@ -18,7 +18,7 @@ import os
 import struct
 import warnings
 from dataclasses import dataclass, field
-from typing import IO
+from typing import IO, Any
 
 import zstandard
 from mcap.exceptions import McapError
@@ -113,21 +113,43 @@ def scan(path: str | os.PathLike[str], *, linear: bool = False) -> Contents:
             contents = _linear(f, path)
     else:
         contents = _scanned(path)
+    warn_if_incomplete(contents, path)
+    return contents
+
+
+def scan_tables(path: str | os.PathLike[str], topics: list[str], episode_starts: bool = False
+                ) -> tuple[Contents, dict[str, dict[str, Any]]]:
+    """The records of the log at `path` but its messages, and the messages of `topics`
+    decoded into columns (`iil._iil.read_log`: topic → {column: array or list}); with
+    `episode_starts` only the transitions at step 0. Warns as `scan` does."""
+    try:
+        found = _iil.read_log(os.fspath(path), topics, episode_starts)
+    except _iil.UndecodableLogError as e:
+        raise LogError(f"{os.fspath(path)}: {e}") from e
+    except ValueError as e:
+        raise LogError(f"{os.fspath(path)}: not an MCAP log ({e})") from e
+    contents = _contents(found, path)
+    warn_if_incomplete(contents, path)
+    return contents, found["tables"]
+
+
+def warn_if_incomplete(contents: Contents, path: str | os.PathLike[str]) -> None:
+    """Issues a `TruncatedLogWarning` for a read without footer, a `DamagedLogWarning` for
+    one that skipped damaged records."""
     if not contents.complete:
         warnings.warn(
             f"{os.fspath(path)} is incomplete (its writer died, or it is damaged): read up to "
             f"its last complete record ({contents.stopped})",
             TruncatedLogWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
     if contents.damaged:
         warnings.warn(
             f"{os.fspath(path)} is damaged: skipped {len(contents.damaged)} damaged records, "
             f"read everything intact around them ({'; '.join(contents.damaged)})",
             DamagedLogWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
-    return contents
 
 
 def attachments(path: str | os.PathLike[str]) -> list[Attachment]:
@@ -157,6 +179,15 @@ def _scanned(path: str | os.PathLike[str]) -> Contents:
         found = _iil.scan_log(os.fspath(path))
     except ValueError as e:
         raise LogError(f"{os.fspath(path)}: not an MCAP log ({e})") from e
+    contents = _contents(found, path)
+    channels = found["channels"]
+    contents.messages = [LogMessage(channels[c][0], channels[c][1], log_time, sequence, data)
+                         for c, log_time, sequence, data in found["messages"]]
+    return contents
+
+
+def _contents(found: dict[str, Any], path: str | os.PathLike[str]) -> Contents:
+    """The extension scan's records but the messages (`iil._iil.scan_log`, `read_log`)."""
     # The scan ends at the data section's end record; the writer finished the file if the
     # footer and the closing magic follow it.
     footer = found["ends_with_magic"]
@@ -168,17 +199,13 @@ def _scanned(path: str | os.PathLike[str]) -> Contents:
         stopped = f"damaged before its footer: {stopped}"
     if not found["library"]:
         raise LogError(f"{os.fspath(path)}: not an MCAP log (no header)")
-    contents = Contents(complete=complete, library=found["library"], stopped=stopped,
-                        damaged=found["damaged"], schemas=found["schemas"],
-                        metadata={name: dict(m) for name, m in found["metadata"]},
-                        attachments=[Attachment(*a) for a in found["attachments"]])
-    channels = found["channels"]
-    for topic, _, encoding in channels.values():
+    for topic, _, encoding in found["channels"].values():
         if encoding != "json":
             raise LogError(_not_json(topic, encoding))
-    contents.messages = [LogMessage(channels[c][0], channels[c][1], log_time, sequence, data)
-                         for c, log_time, sequence, data in found["messages"]]
-    return contents
+    return Contents(complete=complete, library=found["library"], stopped=stopped,
+                    damaged=found["damaged"], schemas=found["schemas"],
+                    metadata={name: dict(m) for name, m in found["metadata"]},
+                    attachments=[Attachment(*a) for a in found["attachments"]])
 
 
 def _linear(f: IO[bytes], path: str | os.PathLike[str]) -> Contents:

@@ -1,6 +1,10 @@
 """The messages of each channel as a pandas DataFrame: one row per message, the JSON fields as
 columns (`docs/mcap.md`, "Channels"), plus the message's `log_time` (ns).
 
+`from_columns` makes the frame of the columns the extension decoded (`iil._iil.read_log`, the
+shaping below done in Rust: `iil_teach::log::Tables`); `frame` makes the same frame from the
+messages' JSON, decoded here (the `mcap` package's reader, `keep_transition`).
+
 Vector fields (`obs`, `state`, actions, `h`, `label`, `desired_state`, `credited_steps`,
 `returns`) stay lists in object columns, as do the actions that some rows lack (`expert`, the
 training steps' expert action; `feedback_action`); `stack` turns such a column into a 2-D array. A transition's `feedback` is
@@ -56,10 +60,23 @@ def frame(
 ) -> pd.DataFrame:
     """The messages on `topic` as a DataFrame (one of the channels above); with `keep`, only
     the messages whose decoded JSON it accepts."""
-    row, columns = ROWS[topic]
+    row, _ = ROWS[topic]
     decoded = ((json.loads(m.data), m) for m in messages if m.topic == topic)
     rows = [row(r, m) for r, m in decoded if keep is None or keep(r)]
-    df = pd.DataFrame(rows)
+    return _laid_out(pd.DataFrame(rows), topic)
+
+
+def from_columns(columns: dict[str, Any], topic: str) -> pd.DataFrame:
+    """The DataFrame of `topic` from its decoded columns (name → numpy array or list of
+    values, as `iil._iil.read_log` gives them): the same frame as `frame` makes of the
+    messages."""
+    return _laid_out(pd.DataFrame(columns, copy=False), topic)
+
+
+def _laid_out(df: pd.DataFrame, topic: str) -> pd.DataFrame:
+    """The channel's columns in their order (then any others, sorted), the nullable ones of
+    a transition as objects with None."""
+    columns = ROWS[topic][1]
     extra = sorted(c for c in df.columns if c not in columns)
     df = df.reindex(columns=columns + extra)
     if topic == TRANSITION:
