@@ -226,7 +226,7 @@ impl Cells {
         } else if n > 0 && bools == n {
             Column::Bool(self.tags.iter().map(|&t| t == Tag::True).collect())
         } else {
-            Column::Cells(self)
+            Column::Cells(Box::new(self))
         }
     }
 }
@@ -241,7 +241,7 @@ pub enum Column {
     /// Booleans only.
     Bool(Vec<bool>),
     /// Anything else: each value as it was.
-    Cells(Cells),
+    Cells(Box<Cells>),
 }
 
 /// Reads [`Cells`] back in order.

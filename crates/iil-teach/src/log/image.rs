@@ -82,7 +82,7 @@ pub fn base64(bytes: &[u8]) -> String {
 /// The bytes of standard base64 with padding ([`base64`]'s); anything else is an error.
 pub fn base64_decode(text: &str) -> Result<Vec<u8>, String> {
     let text = text.as_bytes();
-    if text.len() % 4 != 0 {
+    if !text.len().is_multiple_of(4) {
         return Err(format!(
             "{} base64 characters are not groups of 4",
             text.len()

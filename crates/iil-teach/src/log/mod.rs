@@ -30,6 +30,7 @@
 //! assert!(inspection.complete);
 //! ```
 
+mod background;
 mod chunks;
 pub mod columns;
 pub mod delay;
@@ -40,11 +41,13 @@ mod inspect;
 mod logged_run;
 mod observer;
 mod recover;
+mod rows;
 mod scan;
 mod tables;
 mod topic;
 mod writer;
 
+pub use background::BackgroundTables;
 pub use chunks::ChunkPolicy;
 pub use file::NewLog;
 pub use final_agent::{final_agent, policy_action};
@@ -56,7 +59,7 @@ pub use observer::{
 };
 pub use recover::{Recovery, recover, recover_to};
 pub use scan::{Damage, Item, MAX_RECORD_BYTES, ScanEnd, scan, scan_while};
-pub use tables::{BackgroundTables, Table, TableError, Tables, TransitionRows};
+pub use tables::{Table, TableError, Tables, TransitionRows};
 pub use topic::Topic;
 pub use writer::{
     CONFIG_METADATA, JSON_MEDIA_TYPE, RunInfo, RunLog, SAFETENSORS_MEDIA_TYPE, write_options,

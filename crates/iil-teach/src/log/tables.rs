@@ -11,27 +11,18 @@
 //! - `/iil/episode`, `/iil/evaluation`: the fields as they are.
 //!
 //! Messages are decoded as the scan delivers them (on a thread beside it, with
-//! [`BackgroundTables`]), straight into the columns: no JSON value is built but the few
+//! [`BackgroundTables`](super::BackgroundTables)), straight into the columns: no JSON value is built but the few
 //! objects that stay whole. Only the selected channels are decoded, and
 //! [`TransitionRows::EpisodeStarts`] keeps only each episode's first transition, reading the
 //! others no further than their `step` field.
 
-use std::{
-    borrow::Cow,
-    collections::HashMap,
-    fmt,
-    sync::mpsc::{SyncSender, sync_channel},
-    thread::JoinHandle,
-};
+use std::collections::HashMap;
 
 use mcap::Message;
-use serde::de::{
-    self, Deserialize, DeserializeSeed, Deserializer, Error as _, IgnoredAny, MapAccess, Visitor,
-};
-use serde_json::{Map, Value};
 
-use super::columns::{Cells, Column, Image, Push};
-use super::{Topic, base64_decode};
+use super::Topic;
+use super::columns::{Cells, Column};
+use super::rows::{self, starts_episode};
 
 /// Which transitions a table keeps.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
@@ -119,67 +110,9 @@ impl Tables {
     }
 }
 
-/// [`Tables`] filled on a thread of their own, so that decoding the messages runs beside the
-/// scan that reads and decompresses them (each about a third of reading a log).
-#[derive(Debug)]
-pub struct BackgroundTables {
-    sender: Option<SyncSender<Vec<Message<'static>>>>,
-    batch: Vec<Message<'static>>,
-    worker: JoinHandle<Result<Tables, TableError>>,
-}
-
-/// Messages handed to the decoding thread at a time, and batches under way at most.
-const BATCH: usize = 1024;
-const BATCHES_UNDER_WAY: usize = 4;
-
-impl BackgroundTables {
-    /// Starts the thread that fills `tables`.
-    pub fn spawn(mut tables: Tables) -> std::io::Result<Self> {
-        let (sender, batches) = sync_channel::<Vec<Message<'static>>>(BATCHES_UNDER_WAY);
-        let worker = std::thread::Builder::new()
-            .name("iil-log-tables".into())
-            .spawn(move || {
-                for batch in batches {
-                    for message in &batch {
-                        tables.push(message)?;
-                    }
-                }
-                Ok(tables)
-            })?;
-        Ok(BackgroundTables {
-            sender: Some(sender),
-            batch: Vec::with_capacity(BATCH),
-            worker,
-        })
-    }
-
-    /// Hands `message` on; false once decoding has failed (reading can stop: [`Self::finish`]
-    /// says why).
-    pub fn push(&mut self, message: Message<'static>) -> bool {
-        self.batch.push(message);
-        self.batch.len() < BATCH || self.send()
-    }
-
-    fn send(&mut self) -> bool {
-        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
-        self.sender.as_ref().is_some_and(|s| s.send(batch).is_ok())
-    }
-
-    /// The tables, once every message handed on is decoded; or the first that did not decode.
-    pub fn finish(mut self) -> Result<Vec<(Topic, Table)>, TableError> {
-        self.send();
-        // The thread ends when the channel closes.
-        self.sender = None;
-        match self.worker.join() {
-            Ok(tables) => tables.map(Tables::finish),
-            Err(panic) => std::panic::resume_unwind(panic),
-        }
-    }
-}
-
 /// One table being filled: its columns by name, each one value per row so far.
 #[derive(Debug, Default)]
-struct TableBuilder {
+pub(super) struct TableBuilder {
     rows: usize,
     names: Vec<String>,
     columns: Vec<Cells>,
@@ -192,7 +125,8 @@ struct TableBuilder {
 }
 
 impl TableBuilder {
-    /// Decodes one message into a row of `topic`'s shape.
+    /// Decodes one message into a row of `topic`'s shape ([`rows`](super::rows)), with its
+    /// `log_time`.
     fn row(
         &mut self,
         topic: Topic,
@@ -200,79 +134,15 @@ impl TableBuilder {
         sequence: u32,
         data: &[u8],
     ) -> Result<(), String> {
-        // One UTF-8 check of the whole message, not one per string.
-        let text = std::str::from_utf8(data).map_err(|e| format!("it is not UTF-8: {e}"))?;
-        let mut json = serde_json::Deserializer::from_str(text);
-        match topic {
-            Topic::Transition => Row::<Transition>::new(self).deserialize(&mut json),
-            Topic::Episode | Topic::Evaluation => Row::<Plain>::new(self).deserialize(&mut json),
-            Topic::Feedback | Topic::Camera => Map::deserialize(&mut json).and_then(|object| {
-                let shaped = match topic {
-                    Topic::Feedback => self.feedback_row(object),
-                    _ => self.camera_row(object, sequence),
-                };
-                shaped.map_err(serde_json::Error::custom)
-            }),
-        }
-        .and_then(|()| json.end())
-        .map_err(|e| e.to_string())?;
+        rows::decode(self, topic, sequence, data)?;
         self.column("log_time")?.push_u64(log_time);
         self.end_row();
         Ok(())
     }
 
-    /// The event's fields and its signal's (which win), as `{**event, **signal}`.
-    fn feedback_row(&mut self, mut event: Map<String, Value>) -> Result<(), String> {
-        let Some(Value::Object(signal)) = event.remove("signal") else {
-            return Err("its signal is missing or not an object".into());
-        };
-        let event = event.iter().filter(|(k, _)| !signal.contains_key(*k));
-        for (key, value) in event.chain(&signal) {
-            if key != "log_time" {
-                self.column(key)?
-                    .push_from(value)
-                    .map_err(|e| e.to_string())?;
-            }
-        }
-        Ok(())
-    }
-
-    /// A `foxglove.RawImage`'s size and encoding, and its pixels as an image.
-    fn camera_row(&mut self, image: Map<String, Value>, sequence: u32) -> Result<(), String> {
-        let field = |key: &str| image.get(key).ok_or(format!("it has no {key}"));
-        let size = |key: &str| {
-            field(key)?
-                .as_u64()
-                .map(|n| n as usize)
-                .ok_or(format!("its {key} is not a size"))
-        };
-        let text = field("data")?.as_str().ok_or("its data is not a string")?;
-        let pixels = base64_decode(text)?;
-        let (width, height) = (size("width")?, size("height")?);
-        let channels = size("step")? / width.max(1);
-        let shape = if pixels.is_empty() {
-            vec![0]
-        } else if width * height * channels == pixels.len() {
-            vec![height, width, channels]
-        } else {
-            return Err(format!(
-                "{} bytes of pixels are not {height} × {width} × {channels}",
-                pixels.len()
-            ));
-        };
-        self.column("sequence")?.push_int(sequence.into());
-        for key in ["width", "height", "encoding"] {
-            self.column(key)?
-                .push_from(field(key)?)
-                .map_err(|e| e.to_string())?;
-        }
-        self.column("image")?.push_image(Image { pixels, shape });
-        Ok(())
-    }
-
     /// The column `name` of the row being decoded, created (with a gap for every row before)
     /// if it is new. A field a row gives twice is an error.
-    fn column(&mut self, name: &str) -> Result<&mut Cells, String> {
+    pub(super) fn column(&mut self, name: &str) -> Result<&mut Cells, String> {
         let at = self.fields;
         self.fields += 1;
         let hinted = self.hints.get(at).copied();
@@ -328,291 +198,16 @@ impl TableBuilder {
     }
 }
 
-/// The fields of a transition the row makes itself: the JSON's own would be overwritten.
-const TRANSITION_OWN: [&str; 5] = [
-    "feedback_kind",
-    "feedback_source",
-    "feedback_h",
-    "feedback_action",
-    "log_time",
-];
-
-/// The fields of the applied feedback a transition row shows, and their columns.
-const FEEDBACK_FIELDS: [(&str, &str); 4] = [
-    ("kind", "feedback_kind"),
-    ("source", "feedback_source"),
-    ("h", "feedback_h"),
-    ("action", "feedback_action"),
-];
-
-/// A row's shape: what a field of the message's JSON object becomes.
-trait Shape {
-    /// Decodes the value of `key` into the row; false for a field the shape leaves to the
-    /// columns as it is.
-    fn field<'de, A: MapAccess<'de>>(
-        table: &mut TableBuilder,
-        key: &str,
-        map: &mut A,
-    ) -> Result<bool, A::Error>;
-
-    /// Fields the row must have had (checked when it ends).
-    const REQUIRED: &'static [&'static str];
-}
-
-/// The episode and evaluation summaries: every field as it is.
-struct Plain;
-
-impl Shape for Plain {
-    fn field<'de, A: MapAccess<'de>>(
-        _: &mut TableBuilder,
-        key: &str,
-        map: &mut A,
-    ) -> Result<bool, A::Error> {
-        let own = key == "log_time";
-        if own {
-            map.next_value::<IgnoredAny>()?;
-        }
-        Ok(own)
-    }
-
-    const REQUIRED: &'static [&'static str] = &[];
-}
-
-/// A transition: `feedback` and `info` split into columns.
-struct Transition;
-
-impl Shape for Transition {
-    fn field<'de, A: MapAccess<'de>>(
-        table: &mut TableBuilder,
-        key: &str,
-        map: &mut A,
-    ) -> Result<bool, A::Error> {
-        match key {
-            "feedback" => map.next_value_seed(Feedback(table))?,
-            "info" => map.next_value_seed(Info(table))?,
-            key if TRANSITION_OWN.contains(&key) => {
-                map.next_value::<IgnoredAny>()?;
-            }
-            _ => return Ok(false),
-        }
-        Ok(true)
-    }
-
-    const REQUIRED: &'static [&'static str] = &["feedback", "info"];
-}
-
-/// Decodes one message's JSON object into a row of shape `S`.
-struct Row<'a, S> {
-    table: &'a mut TableBuilder,
-    shape: std::marker::PhantomData<S>,
-}
-
-impl<'a, S> Row<'a, S> {
-    fn new(table: &'a mut TableBuilder) -> Self {
-        Row {
-            table,
-            shape: std::marker::PhantomData,
-        }
-    }
-}
-
-impl<'de, S: Shape> DeserializeSeed<'de> for Row<'_, S> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_map(self)
-    }
-}
-
-impl<'de, S: Shape> Visitor<'de> for Row<'_, S> {
-    type Value = ();
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a JSON object")
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
-        let table = self.table;
-        let mut required = vec![false; S::REQUIRED.len()];
-        while let Some(Key(key)) = map.next_key()? {
-            if let Some(i) = S::REQUIRED.iter().position(|r| *r == key) {
-                required[i] = true;
-            }
-            if !S::field(table, &key, &mut map)? {
-                let cells = table.column(&key).map_err(A::Error::custom)?;
-                map.next_value_seed(Push(cells))?;
-            }
-        }
-        match S::REQUIRED.iter().zip(required).find(|(_, seen)| !seen) {
-            Some((missing, _)) => Err(A::Error::custom(format!("it has no {missing}"))),
-            None => Ok(()),
-        }
-    }
-}
-
-/// A transition's applied feedback (null, or an object) as its `feedback_<field>` columns.
-struct Feedback<'a>(&'a mut TableBuilder);
-
-impl Feedback<'_> {
-    fn nulls_but(self, given: [bool; 4]) -> Result<(), String> {
-        for ((_, column), given) in FEEDBACK_FIELDS.into_iter().zip(given) {
-            if !given {
-                self.0.column(column)?.push_null();
-            }
-        }
-        Ok(())
-    }
-}
-
-impl<'de> DeserializeSeed<'de> for Feedback<'_> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_any(self)
-    }
-}
-
-impl<'de> Visitor<'de> for Feedback<'_> {
-    type Value = ();
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("null or a feedback object")
-    }
-
-    fn visit_unit<E: de::Error>(self) -> Result<(), E> {
-        self.nulls_but([false; 4]).map_err(E::custom)
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
-        let mut given = [false; 4];
-        while let Some(Key(key)) = map.next_key()? {
-            let Some(i) = FEEDBACK_FIELDS.iter().position(|(f, _)| *f == key) else {
-                map.next_value::<IgnoredAny>()?;
-                continue;
-            };
-            given[i] = true;
-            let cells = self
-                .0
-                .column(FEEDBACK_FIELDS[i].1)
-                .map_err(A::Error::custom)?;
-            map.next_value_seed(Push(cells))?;
-        }
-        self.nulls_but(given).map_err(A::Error::custom)
-    }
-}
-
-/// A transition's `info` object as one float column per key, `info.<key>`.
-struct Info<'a>(&'a mut TableBuilder);
-
-impl<'de> DeserializeSeed<'de> for Info<'_> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_map(self)
-    }
-}
-
-impl<'de> Visitor<'de> for Info<'_> {
-    type Value = ();
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("an object of numbers")
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
-        while let Some(Key(key)) = map.next_key()? {
-            let value = match map.next_value()? {
-                Value::Number(n) => n.as_f64(),
-                Value::Bool(b) => Some(f64::from(u8::from(b))),
-                _ => None,
-            };
-            let value =
-                value.ok_or_else(|| A::Error::custom(format!("info.{key} is not a number")))?;
-            let cells = self
-                .0
-                .column(&format!("info.{key}"))
-                .map_err(A::Error::custom)?;
-            cells.push_float(value);
-        }
-        Ok(())
-    }
-}
-
-/// True if the transition `data` is an episode's first (its `step` is 0), read no further
-/// than that field; one without a step (or whose JSON breaks before it) is decoded whole,
-/// which reports a broken one.
-fn starts_episode(data: &[u8]) -> bool {
-    let mut step = None;
-    // The probe stops the parser at the step with an error: the rest is not read.
-    let _ = StepProbe(&mut step).deserialize(&mut serde_json::Deserializer::from_slice(data));
-    step.is_none_or(|s| s == 0.0)
-}
-
-/// Reads a JSON object's fields up to `step`, which it notes.
-struct StepProbe<'a>(&'a mut Option<f64>);
-
-impl<'de> DeserializeSeed<'de> for StepProbe<'_> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_map(self)
-    }
-}
-
-impl<'de> Visitor<'de> for StepProbe<'_> {
-    type Value = ();
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a JSON object")
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
-        while let Some(Key(key)) = map.next_key()? {
-            if key == "step" {
-                let step: Value = map.next_value()?;
-                *self.0 = Some(step.as_f64().unwrap_or(f64::NAN));
-                return Err(A::Error::custom("stopped at the step"));
-            }
-            map.next_value::<IgnoredAny>()?;
-        }
-        Ok(())
-    }
-}
-
-/// An object's key, borrowed from the message where it has no escapes.
-struct Key<'de>(Cow<'de, str>);
-
-impl<'de> Deserialize<'de> for Key<'de> {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct KeyVisitor;
-        impl<'de> Visitor<'de> for KeyVisitor {
-            type Value = Key<'de>;
-
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a key")
-            }
-
-            fn visit_borrowed_str<E>(self, s: &'de str) -> Result<Key<'de>, E> {
-                Ok(Key(Cow::Borrowed(s)))
-            }
-
-            fn visit_str<E>(self, s: &str) -> Result<Key<'de>, E> {
-                Ok(Key(Cow::Owned(s.to_owned())))
-            }
-        }
-        deserializer.deserialize_str(KeyVisitor)
-    }
-}
-
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use std::{collections::BTreeMap, sync::Arc};
 
     use crate::log::columns::Cell;
     use mcap::Channel;
 
-    fn message(topic: Topic, sequence: u32, json: &str) -> Message<'static> {
+    /// A message of `topic` holding `json`.
+    pub(in crate::log) fn message(topic: Topic, sequence: u32, json: &str) -> Message<'static> {
         let channel = Channel {
             id: topic.index() as u16,
             topic: topic.name().into(),
@@ -650,7 +245,8 @@ mod tests {
     const STEP: &str = r#"{"run":"r","episode":0,"step":STEP,"phase":"train","obs":[0.5],
         "feedback":FEEDBACK,"reward":1.0,"info":INFO}"#;
 
-    fn transition(step: u32, feedback: &str, info: &str) -> String {
+    /// A transition's JSON at `step` with this feedback and info.
+    pub(in crate::log) fn transition(step: u32, feedback: &str, info: &str) -> String {
         STEP.replace("STEP", &step.to_string())
             .replace("FEEDBACK", feedback)
             .replace("INFO", info)
@@ -793,23 +389,5 @@ mod tests {
         let tables = tables.finish();
         assert_eq!(tables.len(), 1);
         assert_eq!((tables[0].0, tables[0].1.rows), (Topic::Episode, 1));
-    }
-
-    #[test]
-    fn background_tables_are_the_tables() {
-        let rows: Vec<String> = (0..3000).map(|s| transition(s % 7, "null", "{}")).collect();
-        let mut background =
-            BackgroundTables::spawn(Tables::new(Topic::ALL, TransitionRows::All)).unwrap();
-        for (i, json) in rows.iter().enumerate() {
-            assert!(background.push(message(Topic::Transition, i as u32, json)));
-        }
-        let tables = background.finish().unwrap();
-        let t = &tables[Topic::Transition.index()].1;
-        assert_eq!(t.rows, 3000);
-        let mut failing =
-            BackgroundTables::spawn(Tables::new(Topic::ALL, TransitionRows::All)).unwrap();
-        failing.push(message(Topic::Episode, 7, "not json"));
-        let e = failing.finish().unwrap_err();
-        assert_eq!((e.topic, e.sequence), ("/iil/episode", 7));
     }
 }

@@ -47,8 +47,11 @@ pub(super) struct Index {
     solved: Option<u64>,
 }
 
-/// Reads the log at `path`'s config, episode summaries and evaluations.
-pub(super) fn read(path: &Path) -> Result<Index, ReplayError> {
+/// Reads the log at `path`'s config, episode summaries and evaluations, up to what `choice`
+/// needs: an episode of a phase or the solving one is known once its summary (or the
+/// evaluation that solved) is read, so the rest of the file is not (a report's strip of the
+/// first test episode reads the training part of a long log, not its test phase).
+pub(super) fn read(path: &Path, choice: Choice) -> Result<Index, ReplayError> {
     let failed = |source| ReplayError::Read {
         path: path.to_path_buf(),
         source,
@@ -61,10 +64,11 @@ pub(super) fn read(path: &Path) -> Result<Index, ReplayError> {
     };
     let mut steps = 0;
     let flow = scan_while(BufReader::new(file), |item| {
+        // Whether the record completes what `choice` needs.
         let read = match item {
             Item::Metadata(m) if m.name == CONFIG_METADATA => {
                 index.config = m.metadata.get("config").cloned();
-                Ok(())
+                Ok(false)
             }
             Item::Message(m) => match Topic::from_name(&m.channel.topic) {
                 Some(Topic::Episode) => parse::<EpisodeSummary>(Topic::Episode, &m.data).map(|s| {
@@ -75,25 +79,31 @@ pub(super) fn read(path: &Path) -> Result<Index, ReplayError> {
                         steps_before: steps,
                     });
                     steps += s.length;
+                    choice == Choice::Episode(s.phase, s.episode)
                 }),
                 Some(Topic::Evaluation) => parse::<EvaluationSummary>(Topic::Evaluation, &m.data)
                     .map(|e| {
-                        if e.solved && index.solved.is_none() {
+                        let first = e.solved && index.solved.is_none();
+                        if first {
                             index.solved = Some(e.after_episode);
                         }
+                        first && choice == Choice::Solved
                     }),
-                _ => Ok(()),
+                _ => Ok(false),
             },
-            _ => Ok(()),
+            _ => Ok(false),
         };
-        Ok(read
-            .err()
-            .map_or(ControlFlow::Continue(()), ControlFlow::Break))
+        Ok(match read {
+            Ok(false) => ControlFlow::Continue(()),
+            // The config record precedes every message.
+            Ok(true) => ControlFlow::Break(None),
+            Err(unreadable) => ControlFlow::Break(Some(unreadable)),
+        })
     })
     .map_err(failed)?;
     match flow {
-        ControlFlow::Break(unreadable) => Err(unreadable),
-        ControlFlow::Continue(_) => Ok(index),
+        ControlFlow::Break(Some(unreadable)) => Err(unreadable),
+        _ => Ok(index),
     }
 }
 

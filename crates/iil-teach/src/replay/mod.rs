@@ -108,15 +108,15 @@ pub struct Replay {
 }
 
 impl Replay {
-    /// Reads the log at `path` (its config and episode summaries: a first pass over the file)
-    /// and picks the episode `choice` names; frames are `size` (width, height) pixels, by
+    /// Reads the log at `path` (its config and episode summaries: a first pass over the file,
+    /// up to the episode's summary) and picks the episode `choice` names; frames are `size` (width, height) pixels, by
     /// default the env's frame size (`Env::frame_size`).
     pub fn open(
         path: &Path,
         choice: Choice,
         size: Option<(usize, usize)>,
     ) -> Result<Replay, ReplayError> {
-        let index = index::read(path)?;
+        let index = index::read(path, choice)?;
         let config = index.config.as_deref().ok_or_else(|| {
             ReplayError::not_replayable(
                 None,

@@ -81,16 +81,26 @@ class Run:
         return float(self.feedback_rates.mean()) if self.feedback_rates.size else None
 
 
+#: What the report reads of a log: the episode-level channels, and the transitions only at
+#: each episode's first step (for the test episodes' initial states).
+READ = {"only": ("episodes", "evaluations", "transitions"), "episode_starts": True}
+
+
 def load(path: str | os.PathLike[str]) -> Run:
-    """The run logged at `path` (only the test episodes' first transitions are decoded in
-    full)."""
-    log = iil.log.read(path, keep_transition=_test_start)
+    """The run logged at `path` (of its transitions only each episode's first is decoded)."""
+    return from_log(iil.log.read(path, **READ))
+
+
+def from_log(log: iil.log.Log) -> Run:
+    """The run of `log` (its episodes, evaluations and test-phase transitions at step 0)."""
     episodes = log.episodes
     train = episodes[episodes["phase"] == "train"].sort_values("episode")
     pretrain = episodes[episodes["phase"] == "pretrain"]
     test = episodes[episodes["phase"] == "test"].sort_values("episode")
     evaluations = log.evaluations.sort_values("after_episode")
-    starts = log.transitions.sort_values("episode")
+    transitions = log.transitions
+    starts = transitions[(transitions["phase"] == "test") & (transitions["step"] == 0)]
+    starts = starts.sort_values("episode")
     # A killed run can have a test episode's first transition but not its summary.
     starts = starts[starts["episode"].isin(test["episode"])]
     return Run(
@@ -159,7 +169,3 @@ def _load_noting_warnings(path: str | os.PathLike[str]
         warnings.simplefilter("always")
         run = load(path)
     return run, [(w.category, str(w.message)) for w in caught]
-
-
-def _test_start(t: dict[str, Any]) -> bool:
-    return bool(t["phase"] == "test" and t["step"] == 0)
