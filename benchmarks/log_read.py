@@ -150,18 +150,19 @@ def main() -> None:
                     best[mode] = result
     old, new = best["read-old"], best["read-new"]
     print(f"\niil.log.read, {old['rows']} transitions:")
-    for label, r in (("before", old), ("now", new)):
-        grown = (r["peak"] - r["before"]) / 1e6
-        print(f"  {label:6s} {r['seconds']:6.2f} s, peak {r['peak'] / 1e6:.0f} MB "
-              f"({grown:.0f} MB over the {r['before'] / 1e6:.0f} MB before it: "
+    for label, read in (("before", old), ("now", new)):
+        grown = (read["peak"] - read["before"]) / 1e6
+        print(f"  {label:6s} {read['seconds']:6.2f} s, peak {read['peak'] / 1e6:.0f} MB "
+              f"({grown:.0f} MB over the {read['before'] / 1e6:.0f} MB before it: "
               f"{grown * 1e6 / raw:.2f}× the uncompressed log), "
-              f"transitions' frame {r['frame'] / 1e6:.0f} MB (deep)")
+              f"transitions' frame {read['frame'] / 1e6:.0f} MB (deep)")
     print(f"  {old['seconds'] / new['seconds']:.1f}× as fast")
     for mode, what in (("load", "the report's reading of the group (iil.report.runs.load_all)"),
                        ("report", "python -m iil.report of the group, figures included")):
         old, new = best[f"{mode}-old"], best[f"{mode}-new"]
         print(f"\n{what}: before {old['seconds']:.1f} s, now {new['seconds']:.1f} s, "
               f"{old['seconds'] / new['seconds']:.1f}× as fast")
+
 
 if __name__ == "__main__":
     main()

@@ -15,12 +15,14 @@ __all__ = [
     "NotReplayableError",
     "RunConfig",
     "Session",
+    "UndecodableLogError",
     "VecEnv",
     "configs",
     "experiment",
     "ids",
     "make",
     "make_vec",
+    "read_log",
     "replay_frames",
     "scan_log",
     "spec",
@@ -130,6 +132,9 @@ def spec(id: str, options: dict[str, Any] | None = None) -> dict[str, Any]: ...
 def configs() -> list[str]: ...
 def experiment(configs: Sequence[RunConfig], jobs: int | None = None, log: bool = True) -> list[str]: ...
 def scan_log(path: str | PathLike[str]) -> dict[str, Any]: ...
+def read_log(
+    path: str | PathLike[str], topics: list[str], episode_starts: bool = False
+) -> dict[str, Any]: ...
 def replay_frames(
     path: str | PathLike[str],
     phase: str = "train",
@@ -140,3 +145,6 @@ def replay_frames(
 
 class NotReplayableError(ValueError):
     """A log its env does not reproduce exactly (a mismatch, a resumed session, no config)."""
+
+class UndecodableLogError(ValueError):
+    """A log message that does not decode into its channel's table."""

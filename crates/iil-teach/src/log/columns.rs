@@ -8,7 +8,7 @@
 //! values that carry one (a number, a string's index, a list's length), a list's items in a
 //! child stream. Rows are read back in order, so nothing is indexed.
 
-use serde::de::{DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
 use serde_json::Value;
 use std::{collections::HashMap, fmt};
 
@@ -294,16 +294,28 @@ impl<'a> Iterator for CellReader<'a> {
     }
 }
 
+/// Makes a visitor of one value (`Name<'_>`, visiting to `()`) its own seed, which hands it
+/// to the deserializer's `$how` (`deserialize_any`, `deserialize_map`, ...).
+macro_rules! seed_by_visiting {
+    ($visitor:ident, $how:ident) => {
+        impl<'de> serde::de::DeserializeSeed<'de> for $visitor<'_> {
+            type Value = ();
+
+            fn deserialize<D: serde::de::Deserializer<'de>>(
+                self,
+                deserializer: D,
+            ) -> Result<(), D::Error> {
+                deserializer.$how(self)
+            }
+        }
+    };
+}
+pub(super) use seed_by_visiting;
+
 /// The visitor that pushes one JSON value onto a stream.
 pub(super) struct Push<'a>(pub(super) &'a mut Cells);
 
-impl<'de> DeserializeSeed<'de> for Push<'_> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_any(self)
-    }
-}
+seed_by_visiting!(Push, deserialize_any);
 
 impl<'de> Visitor<'de> for Push<'_> {
     type Value = ();

@@ -11,7 +11,7 @@ use serde_json::{Map, Value};
 
 use super::Topic;
 use super::base64_decode;
-use super::columns::{Image, Push};
+use super::columns::{Image, Push, seed_by_visiting};
 use super::tables::TableBuilder;
 
 /// Decodes one message's fields into the row `table` is filling, in `topic`'s shape.
@@ -230,13 +230,7 @@ impl Feedback<'_> {
     }
 }
 
-impl<'de> DeserializeSeed<'de> for Feedback<'_> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_any(self)
-    }
-}
+seed_by_visiting!(Feedback, deserialize_any);
 
 impl<'de> Visitor<'de> for Feedback<'_> {
     type Value = ();
@@ -270,13 +264,7 @@ impl<'de> Visitor<'de> for Feedback<'_> {
 /// A transition's `info` object as one float column per key, `info.<key>`.
 struct Info<'a>(&'a mut TableBuilder);
 
-impl<'de> DeserializeSeed<'de> for Info<'_> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_map(self)
-    }
-}
+seed_by_visiting!(Info, deserialize_map);
 
 impl<'de> Visitor<'de> for Info<'_> {
     type Value = ();
@@ -317,13 +305,7 @@ pub(super) fn starts_episode(data: &[u8]) -> bool {
 /// Reads a JSON object's fields up to `step`, which it notes.
 struct StepProbe<'a>(&'a mut Option<f64>);
 
-impl<'de> DeserializeSeed<'de> for StepProbe<'_> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_map(self)
-    }
-}
+seed_by_visiting!(StepProbe, deserialize_map);
 
 impl<'de> Visitor<'de> for StepProbe<'_> {
     type Value = ();

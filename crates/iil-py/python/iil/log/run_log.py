@@ -95,7 +95,7 @@ def read(
     JSON here (slower, an independent reader of the same records and frames).
     `keep_transition` keeps only the transitions whose JSON record (`docs/mcap.md`) it
     accepts; it needs each message's JSON decoded here too (the extension's scan, then
-    `json.loads`), about 15 times slower than the columns.
+    `json.loads`), about ten times slower (docs/performance.md, "Reading logs").
     """
     selected = _selected(only)
     if linear or keep_transition is not None:

@@ -81,14 +81,14 @@ class Run:
         return float(self.feedback_rates.mean()) if self.feedback_rates.size else None
 
 
-#: What the report reads of a log: the episode-level channels, and the transitions only at
-#: each episode's first step (for the test episodes' initial states).
-READ = {"only": ("episodes", "evaluations", "transitions"), "episode_starts": True}
+#: The DataFrames the report reads of a log: the episode-level channels and, for the test
+#: episodes' initial states, the transitions (only each episode's first: `load`).
+READ = ("episodes", "evaluations", "transitions")
 
 
 def load(path: str | os.PathLike[str]) -> Run:
     """The run logged at `path` (of its transitions only each episode's first is decoded)."""
-    return from_log(iil.log.read(path, **READ))
+    return from_log(iil.log.read(path, only=READ, episode_starts=True))
 
 
 def from_log(log: iil.log.Log) -> Run:
