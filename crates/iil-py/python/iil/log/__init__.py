@@ -1,10 +1,11 @@
-"""Offline analysis of iil's MCAP logs (`docs/mcap.md`), read by the extension's scan (the
-official `mcap` package's reader with `linear=True`).
+"""Offline analysis of iil's MCAP logs (`docs/mcap.md`), read by the extension's scan, which
+decodes the messages into columns (the official `mcap` package's reader with `linear=True`).
 
 >>> import iil.log
 >>> log = iil.log.read("runs/CartPole-v0-d-coach-action_corrector-oracle-s0.mcap")
 >>> log.evaluations[["after_episode", "mean", "solved"]]      # the learning curve
 >>> log.episodes.query("phase == 'test'")["return"].describe()
+>>> iil.log.read(path, only={"episodes"}).episodes              # that channel alone: faster
 >>> w = log.weights()                                            # numpy arrays by name
 >>> w["policy.network.0.weight"].shape
 (16, 4)

@@ -120,7 +120,7 @@ def scan(path: str | os.PathLike[str], *, linear: bool = False) -> Contents:
 def scan_tables(path: str | os.PathLike[str], topics: list[str], episode_starts: bool = False
                 ) -> tuple[Contents, dict[str, dict[str, Any]]]:
     """The records of the log at `path` but its messages, and the messages of `topics`
-    decoded into columns (`iil._iil.read_log`: topic → {column: array or list}); with
+    decoded into columns (`iil._iil.read_log`: topic → {column: numpy array}); with
     `episode_starts` only the transitions at step 0. Warns as `scan` does."""
     try:
         found = _iil.read_log(os.fspath(path), topics, episode_starts)

@@ -67,9 +67,9 @@ def frame(
 
 
 def from_columns(columns: dict[str, Any], topic: str) -> pd.DataFrame:
-    """The DataFrame of `topic` from its decoded columns (name → numpy array or list of
-    values, as `iil._iil.read_log` gives them): the same frame as `frame` makes of the
-    messages."""
+    """The DataFrame of `topic` from its decoded columns (name → numpy array, objects where
+    the values are not all numbers or booleans, as `iil._iil.read_log` gives them): the same
+    frame as `frame` makes of the messages."""
     return _laid_out(pd.DataFrame(columns, copy=False), topic)
 
 
