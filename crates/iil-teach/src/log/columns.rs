@@ -1,8 +1,9 @@
 //! JSON values gathered into columns, one value per row, typed the way a table library types
 //! them: a column holding only integers is integers, only numbers, nulls and gaps (but not
 //! nulls alone) floats with NaN in the gaps, only booleans booleans; any other column keeps
-//! each value as it was ([`Cells`]). This is how pandas types a frame built from the decoded JSON records, so the
-//! Python reader hands numeric columns over as arrays and builds objects only for the rest.
+//! each value as it was ([`Cells`]). This is how pandas types a frame built from the decoded
+//! JSON records, so the Python reader hands numeric columns over as arrays and builds objects
+//! only for the rest.
 //!
 //! A column is built as a stream: a one-byte tag per value, and an eight-byte word for the
 //! values that carry one (a number, a string's index, a list's length), a list's items in a

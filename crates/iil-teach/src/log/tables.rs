@@ -11,8 +11,8 @@
 //! - `/iil/episode`, `/iil/evaluation`: the fields as they are.
 //!
 //! Messages are decoded as the scan delivers them (on a thread beside it, with
-//! [`BackgroundTables`](super::BackgroundTables)), straight into the columns: no JSON value is built but the few
-//! objects that stay whole. Only the selected channels are decoded, and
+//! [`BackgroundTables`](super::BackgroundTables)), straight into the columns: no JSON value
+//! is built but the few objects that stay whole. Only the selected channels are decoded, and
 //! [`TransitionRows::EpisodeStarts`] keeps only each episode's first transition, reading the
 //! others no further than their `step` field.
 
