@@ -75,7 +75,11 @@ fn camera_row(
     let channels = size("step")? / width.max(1);
     let shape = if pixels.is_empty() {
         vec![0]
-    } else if width * height * channels == pixels.len() {
+    } else if width
+        .checked_mul(height)
+        .and_then(|n| n.checked_mul(channels))
+        == Some(pixels.len())
+    {
         vec![height, width, channels]
     } else {
         return Err(format!(
@@ -93,15 +97,6 @@ fn camera_row(
     table.column("image")?.push_image(Image { pixels, shape });
     Ok(())
 }
-
-/// The fields of a transition the row makes itself: the JSON's own would be overwritten.
-const TRANSITION_OWN: [&str; 5] = [
-    "feedback_kind",
-    "feedback_source",
-    "feedback_h",
-    "feedback_action",
-    "log_time",
-];
 
 /// The fields of the applied feedback a transition row shows, and their columns.
 const FEEDBACK_FIELDS: [(&str, &str); 4] = [
@@ -156,7 +151,8 @@ impl Shape for Transition {
         match key {
             "feedback" => map.next_value_seed(Feedback(table))?,
             "info" => map.next_value_seed(Info(table))?,
-            key if TRANSITION_OWN.contains(&key) => {
+            // The columns the row makes itself: the JSON's own would be overwritten.
+            key if key == "log_time" || FEEDBACK_FIELDS.iter().any(|(_, c)| *c == key) => {
                 map.next_value::<IgnoredAny>()?;
             }
             _ => return Ok(false),
