@@ -111,13 +111,22 @@ impl<'py> Objects<'py> {
                 .or_insert_with(|| PyString::new(py, s).into_any())
                 .clone(),
             Cell::List(n) => {
+                // Built straight from the items (no vector per list: a long log has millions
+                // of lists); the first error, if any, is kept and raised after.
                 let items = reader.items();
-                let mut values = Vec::with_capacity(n);
-                for _ in 0..n {
+                let mut failed = None;
+                let values = (0..n).map(|_| {
                     let item = items.next().expect("a list's items follow it");
-                    values.push(self.value(item, items)?);
+                    self.value(item, items).unwrap_or_else(|e| {
+                        failed.get_or_insert(e);
+                        py.None().into_bound(py)
+                    })
+                });
+                let list = PyList::new(py, values)?;
+                if let Some(e) = failed {
+                    return Err(e);
                 }
-                PyList::new(py, values)?.into_any()
+                list.into_any()
             }
             Cell::Json(value) => from_json(py, &value.to_string())?,
             Cell::Image(image) => PyArray1::from_slice(py, &image.pixels)
