@@ -41,7 +41,7 @@ mod world2d;
 pub use env::{Env, EnvSpec, Step};
 pub use error::EnvError;
 pub use feedback::{ActionCorrection, FeatureCorrection, FeedbackMap, Key, Keys};
-pub use frame_png::write_png;
+pub use frame_png::{png_bytes, write_png};
 pub use lander::{LanderOptions, LunarLander};
 pub(crate) use options::episode_options;
 pub use options::{EnvOption, Options};

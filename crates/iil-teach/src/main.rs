@@ -113,8 +113,9 @@ enum Command {
     /// green arrow), the teacher's correction (magenta arrows beside them, one per corrected
     /// component) and the phase, episode, step and actions as text; an episode of T steps gives
     /// T + 1 frames. Default: the last training episode, at the env's frame size and control
-    /// rate. MP4 is written by ffmpeg (on PATH), GIF and WebP by iil-teach itself. Progress goes
-    /// to stderr.
+    /// rate. MP4 is written by ffmpeg (on PATH), GIF and WebP by iil-teach itself. `--mcap
+    /// OUT.mcap` writes the log with the frames beside its channels for Foxglove
+    /// (`foxglove.CompressedImage` on /iil/render). Progress goes to stderr.
     ///
     /// Exit status: 0 the video is written; 3 the log cannot be replayed exactly (a mismatch,
     /// a resumed session, no config: the reason and the first step that differs on stderr; no

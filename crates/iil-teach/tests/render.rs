@@ -491,3 +491,62 @@ fn mp4_goes_through_ffmpeg_when_it_is_installed() {
     // An odd height is padded to an even one for yuv420p.
     assert_eq!(text(&probe.stdout).trim(), format!("300,202,{expected}"));
 }
+
+#[test]
+fn mcap_output_keeps_the_log_and_adds_the_frames_for_foxglove() {
+    let out = dir("render-foxglove");
+    let with_frames = out.join("lander.mcap");
+    let log = log("lander_continuous");
+    let expected = frames(log, Choice::Last(Phase::Train), None).unwrap();
+    let o = iil_teach(&[
+        "render",
+        log.to_str().unwrap(),
+        "--mcap",
+        with_frames.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    // Every message of the log is there, unchanged, beside the frames.
+    let messages = |path: &Path| {
+        let mut out = Vec::new();
+        scan(BufReader::new(File::open(path).unwrap()), |item| {
+            if let Item::Message(m) = item {
+                out.push((m.channel.topic.clone(), m.log_time, m.data.to_vec()));
+            }
+            Ok(())
+        })
+        .unwrap();
+        out
+    };
+    let (original, copied) = (messages(log), messages(&with_frames));
+    let (pictures, rest): (Vec<_>, Vec<_>) = copied
+        .into_iter()
+        .partition(|(topic, _, _)| topic == "/iil/render");
+    assert_eq!(rest, original);
+    assert_eq!(
+        pictures.len(),
+        expected.len(),
+        "a frame per state of the episode"
+    );
+    // The frames are at the episode's steps' times and decode to the replayed frames.
+    let steps: Vec<u64> = transitions(log)
+        .0
+        .iter()
+        .zip(topic::<serde_json::Value>(log, "/iil/transition"))
+        .filter(|(t, _)| t.phase == Phase::Train && t.episode == 1)
+        .map(|(_, (time, _))| time)
+        .collect();
+    assert_eq!(pictures[0].1, steps[0]);
+    assert_eq!(pictures[steps.len() - 1].1, steps[steps.len() - 1]);
+    let first: serde_json::Value = serde_json::from_slice(&pictures[0].2).unwrap();
+    assert_eq!(first["format"], "png");
+    use base64::Engine as _;
+    let png = base64::engine::general_purpose::STANDARD
+        .decode(first["data"].as_str().unwrap())
+        .unwrap();
+    let mut reader = png::Decoder::new(std::io::Cursor::new(png))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(&buf[..info.buffer_size()], &expected[0].rgb[..]);
+}

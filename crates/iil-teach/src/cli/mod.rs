@@ -4,6 +4,7 @@
 
 mod configs;
 mod experiment;
+mod foxglove;
 mod render;
 mod run;
 mod serve;

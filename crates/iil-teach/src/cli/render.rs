@@ -10,6 +10,7 @@ use iil_teach::records::Phase;
 use iil_teach::replay::{Choice, Replay};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::foxglove::Frames;
 use super::shown;
 use super::video::{Format, encoder};
 
@@ -32,8 +33,18 @@ pub struct RenderArgs {
     pub solved: bool,
     /// The video to write, by its extension: .mp4 (through ffmpeg, which must be on PATH),
     /// .gif or .webp (animated, lossless; both without any other program).
-    #[arg(short = 'o', long = "output", value_name = "FILE")]
-    pub output: PathBuf,
+    #[arg(
+        short = 'o',
+        long = "output",
+        value_name = "FILE",
+        required_unless_present = "mcap"
+    )]
+    pub output: Option<PathBuf>,
+    /// Also (or instead) write a copy of the log with the episode's frames beside its
+    /// channels, as `foxglove.CompressedImage` (PNG) on `/iil/render` at the steps' log
+    /// times: Foxglove then plays the episode with its plots.
+    #[arg(long, value_name = "OUT.mcap")]
+    pub mcap: Option<PathBuf>,
     /// Frames per second (default the env's control rate: real time, e.g. 50 for CartPole).
     #[arg(long, value_name = "F", value_parser = parse_fps)]
     pub fps: Option<f64>,
@@ -75,18 +86,23 @@ impl RenderArgs {
     }
 }
 
-/// Replays the chosen episode and writes its video; a line on `out` says what was written.
+/// Replays the chosen episode and writes its video (and with `--mcap` the log with its
+/// frames); a line on `out` says what was written.
 pub fn render(args: &RenderArgs, out: &mut dyn Write) -> anyhow::Result<()> {
-    let format = Format::of(&args.output)?;
-    if args.output.exists() && !args.force {
-        bail!(
-            "{} exists; pass --force to overwrite it",
-            shown(&args.output)
-        );
+    let outputs: Vec<&PathBuf> = args.output.iter().chain(&args.mcap).collect();
+    let format = args.output.as_deref().map(Format::of).transpose()?;
+    for path in &outputs {
+        if path.exists() && !args.force {
+            bail!("{} exists; pass --force to overwrite it", shown(path));
+        }
     }
     let replay = Replay::open(&args.log, args.choice(), args.size)?;
     let fps = args.fps.unwrap_or_else(|| replay.control_rate());
-    let mut video = encoder(format, &args.output, replay.frame_size(), fps)?;
+    let mut video = match (format, &args.output) {
+        (Some(format), Some(path)) => Some(encoder(format, path, replay.frame_size(), fps)?),
+        _ => None,
+    };
+    let mut pictures = args.mcap.as_ref().map(|_| Frames::default());
     let bar = ProgressBar::new(replay.steps());
     bar.set_style(
         ProgressStyle::with_template("{msg:>9} [{bar:30}] {pos}/{len} steps, {elapsed}")
@@ -99,7 +115,10 @@ pub fn render(args: &RenderArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     let replayed = replay.run(
         |frame| {
             frames += 1;
-            video.frame(&frame)
+            if let Some(pictures) = &mut pictures {
+                pictures.push(&frame);
+            }
+            video.as_mut().map_or(Ok(()), |v| v.frame(&frame))
         },
         |steps| {
             if steps == episode.steps_before + 1 {
@@ -109,15 +128,27 @@ pub fn render(args: &RenderArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         },
     );
     bar.finish_and_clear();
-    if let Err(e) = replayed.and_then(|()| video.finish()) {
-        // Nothing of a failed video is kept.
-        let _ = std::fs::remove_file(&args.output);
+    let written = replayed
+        .and_then(|()| video.map_or(Ok(()), |v| v.finish()))
+        .and_then(|()| match (pictures, &args.mcap) {
+            (Some(pictures), Some(path)) => {
+                let times = replay.step_log_times()?;
+                pictures.write(&args.log, path, &times, 1.0 / replay.control_rate())
+            }
+            _ => Ok(()),
+        });
+    if let Err(e) = written {
+        // Nothing of a failed render is kept.
+        for path in &outputs {
+            let _ = std::fs::remove_file(path);
+        }
         return Err(e);
     }
+    let names: Vec<String> = outputs.iter().map(|p| shown(p)).collect();
     writeln!(
         out,
         "{}: {} episode {} of {} ({} steps, {frames} frames at {fps} fps, {}x{})",
-        shown(&args.output),
+        names.join(" and "),
         episode.phase.name(),
         episode.episode,
         replay.env_id(),

@@ -119,6 +119,8 @@ impl RemoteTeacher {
     pub fn greet(&mut self, within: Duration) {
         let deadline = Instant::now() + within;
         self.pump(true, |t| t.introduced || Instant::now() >= deadline);
+        // The session starts now: arrivals count from here, as the session's time does.
+        self.start = Instant::now();
     }
 
     fn lockstep(&self) -> bool {

@@ -57,7 +57,7 @@ pub(crate) use logged_run::LoggedRun;
 pub use observer::{
     AGENT_ATTACHMENT, CHECKPOINT_ATTACHMENT, CLIENT_METADATA, CLOCK_METADATA, PROGRESS_ATTACHMENT,
 };
-pub use recover::{Recovery, recover, recover_to};
+pub use recover::{AddedChannel, Recovery, copy_with_channel, recover, recover_to};
 pub use scan::{Damage, Item, MAX_RECORD_BYTES, ScanEnd, scan, scan_while};
 pub use tables::{Table, TableError, Tables, TransitionRows};
 pub use topic::Topic;

@@ -46,6 +46,48 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovery, LogError> {
 
 /// [`recover`] between streams; returns the output.
 pub fn recover_to<R: Read, W: Write>(input: R, output: W) -> Result<(Recovery, W), LogError> {
+    copy_adding(input, output, None)
+}
+
+/// A channel to add to a copy of a log: its topic, its schema (`jsonschema`) and its JSON
+/// messages with their log times.
+pub struct AddedChannel {
+    /// The topic.
+    pub topic: String,
+    /// The schema's name (e.g. `foxglove.CompressedImage`, which Foxglove knows by name).
+    pub schema_name: String,
+    /// The JSON schema.
+    pub schema: String,
+    /// The messages: log time (ns) and JSON.
+    pub messages: Vec<(u64, Vec<u8>)>,
+}
+
+/// Copies the log at `input` to a new file at `output` as [`recover`] does, adding `channel`
+/// beside the log's own channels.
+pub fn copy_with_channel(
+    input: &Path,
+    output: &Path,
+    channel: AddedChannel,
+) -> Result<Recovery, LogError> {
+    if let (Ok(a), Ok(b)) = (input.canonicalize(), output.canonicalize())
+        && a == b
+    {
+        return Err(LogError::SameFile(input.to_path_buf()));
+    }
+    let source = File::open(input).map_err(|e| LogError::io(input, e))?;
+    let out = File::create(output).map_err(|e| LogError::io(output, e))?;
+    let (copied, mut out) =
+        copy_adding(BufReader::new(source), BufWriter::new(out), Some(channel))?;
+    out.flush().map_err(|e| LogError::io(output, e))?;
+    Ok(copied)
+}
+
+/// Every intact record of `input` into a new MCAP file on `output`, then `added`'s messages.
+fn copy_adding<R: Read, W: Write>(
+    input: R,
+    output: W,
+    added: Option<AddedChannel>,
+) -> Result<(Recovery, W), LogError> {
     let mut writer = write_options().create(NoSeek::new(output))?;
     let mut recovery = Recovery {
         messages: 0,
@@ -75,6 +117,20 @@ pub fn recover_to<R: Read, W: Write>(input: R, output: W) -> Result<(Recovery, W
         Ok(())
     })?;
     recovery.end = end;
+    if let Some(added) = added {
+        let schema =
+            writer.add_schema(&added.schema_name, "jsonschema", added.schema.as_bytes())?;
+        let channel = writer.add_channel(schema, &added.topic, "json", &Default::default())?;
+        for (sequence, (log_time, data)) in added.messages.iter().enumerate() {
+            let header = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: sequence as u32,
+                log_time: *log_time,
+                publish_time: *log_time,
+            };
+            writer.write_to_known_channel(&header, data)?;
+        }
+    }
     writer.finish()?;
     Ok((recovery, writer.into_inner().into_inner()))
 }

@@ -49,7 +49,7 @@ pub use index::{Choice, EpisodeRef};
 pub use overlay::{CORRECTION, EXECUTED, PROPOSED};
 
 use crate::contract::{LogError, StepIndex};
-use crate::log::{Item, LoggedRun, scan_while};
+use crate::log::{Item, LoggedRun, Topic, scan_while};
 
 /// Why a log gives no frames.
 #[derive(Debug, thiserror::Error)]
@@ -155,6 +155,35 @@ impl Replay {
     /// frame rate.
     pub fn control_rate(&self) -> f64 {
         1e9 / (self.control_dt * 1e9).round()
+    }
+
+    /// The log times (ns) of the chosen episode's steps, from its transitions on
+    /// `/iil/transition`, in order.
+    pub fn step_log_times(&self) -> Result<Vec<u64>, ReplayError> {
+        let read = |source| ReplayError::Read {
+            path: self.path.clone(),
+            source,
+        };
+        let file = File::open(&self.path).map_err(|e| read(LogError::Read(e)))?;
+        let first = self.episode.steps_before;
+        let (mut seen, mut times) = (0u64, Vec::with_capacity(self.episode.length as usize));
+        // Stops once the episode's last step is read (`Break`), or at the file's end.
+        let _ = scan_while(BufReader::new(file), |item| {
+            if let Item::Message(m) = item
+                && m.channel.topic == Topic::Transition.name()
+            {
+                if seen >= first {
+                    times.push(m.log_time);
+                }
+                seen += 1;
+            }
+            Ok(match seen >= self.steps() {
+                true => ControlFlow::Break(()),
+                false => ControlFlow::Continue(()),
+            })
+        })
+        .map_err(read)?;
+        Ok(times)
     }
 
     /// The steps the replay takes: those of every episode before the chosen one, and its own.
