@@ -191,6 +191,44 @@ fn conv2d_one_by_one_kernel() {
     check(&[conv], 2, (0.0, 1.0), 9);
 }
 
+/// Widths whose channels fill SIMD vectors take the vector kernels (16 and 32 output
+/// channels: one or two AVX-512 vectors; a patch of 16: the input gradient's vectors).
+#[test]
+fn conv2d_vector_widths_with_padding() {
+    let conv = LayerSpec::Conv2d {
+        input: image(5, 5, 4),
+        out_channels: 32,
+        kernel: 2,
+        stride: 2,
+        padding: 1,
+    };
+    check(&[conv], 2, (0.0, 1.0), 11);
+}
+
+#[test]
+fn conv2d_sixteen_filters_on_three_channels() {
+    let conv = LayerSpec::Conv2d {
+        input: image(7, 6, 3),
+        out_channels: 16,
+        kernel: 3,
+        stride: 2,
+        padding: 1,
+    };
+    check(&[conv], 3, (0.0, 1.0), 12);
+}
+
+#[test]
+fn conv2d_eight_filters_eight_wide_patches() {
+    let conv = LayerSpec::Conv2d {
+        input: image(4, 5, 2),
+        out_channels: 8,
+        kernel: 2,
+        stride: 1,
+        padding: 0,
+    };
+    check(&[conv], 2, (0.0, 1.0), 13);
+}
+
 #[test]
 fn whole_cnn_with_every_layer_kind() {
     let conv1 = LayerSpec::Conv2d {

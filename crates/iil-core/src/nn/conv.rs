@@ -1,6 +1,8 @@
-//! 2-D convolution on channels-last (HWC) images, as im2col followed by one GEMM.
+//! 2-D convolution on channels-last (HWC) images, as implicit GEMMs that read the im2col
+//! matrix from the image in place ([`super::conv_kernels`]).
 
-use super::gemm::{Mat, gemm};
+use super::conv_kernels::forward as forward_patches;
+use super::conv_kernels::{Patches, grad_patches_add, grad_weight, isa_for};
 use super::init::Init;
 use super::linear::sum_rows;
 use rand_pcg::Pcg64;
@@ -55,6 +57,15 @@ impl ConvGeometry {
     fn patch_len(&self) -> usize {
         self.kernel * self.kernel * self.input.channels
     }
+
+    /// The input with its zero padding: `(height + 2·padding) × (width + 2·padding)`.
+    fn padded(&self) -> ImageShape {
+        ImageShape {
+            height: self.input.height + 2 * self.padding,
+            width: self.input.width + 2 * self.padding,
+            channels: self.input.channels,
+        }
+    }
 }
 
 /// A convolution layer. `weight` is row-major `[out_channels, kernel, kernel, in_channels]`
@@ -67,10 +78,20 @@ pub(crate) struct Conv2d {
     pub bias: Vec<f32>,
     pub grad_weight: Vec<f32>,
     pub grad_bias: Vec<f32>,
-    /// im2col of the last forward input: `(batch · out_h · out_w) × patch`.
-    cols: Vec<f32>,
-    /// Gradient with respect to `cols`, before col2im.
-    grad_cols: Vec<f32>,
+    /// The weight transposed, `patch × out_channels` (what the forward kernel reads).
+    weight_t: Vec<f32>,
+    /// The weight gradient as the kernel sums it, `patch × out_channels`.
+    grad_weight_t: Vec<f32>,
+    /// The last forward input with its zero padding (empty without padding).
+    padded: Vec<f32>,
+    /// The gradient with respect to `padded`.
+    grad_padded: Vec<f32>,
+    /// Where each output pixel's patch starts in the (padded) batch, for the last batch size.
+    bases: Vec<usize>,
+    /// Each patch column's offset from its patch's start.
+    offsets: Vec<usize>,
+    /// The input gradient kernel's tile.
+    scratch: Vec<f32>,
 }
 
 impl Conv2d {
@@ -85,109 +106,152 @@ impl Conv2d {
             k2 * geometry.out_channels,
             rng,
         );
+        let src = geometry.padded();
+        let offsets = (0..geometry.kernel)
+            .flat_map(|ky| (0..geometry.kernel * src.channels).map(move |j| (ky, j)))
+            .map(|(ky, j)| ky * src.width * src.channels + j)
+            .collect();
         Conv2d {
             geometry,
             weight,
             bias: vec![0.0; geometry.out_channels],
             grad_weight: vec![0.0; n],
             grad_bias: vec![0.0; geometry.out_channels],
-            cols: Vec::new(),
-            grad_cols: Vec::new(),
+            weight_t: vec![0.0; n],
+            grad_weight_t: vec![0.0; n],
+            padded: Vec::new(),
+            grad_padded: Vec::new(),
+            bases: Vec::new(),
+            offsets,
+            scratch: Vec::new(),
         }
     }
 
     /// `output = im2col(input) · Wᵀ + b`; the result rows are output pixels, i.e. HWC.
     pub fn forward(&mut self, input: &[f32], output: &mut [f32], batch: usize) {
         let g = self.geometry;
-        let pixels = batch * g.output().height * g.output().width;
-        self.cols.resize(pixels * g.patch_len(), 0.0);
-        for_each_patch_span(&g, batch, |col, img| match img {
-            Some(src) => self.cols[col].copy_from_slice(&input[src]),
-            None => self.cols[col].fill(0.0),
-        });
-        for row in output.chunks_exact_mut(g.out_channels) {
-            row.copy_from_slice(&self.bias);
+        self.set_batch(batch);
+        if g.padding > 0 {
+            pad(&g, &input[..batch * g.input.len()], &mut self.padded);
         }
-        gemm(
-            output,
-            Mat::new(&self.cols, pixels, g.patch_len()),
-            Mat::t(&self.weight, g.out_channels, g.patch_len()),
-            1.0,
-        );
+        transpose(&self.weight, g.out_channels, &mut self.weight_t);
+        let src = if g.padding > 0 { &self.padded } else { input };
+        let patches = Patches {
+            src,
+            bases: &self.bases,
+            offsets: &self.offsets,
+        };
+        let (isa, run) = (isa_for(g.out_channels), g.kernel * g.input.channels);
+        forward_patches(isa, patches, run, &self.weight_t, &self.bias, output);
     }
 
-    /// Sets the parameter gradients and, if asked, the input gradient (GEMM, then col2im).
-    pub fn backward(&mut self, grad_output: &[f32], grad_input: Option<&mut [f32]>, batch: usize) {
+    /// Sets the parameter gradients and, if asked, the input gradient. `input` is the last
+    /// forward's.
+    pub fn backward(
+        &mut self,
+        input: &[f32],
+        grad_output: &[f32],
+        grad_input: Option<&mut [f32]>,
+        batch: usize,
+    ) {
         let g = self.geometry;
-        let pixels = batch * g.output().height * g.output().width;
-        gemm(
-            &mut self.grad_weight,
-            Mat::t(grad_output, pixels, g.out_channels),
-            Mat::new(&self.cols, pixels, g.patch_len()),
-            0.0,
+        assert_eq!(
+            self.bases.len(),
+            batch * g.output().height * g.output().width
         );
-        sum_rows(grad_output, g.out_channels, &mut self.grad_bias);
+        let src = if g.padding > 0 { &self.padded } else { input };
+        let patches = Patches {
+            src,
+            bases: &self.bases,
+            offsets: &self.offsets,
+        };
+        let (oc, run) = (g.out_channels, g.kernel * g.input.channels);
+        let gwt = &mut self.grad_weight_t;
+        grad_weight(isa_for(oc), patches, run, grad_output, oc, gwt);
+        transpose(&self.grad_weight_t, g.patch_len(), &mut self.grad_weight);
+        sum_rows(grad_output, oc, &mut self.grad_bias);
         let Some(grad_input) = grad_input else { return };
-        self.grad_cols.resize(pixels * g.patch_len(), 0.0);
-        gemm(
-            &mut self.grad_cols,
-            Mat::new(grad_output, pixels, g.out_channels),
-            Mat::new(&self.weight, g.out_channels, g.patch_len()),
-            0.0,
-        );
-        grad_input.fill(0.0);
-        let grad_cols = &self.grad_cols;
-        for_each_patch_span(&g, batch, |col, img| {
-            if let Some(dst) = img {
-                for (d, &s) in grad_input[dst].iter_mut().zip(&grad_cols[col]) {
-                    *d += s;
+        let isa = isa_for(g.patch_len());
+        if g.padding == 0 {
+            grad_input.fill(0.0);
+            let w = &self.weight;
+            grad_patches_add(
+                isa,
+                patches,
+                grad_output,
+                w,
+                grad_input,
+                run,
+                &mut self.scratch,
+            );
+            return;
+        }
+        self.grad_padded.clear();
+        self.grad_padded.resize(src.len(), 0.0);
+        let (w, gp) = (&self.weight, &mut self.grad_padded);
+        grad_patches_add(isa, patches, grad_output, w, gp, run, &mut self.scratch);
+        crop(&g, &self.grad_padded, grad_input);
+    }
+
+    /// The patch starts of a batch of `batch` images (kept while the batch size stays).
+    fn set_batch(&mut self, batch: usize) {
+        let (g, out) = (self.geometry, self.geometry.output());
+        if self.bases.len() == batch * out.height * out.width {
+            return;
+        }
+        let src = g.padded();
+        self.bases.clear();
+        for b in 0..batch {
+            for oy in 0..out.height {
+                for ox in 0..out.width {
+                    let (y, x) = (oy * g.stride, ox * g.stride);
+                    self.bases
+                        .push(b * src.len() + (y * src.width + x) * src.channels);
                 }
             }
-        });
+        }
     }
 }
 
-type Span = std::ops::Range<usize>;
+/// `rows × cols` row-major `a` into `cols × rows` row-major `t`.
+fn transpose(a: &[f32], rows: usize, t: &mut [f32]) {
+    let cols = a.len() / rows;
+    for (i, row) in a.chunks_exact(cols).enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            t[j * rows + i] = v;
+        }
+    }
+}
 
-/// Visits the im2col matrix in contiguous spans: for each output pixel and kernel row, `f` gets
-/// the span of the im2col buffer and either the span of the (batched HWC) input it copies or
-/// `None` where the span lies in the zero padding.
-fn for_each_patch_span(g: &ConvGeometry, batch: usize, mut f: impl FnMut(Span, Option<Span>)) {
-    let ImageShape {
-        height: h,
-        width: w,
-        channels: c,
-    } = g.input;
-    let out = g.output();
-    let (k, s, p) = (g.kernel as isize, g.stride as isize, g.padding as isize);
-    let row_len = g.kernel * c;
-    let mut col = 0;
-    for b in 0..batch {
-        let image = b * h * w * c;
-        for oy in 0..out.height as isize {
-            for ox in 0..out.width as isize {
-                let x0 = ox * s - p;
-                // Kernel columns whose input column lies inside the image.
-                let kx_lo = (-x0).clamp(0, k) as usize;
-                let kx_hi = (w as isize - x0).clamp(0, k) as usize;
-                for ky in 0..k {
-                    let iy = oy * s + ky - p;
-                    if iy < 0 || iy >= h as isize || kx_lo >= kx_hi {
-                        f(col..col + row_len, None);
-                    } else {
-                        if kx_lo > 0 {
-                            f(col..col + kx_lo * c, None);
-                        }
-                        let src = image + (iy as usize * w + (x0 + kx_lo as isize) as usize) * c;
-                        let len = (kx_hi - kx_lo) * c;
-                        f(col + kx_lo * c..col + kx_lo * c + len, Some(src..src + len));
-                        if kx_hi < g.kernel {
-                            f(col + kx_hi * c..col + row_len, None);
-                        }
-                    }
-                    col += row_len;
-                }
-            }
+/// The batch `input` with zero padding around each image, into `padded`.
+fn pad(g: &ConvGeometry, input: &[f32], padded: &mut Vec<f32>) {
+    let (src, c, p) = (g.padded(), g.input.channels, g.padding);
+    let batch = input.len() / g.input.len();
+    padded.clear();
+    padded.resize(batch * src.len(), 0.0);
+    let row = g.input.width * c;
+    for (image, out) in input
+        .chunks_exact(g.input.len())
+        .zip(padded.chunks_exact_mut(src.len()))
+    {
+        for (y, line) in image.chunks_exact(row).enumerate() {
+            let at = ((y + p) * src.width + p) * c;
+            out[at..at + row].copy_from_slice(line);
+        }
+    }
+}
+
+/// The inside of the padded batch gradient `padded` (the input's own pixels), into `grad`.
+fn crop(g: &ConvGeometry, padded: &[f32], grad: &mut [f32]) {
+    let (src, c, p) = (g.padded(), g.input.channels, g.padding);
+    let row = g.input.width * c;
+    for (image, out) in padded
+        .chunks_exact(src.len())
+        .zip(grad.chunks_exact_mut(g.input.len()))
+    {
+        for (y, line) in out.chunks_exact_mut(row).enumerate() {
+            let at = ((y + p) * src.width + p) * c;
+            line.copy_from_slice(&image[at..at + row]);
         }
     }
 }

@@ -155,7 +155,8 @@ impl LayerSpec {
 pub(crate) enum Layer {
     Linear(Linear),
     Activation { activation: Activation, len: usize },
-    Conv2d(Conv2d),
+    // Boxed: its scratch buffers would make every layer as large as a convolution.
+    Conv2d(Box<Conv2d>),
     Flatten { input: ImageShape },
 }
 
@@ -173,9 +174,11 @@ impl Layer {
                 Layer::Linear(Linear::new(input, output, init, rng))
             }
             LayerSpec::Activation { activation, len } => Layer::Activation { activation, len },
-            LayerSpec::Conv2d { .. } => {
-                Layer::Conv2d(Conv2d::new(spec.geometry().expect("conv spec"), init, rng))
-            }
+            LayerSpec::Conv2d { .. } => Layer::Conv2d(Box::new(Conv2d::new(
+                spec.geometry().expect("conv spec"),
+                init,
+                rng,
+            ))),
             LayerSpec::Flatten { input } => Layer::Flatten { input },
         }
     }
@@ -227,7 +230,7 @@ impl Layer {
     ) {
         match (self, grad_input) {
             (Layer::Linear(l), gi) => l.backward(input, grad_output, gi, batch),
-            (Layer::Conv2d(c), gi) => c.backward(grad_output, gi, batch),
+            (Layer::Conv2d(c), gi) => c.backward(input, grad_output, gi, batch),
             (Layer::Activation { activation, .. }, Some(gi)) => {
                 activation.backward(input, output, grad_output, gi)
             }

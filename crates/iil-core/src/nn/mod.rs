@@ -2,9 +2,10 @@
 //! initialisation, and safetensors files.
 //!
 //! Data layout: a batch is a row-major `batch × len` slice; images are channels-last
-//! (`height × width × channels`, HWC). Matrix products work on the slices in place: large ones
-//! (a CNN's im2col GEMMs) through nalgebra's GEMM, small ones (the policy MLPs) in
-//! register-blocked loops. Forward, backward and the optimiser steps reuse their buffers: after
+//! (`height × width × channels`, HWC). Matrix products work on the slices in place: a
+//! convolution's as implicit GEMMs that read the im2col matrix from the image (SIMD kernels
+//! picked at run time, `conv_kernels`), large dense ones through nalgebra's GEMM, small ones
+//! (the policy MLPs) in register-blocked loops. Forward, backward and the optimiser steps reuse their buffers: after
 //! the first step with the largest batch they do not allocate, except that nalgebra's GEMM
 //! (matrixmultiply) takes and frees one packing buffer per large product. See [`io`] for the
 //! file layout and `benches/nn.rs` for the speed.
@@ -34,6 +35,7 @@
 mod activation;
 mod builders;
 mod conv;
+mod conv_kernels;
 mod error;
 mod flatten;
 mod gemm;

@@ -70,7 +70,7 @@ impl Isa {
         all
     }
 
-    fn lanes(self) -> usize {
+    pub fn lanes(self) -> usize {
         match self {
             #[cfg(target_arch = "x86_64")]
             Isa::Avx512 => Zmm::N,

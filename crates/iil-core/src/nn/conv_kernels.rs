@@ -1,0 +1,637 @@
+//! The convolution's three products as implicit GEMMs: the im2col matrix is never written, a
+//! kernel reads its entry (patch row `p`, column `k`) straight from the image as
+//! `src[bases[p] + offsets[k]]` ([`Patches`]).
+//!
+//! - [`forward`]: `out[p][o] = bias[o] + Σ_k patch[p][k] · wt[k][o]` — a tile of pixels ×
+//!   output channels stays in registers (AVX-512: 6 pixels × 32 channels or 12 × 16: one register for each pixel's patch);
+//! - [`grad_weight`]: `gwt[k][o] = Σ_p patch[p][k] · grad_out[p][o]` — a tile of patch columns
+//!   × output channels, the pixels summed in order, a chunk of pixels at a time (so that the
+//!   chunk's image and gradient stay in the cache while every tile goes over them);
+//! - [`grad_patches_add`]: `src_grad[bases[p] + offsets[k]] += Σ_o grad_out[p][o] · w[o][k]`
+//!   (the product and col2im in one pass, a few pixels at a time).
+//!
+//! Every sum runs in a fixed order (bias or zero, then `k`, `p` or `o` in turn, one fused
+//! rounding each), the same in each instruction set's copy ([`super::lanes`]): the results
+//! have the same bits on every CPU. The vectors run along output channels (or patch columns
+//! for the input gradient), so the caller picks an [`Isa`] whose lanes divide them
+//! ([`isa_for`]).
+
+use super::lanes::Lanes;
+#[cfg(target_arch = "x86_64")]
+use super::lanes::{Ymm, Zmm};
+use super::panel_gemm::Isa;
+
+/// The im2col matrix of a batch, read in place: entry `(p, k)` is `src[bases[p] + offsets[k]]`.
+#[derive(Clone, Copy)]
+pub(crate) struct Patches<'a> {
+    pub src: &'a [f32],
+    /// The first value of each output pixel's patch.
+    pub bases: &'a [usize],
+    /// Each patch column's distance from its patch's first value.
+    pub offsets: &'a [usize],
+}
+
+impl Patches<'_> {
+    /// Panics unless every entry lies in `src` (what makes the kernels' reads sound).
+    fn check(&self) {
+        if let (Some(b), Some(o)) = (self.bases.iter().max(), self.offsets.iter().max()) {
+            assert!(b + o < self.src.len(), "patches reach past the image");
+        }
+    }
+}
+
+/// The widest instruction set of this CPU whose lanes divide `n`.
+pub(crate) fn isa_for(n: usize) -> Isa {
+    let best = Isa::detect();
+    #[cfg(target_arch = "x86_64")]
+    {
+        if best == Isa::Avx512 && n.is_multiple_of(16) {
+            return Isa::Avx512;
+        }
+        if best != Isa::Portable && n.is_multiple_of(8) && std::is_x86_feature_detected!("avx2") {
+            return Isa::Avx2;
+        }
+    }
+    let _ = (best, n);
+    Isa::Portable
+}
+
+/// `out[p][o] = bias[o] + Σ_k patch[p][k] · wt[k][o]` for every pixel `p` of `x` (row-major
+/// `out`, `bias.len()` channels; `wt` is `k × channels`).
+///
+/// # Panics
+/// If a slice is shorter than the shapes say, or `isa`'s lanes do not divide the channels.
+pub(crate) fn forward(
+    isa: Isa,
+    x: Patches<'_>,
+    run: usize,
+    wt: &[f32],
+    bias: &[f32],
+    out: &mut [f32],
+) {
+    let (oc, k) = (bias.len(), x.offsets.len());
+    assert!(oc.is_multiple_of(isa.lanes()), "forward: lanes");
+    assert!(run > 0 && k.is_multiple_of(run), "forward: runs");
+    assert!(wt.len() >= k * oc && out.len() >= x.bases.len() * oc);
+    x.check();
+    // SAFETY: the shapes are asserted above; each copy runs on a CPU with its features.
+    unsafe {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => forward_avx512(x, run, wt, bias, out),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => forward_avx2(x, run, wt, bias, out),
+            Isa::Portable => forward_by::<f32, 4, 4>(x, run, wt, bias, out),
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn forward_avx512(x: Patches<'_>, run: usize, wt: &[f32], bias: &[f32], out: &mut [f32]) {
+    // SAFETY: forwarded.
+    unsafe { forward_by::<Zmm, 12, 6>(x, run, wt, bias, out) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn forward_avx2(x: Patches<'_>, run: usize, wt: &[f32], bias: &[f32], out: &mut [f32]) {
+    // SAFETY: forwarded.
+    unsafe { forward_by::<Ymm, 6, 3>(x, run, wt, bias, out) }
+}
+
+/// Tiles of `R1` pixels × one vector of channels, or `R2` × two when the vectors pair up.
+#[inline(always)]
+unsafe fn forward_by<L: Lanes, const R1: usize, const R2: usize>(
+    x: Patches<'_>,
+    run: usize,
+    wt: &[f32],
+    bias: &[f32],
+    out: &mut [f32],
+) {
+    // SAFETY: forwarded.
+    unsafe {
+        if (bias.len() / L::N).is_multiple_of(2) {
+            forward_rows::<L, R2, 2>(x, run, wt, bias, out)
+        } else {
+            forward_rows::<L, R1, 1>(x, run, wt, bias, out)
+        }
+    }
+}
+
+#[inline(always)]
+unsafe fn forward_rows<L: Lanes, const R: usize, const V: usize>(
+    x: Patches<'_>,
+    run: usize,
+    wt: &[f32],
+    bias: &[f32],
+    out: &mut [f32],
+) {
+    let (rows, group) = (x.bases.len(), V * L::N);
+    let mut p = 0;
+    // SAFETY (all tiles): pixels p..p + R < rows, channel groups inside `bias`.
+    while p + R <= rows {
+        for g in (0..bias.len()).step_by(group) {
+            unsafe { forward_tile::<L, R, V>(x, run, p, g, wt, bias, out) };
+        }
+        p += R;
+    }
+    for p in p..rows {
+        for g in (0..bias.len()).step_by(group) {
+            unsafe { forward_tile::<L, 1, V>(x, run, p, g, wt, bias, out) };
+        }
+    }
+}
+
+/// Pixels `p..p + R`, channels `g..g + V · L::N`.
+// Index loops over the constant tile sizes keep the accumulators in registers.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+unsafe fn forward_tile<L: Lanes, const R: usize, const V: usize>(
+    x: Patches<'_>,
+    run: usize,
+    p: usize,
+    g: usize,
+    wt: &[f32],
+    bias: &[f32],
+    out: &mut [f32],
+) {
+    let oc = bias.len();
+    // SAFETY: the caller's bounds and `Patches::check` keep every address inside its slice.
+    unsafe {
+        let src = x.src.as_ptr();
+        let mut base = [src; R];
+        for r in 0..R {
+            base[r] = src.add(*x.bases.get_unchecked(p + r));
+        }
+        let mut acc = [[L::splat(0.0); V]; R];
+        for v in 0..V {
+            let b = L::load(bias.as_ptr().add(g + v * L::N));
+            for r in 0..R {
+                acc[r][v] = b;
+            }
+        }
+        let mut w_k = wt.as_ptr().add(g);
+        for &off in x.offsets.iter().step_by(run) {
+            let mut patch = base;
+            for r in 0..R {
+                patch[r] = base[r].add(off);
+            }
+            for j in 0..run {
+                let mut w = [L::splat(0.0); V];
+                for v in 0..V {
+                    w[v] = L::load(w_k.add(v * L::N));
+                }
+                for r in 0..R {
+                    let a = L::splat(*patch[r].add(j));
+                    for v in 0..V {
+                        acc[r][v] = L::mul_add(a, w[v], acc[r][v]);
+                    }
+                }
+                w_k = w_k.add(oc);
+            }
+        }
+        let y = out.as_mut_ptr().add(p * oc + g);
+        for r in 0..R {
+            for v in 0..V {
+                acc[r][v].store(y.add(r * oc + v * L::N));
+            }
+        }
+    }
+}
+
+/// Pixels per chunk of [`grad_weight`]: a chunk's patches and gradients stay in the cache.
+const CHUNK_PIXELS: usize = 256;
+
+/// `gwt[k][o] = Σ_p patch[p][k] · grad_out[p][o]` (overwritten; `gwt` is `k × channels`,
+/// `grad_out` row-major with `channels` per pixel). The patch columns come in runs of `run`
+/// whose offsets count up by one (a kernel row: `kernel · in_channels` values).
+///
+/// # Panics
+/// If a slice is shorter than the shapes say, or `isa`'s lanes do not divide the channels.
+pub(crate) fn grad_weight(
+    isa: Isa,
+    x: Patches<'_>,
+    run: usize,
+    grad_out: &[f32],
+    channels: usize,
+    gwt: &mut [f32],
+) {
+    let (k, rows) = (x.offsets.len(), x.bases.len());
+    assert!(channels.is_multiple_of(isa.lanes()), "grad_weight: lanes");
+    assert!(run > 0 && k.is_multiple_of(run), "grad_weight: runs");
+    assert!(gwt.len() >= k * channels && grad_out.len() >= rows * channels);
+    x.check();
+    gwt[..k * channels].fill(0.0);
+    for start in (0..rows).step_by(CHUNK_PIXELS) {
+        let end = rows.min(start + CHUNK_PIXELS);
+        // SAFETY: as in `forward`.
+        unsafe {
+            match isa {
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx512 => grad_weight_avx512(x, start..end, run, grad_out, channels, gwt),
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx2 => grad_weight_avx2(x, start..end, run, grad_out, channels, gwt),
+                Isa::Portable => {
+                    grad_weight_by::<f32, 4, 4>(x, start..end, run, grad_out, channels, gwt)
+                }
+            }
+        }
+    }
+}
+
+type Rows = std::ops::Range<usize>;
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn grad_weight_avx512(
+    x: Patches<'_>,
+    p: Rows,
+    run: usize,
+    g: &[f32],
+    oc: usize,
+    gwt: &mut [f32],
+) {
+    // SAFETY: forwarded.
+    unsafe { grad_weight_by::<Zmm, 24, 12>(x, p, run, g, oc, gwt) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn grad_weight_avx2(
+    x: Patches<'_>,
+    p: Rows,
+    run: usize,
+    g: &[f32],
+    oc: usize,
+    gwt: &mut [f32],
+) {
+    // SAFETY: forwarded.
+    unsafe { grad_weight_by::<Ymm, 12, 6>(x, p, run, g, oc, gwt) }
+}
+
+/// Tiles of `R1` patch columns × one vector of channels, or `R2` × two.
+#[inline(always)]
+unsafe fn grad_weight_by<L: Lanes, const R1: usize, const R2: usize>(
+    x: Patches<'_>,
+    p: Rows,
+    run: usize,
+    g: &[f32],
+    oc: usize,
+    gwt: &mut [f32],
+) {
+    // SAFETY: forwarded.
+    unsafe {
+        if (oc / L::N).is_multiple_of(2) {
+            grad_weight_cols::<L, R2, 2>(x, p, run, g, oc, gwt)
+        } else {
+            grad_weight_cols::<L, R1, 1>(x, p, run, g, oc, gwt)
+        }
+    }
+}
+
+// `k + size <= end` reads as the tile's bound for every size, 1 included.
+#[allow(clippy::int_plus_one)]
+#[inline(always)]
+unsafe fn grad_weight_cols<L: Lanes, const R: usize, const V: usize>(
+    x: Patches<'_>,
+    p: Rows,
+    run: usize,
+    g: &[f32],
+    oc: usize,
+    gwt: &mut [f32],
+) {
+    let group = V * L::N;
+    for start in (0..x.offsets.len()).step_by(run) {
+        let (mut k, end) = (start, start + run);
+        // SAFETY (all tiles): columns k..k + size within one run, channel groups inside `oc`.
+        macro_rules! tiles {
+            ($size:expr) => {
+                while k + $size <= end {
+                    for c in (0..oc).step_by(group) {
+                        unsafe {
+                            grad_weight_tile::<L, { $size }, V>(x, p.clone(), k, c, g, oc, gwt)
+                        };
+                    }
+                    k += $size;
+                }
+            };
+        }
+        tiles!(R);
+        if R > 8 {
+            tiles!(8);
+        }
+        if R > 4 {
+            tiles!(4);
+        }
+        tiles!(1);
+    }
+}
+
+/// Adds pixels `p` to patch columns `k..k + R` (of one run: their offsets count up by one, so
+/// one register addresses every column), channels `c..c + V · L::N`.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize>(
+    x: Patches<'_>,
+    p: Rows,
+    k: usize,
+    c: usize,
+    g: &[f32],
+    oc: usize,
+    gwt: &mut [f32],
+) {
+    // SAFETY: the caller's bounds and `Patches::check` keep every address inside its slice.
+    unsafe {
+        let off = *x.offsets.get_unchecked(k);
+        let out = gwt.as_mut_ptr().add(k * oc + c);
+        let mut acc = [[L::splat(0.0); V]; R];
+        for r in 0..R {
+            for v in 0..V {
+                acc[r][v] = L::load(out.add(r * oc + v * L::N));
+            }
+        }
+        let src = x.src.as_ptr();
+        let mut g_p = g.as_ptr().add(p.start * oc + c);
+        for &base in &x.bases[p] {
+            let mut d = [L::splat(0.0); V];
+            for v in 0..V {
+                d[v] = L::load(g_p.add(v * L::N));
+            }
+            let patch = src.add(base + off);
+            for r in 0..R {
+                let a = L::splat(*patch.add(r));
+                for v in 0..V {
+                    acc[r][v] = L::mul_add(a, d[v], acc[r][v]);
+                }
+            }
+            g_p = g_p.add(oc);
+        }
+        for r in 0..R {
+            for v in 0..V {
+                acc[r][v].store(out.add(r * oc + v * L::N));
+            }
+        }
+    }
+}
+
+/// Pixels per tile of [`grad_patches_add`].
+const GRAD_PIXELS: usize = 4;
+
+/// `src_grad[bases[p] + offsets[k]] += Σ_o grad_out[p][o] · w[o][k]`, pixel after pixel
+/// (`w` is row-major `channels × k`, the layer's weight); `x.src` only gives the length.
+///
+/// The patch columns come in runs of `run` whose offsets count up by one (a kernel row of
+/// pixels, `kernel · channels` values), so each run adds as one contiguous slice.
+///
+/// # Panics
+/// If a slice is shorter than the shapes say, or `isa`'s lanes do not divide `k`.
+pub(crate) fn grad_patches_add(
+    isa: Isa,
+    x: Patches<'_>,
+    grad_out: &[f32],
+    w: &[f32],
+    src_grad: &mut [f32],
+    run: usize,
+    scratch: &mut Vec<f32>,
+) {
+    let (k, rows) = (x.offsets.len(), x.bases.len());
+    assert!(k.is_multiple_of(isa.lanes()), "grad_patches_add: lanes");
+    assert!(run > 0 && k.is_multiple_of(run), "grad_patches_add: runs");
+    let channels = w.len() / k.max(1);
+    assert!(grad_out.len() >= rows * channels && src_grad.len() >= x.src.len());
+    x.check();
+    scratch.resize(GRAD_PIXELS * k, 0.0);
+    let tiles = Tiles {
+        x,
+        run,
+        grad_out,
+        w,
+        scratch,
+    };
+    // SAFETY: as in `forward`; the kernels index `scratch` and `src_grad` through slices.
+    unsafe {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => grad_patches_avx512(tiles, src_grad),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => grad_patches_avx2(tiles, src_grad),
+            Isa::Portable => grad_patches_by::<f32>(tiles, src_grad),
+        }
+    }
+}
+
+/// What [`grad_patches_add`] works on.
+struct Tiles<'a> {
+    x: Patches<'a>,
+    run: usize,
+    grad_out: &'a [f32],
+    w: &'a [f32],
+    scratch: &'a mut [f32],
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn grad_patches_avx512(t: Tiles<'_>, src_grad: &mut [f32]) {
+    // SAFETY: forwarded.
+    unsafe { grad_patches_by::<Zmm>(t, src_grad) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn grad_patches_avx2(t: Tiles<'_>, src_grad: &mut [f32]) {
+    // SAFETY: forwarded.
+    unsafe { grad_patches_by::<Ymm>(t, src_grad) }
+}
+
+/// Tiles of [`GRAD_PIXELS`] pixels: their patch gradients into `scratch`, then added into
+/// the image gradient run by run (col2im).
+#[inline(always)]
+unsafe fn grad_patches_by<L: Lanes>(t: Tiles<'_>, src_grad: &mut [f32]) {
+    let Tiles {
+        x,
+        run,
+        grad_out,
+        w,
+        scratch,
+    } = t;
+    let (k, rows) = (x.offsets.len(), x.bases.len());
+    let channels = w.len() / k;
+    for start in (0..rows).step_by(GRAD_PIXELS) {
+        let n = GRAD_PIXELS.min(rows - start);
+        let g = &grad_out[start * channels..(start + n) * channels];
+        // SAFETY: `g` holds `n` rows, `scratch` `GRAD_PIXELS · k` values (the caller's sizes).
+        unsafe { grad_patches_rows::<L>(n, g, w, k, scratch) };
+        for (row, &base) in scratch.chunks_exact(k).zip(&x.bases[start..start + n]) {
+            for (values, &off) in row.chunks_exact(run).zip(x.offsets.iter().step_by(run)) {
+                let dst = &mut src_grad[base + off..base + off + run];
+                for (d, &v) in dst.iter_mut().zip(values) {
+                    *d += v;
+                }
+            }
+        }
+    }
+}
+
+/// `out[r][k] = Σ_o g[r][o] · w[o][k]` for `n ≤ GRAD_PIXELS` rows, in column blocks of
+/// four vectors (then one).
+#[inline(always)]
+unsafe fn grad_patches_rows<L: Lanes>(n: usize, g: &[f32], w: &[f32], k: usize, out: &mut [f32]) {
+    let mut col = 0;
+    // SAFETY: columns col..col + width ≤ k, rows < n of `g` and `out`.
+    unsafe {
+        while col + 4 * L::N <= k {
+            grad_patches_tile::<L, 4>(n, g, w, k, col, out);
+            col += 4 * L::N;
+        }
+        while col < k {
+            grad_patches_tile::<L, 1>(n, g, w, k, col, out);
+            col += L::N;
+        }
+    }
+}
+
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+unsafe fn grad_patches_tile<L: Lanes, const V: usize>(
+    n: usize,
+    g: &[f32],
+    w: &[f32],
+    k: usize,
+    col: usize,
+    out: &mut [f32],
+) {
+    let channels = w.len() / k;
+    // SAFETY: the caller's bounds.
+    unsafe {
+        let mut acc = [[L::splat(0.0); V]; GRAD_PIXELS];
+        let mut w_o = w.as_ptr().add(col);
+        for o in 0..channels {
+            let mut wv = [L::splat(0.0); V];
+            for v in 0..V {
+                wv[v] = L::load(w_o.add(v * L::N));
+            }
+            for r in 0..GRAD_PIXELS {
+                if r < n {
+                    let d = L::splat(*g.get_unchecked(r * channels + o));
+                    for v in 0..V {
+                        acc[r][v] = L::mul_add(d, wv[v], acc[r][v]);
+                    }
+                }
+            }
+            w_o = w_o.add(k);
+        }
+        for r in 0..n {
+            for v in 0..V {
+                acc[r][v].store(out.as_mut_ptr().add(r * k + col + v * L::N));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The patches of a batch of `h × w × c` images for a `kernel`, `stride` convolution
+    /// without padding: (bases, offsets).
+    fn layout(
+        (h, w, c): (usize, usize, usize),
+        kernel: usize,
+        stride: usize,
+        batch: usize,
+    ) -> (Vec<usize>, Vec<usize>) {
+        let (oh, ow) = ((h - kernel) / stride + 1, (w - kernel) / stride + 1);
+        let mut bases = Vec::new();
+        for b in 0..batch {
+            for oy in 0..oh {
+                for ox in 0..ow {
+                    bases.push(b * h * w * c + (oy * stride * w + ox * stride) * c);
+                }
+            }
+        }
+        let offsets = (0..kernel)
+            .flat_map(|ky| (0..kernel * c).map(move |j| ky * w * c + j))
+            .collect();
+        (bases, offsets)
+    }
+
+    fn values(n: usize, scale: f32) -> Vec<f32> {
+        (0..n).map(|i| (i as f32 * scale).sin()).collect()
+    }
+
+    /// Every instruction set's copy of the three kernels against plain sums in the promised
+    /// order, bit for bit, on shapes with and without whole tiles.
+    #[test]
+    fn every_copy_gives_the_bits_of_the_plain_sums() {
+        for &(image, kernel, stride, oc, batch) in &[
+            ((9, 9, 3), 3, 2, 16, 3),
+            ((7, 6, 4), 2, 1, 32, 2),
+            ((8, 8, 2), 4, 2, 48, 1),
+            ((5, 5, 8), 2, 1, 8, 2),
+            ((6, 5, 1), 2, 2, 3, 2),
+        ] {
+            let (bases, offsets) = layout(image, kernel, stride, batch);
+            let (c, k) = (image.2, offsets.len());
+            let run = kernel * c;
+            let src = values(batch * image.0 * image.1 * c, 0.37);
+            let x = Patches {
+                src: &src,
+                bases: &bases,
+                offsets: &offsets,
+            };
+            let rows = bases.len();
+            let (wt, bias) = (values(k * oc, 0.71), values(oc, 1.3));
+            let grad_out = values(rows * oc, 0.53);
+            let patch = |p: usize, j: usize| src[bases[p] + offsets[j]];
+            let mut want_out = vec![0.0f32; rows * oc];
+            let mut want_gwt = vec![0.0f32; k * oc];
+            let mut want_gsrc = vec![0.0f32; src.len()];
+            for p in 0..rows {
+                for o in 0..oc {
+                    let mut y = bias[o];
+                    for j in 0..k {
+                        y = patch(p, j).mul_add(wt[j * oc + o], y);
+                    }
+                    want_out[p * oc + o] = y;
+                }
+            }
+            for j in 0..k {
+                for o in 0..oc {
+                    let mut s = 0.0f32;
+                    for p in 0..rows {
+                        s = patch(p, j).mul_add(grad_out[p * oc + o], s);
+                    }
+                    want_gwt[j * oc + o] = s;
+                }
+            }
+            // The layer's weight, `oc × k`.
+            let w: Vec<f32> = (0..oc * k).map(|i| wt[(i % k) * oc + i / k]).collect();
+            for p in 0..rows {
+                for j in 0..k {
+                    let mut s = 0.0f32;
+                    for o in 0..oc {
+                        s = grad_out[p * oc + o].mul_add(w[o * k + j], s);
+                    }
+                    want_gsrc[bases[p] + offsets[j]] += s;
+                }
+            }
+            for isa in Isa::available() {
+                let shape = format!("{image:?} k{kernel} s{stride} → {oc}, {isa:?}");
+                if oc.is_multiple_of(isa.lanes()) {
+                    let mut out = vec![0.0; rows * oc];
+                    forward(isa, x, run, &wt, &bias, &mut out);
+                    assert_eq!(out, want_out, "forward {shape}");
+                    let mut gwt = vec![1.0; k * oc];
+                    grad_weight(isa, x, run, &grad_out, oc, &mut gwt);
+                    assert_eq!(gwt, want_gwt, "grad_weight {shape}");
+                }
+                if k.is_multiple_of(isa.lanes()) {
+                    let (mut gsrc, mut scratch) = (vec![0.0; src.len()], Vec::new());
+                    grad_patches_add(isa, x, &grad_out, &w, &mut gsrc, run, &mut scratch);
+                    assert_eq!(gsrc, want_gsrc, "grad_patches_add {shape}");
+                }
+            }
+        }
+    }
+}
