@@ -46,9 +46,7 @@ impl Activation {
     ) {
         match self {
             Activation::LeakyRelu(slope) => {
-                for ((gi, &g), &x) in grad_input.iter_mut().zip(grad_output).zip(input) {
-                    *gi = if x > 0.0 { g } else { slope * g };
-                }
+                leaky_relu_backward(input, grad_output, grad_input, slope)
             }
             Activation::Tanh => {
                 for ((gi, &g), &y) in grad_input.iter_mut().zip(grad_output).zip(output) {
@@ -66,6 +64,15 @@ multiversion! {
     fn leaky_relu(input: &[f32], output: &mut [f32], slope: f32) {
         for (y, &x) in output.iter_mut().zip(input) {
             *y = if x > 0.0 { x } else { slope * x };
+        }
+    }
+}
+
+multiversion! {
+    /// `grad_input[i] = LeakyReLU'(input[i]) · grad_output[i]`.
+    fn leaky_relu_backward(input: &[f32], grad_output: &[f32], grad_input: &mut [f32], slope: f32) {
+        for ((gi, &g), &x) in grad_input.iter_mut().zip(grad_output).zip(input) {
+            *gi = if x > 0.0 { g } else { slope * g };
         }
     }
 }

@@ -290,8 +290,9 @@ unsafe fn grad_weight_by<L: Lanes, const R1: usize, const R2: usize>(
     }
 }
 
-// `k + size <= end` reads as the tile's bound for every size, 1 included.
-#[allow(clippy::int_plus_one)]
+/// Tiles of `R` patch columns while their offsets are consecutive (within a run), else of 8
+/// with each column's offset in a register (across runs shorter than a tile: a first layer's
+/// 3 × 3 kernel on 3 channels has runs of 9), then of 4 and 1.
 #[inline(always)]
 unsafe fn grad_weight_cols<L: Lanes, const R: usize, const V: usize>(
     x: Patches<'_>,
@@ -301,38 +302,43 @@ unsafe fn grad_weight_cols<L: Lanes, const R: usize, const V: usize>(
     oc: usize,
     gwt: &mut [f32],
 ) {
-    let group = V * L::N;
-    for start in (0..x.offsets.len()).step_by(run) {
-        let (mut k, end) = (start, start + run);
-        // SAFETY (all tiles): columns k..k + size within one run, channel groups inside `oc`.
-        macro_rules! tiles {
-            ($size:expr) => {
-                while k + $size <= end {
-                    for c in (0..oc).step_by(group) {
-                        unsafe {
-                            grad_weight_tile::<L, { $size }, V>(x, p.clone(), k, c, g, oc, gwt)
-                        };
-                    }
-                    k += $size;
+    let (cols, group) = (x.offsets.len(), V * L::N);
+    // Columns k..k + size in one run.
+    let within = |k: usize, size: usize| k % run + size <= run;
+    let mut k = 0;
+    while k < cols {
+        let size = if k + R <= cols && within(k, R) {
+            R
+        } else if k + 8 <= cols {
+            8
+        } else if k + 4 <= cols {
+            4
+        } else {
+            1
+        };
+        for c in (0..oc).step_by(group) {
+            let p = p.clone();
+            // SAFETY: columns k..k + size < cols, channel groups inside `oc`.
+            unsafe {
+                match (size, within(k, size)) {
+                    (8, true) => grad_weight_tile::<L, 8, V, true>(x, p, k, c, g, oc, gwt),
+                    (8, false) => grad_weight_tile::<L, 8, V, false>(x, p, k, c, g, oc, gwt),
+                    (4, true) => grad_weight_tile::<L, 4, V, true>(x, p, k, c, g, oc, gwt),
+                    (4, false) => grad_weight_tile::<L, 4, V, false>(x, p, k, c, g, oc, gwt),
+                    (1, _) => grad_weight_tile::<L, 1, V, true>(x, p, k, c, g, oc, gwt),
+                    _ => grad_weight_tile::<L, R, V, true>(x, p, k, c, g, oc, gwt),
                 }
-            };
+            }
         }
-        tiles!(R);
-        if R > 8 {
-            tiles!(8);
-        }
-        if R > 4 {
-            tiles!(4);
-        }
-        tiles!(1);
+        k += size;
     }
 }
 
-/// Adds pixels `p` to patch columns `k..k + R` (of one run: their offsets count up by one, so
-/// one register addresses every column), channels `c..c + V · L::N`.
+/// Adds pixels `p` to patch columns `k..k + R`, channels `c..c + V · L::N`. With `RUN` the
+/// columns lie in one run (their offsets count up by one, so one register addresses them all).
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize>(
+unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize, const RUN: bool>(
     x: Patches<'_>,
     p: Rows,
     k: usize,
@@ -343,7 +349,14 @@ unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize>(
 ) {
     // SAFETY: the caller's bounds and `Patches::check` keep every address inside its slice.
     unsafe {
-        let off = *x.offsets.get_unchecked(k);
+        let mut off = [0; R];
+        for r in 0..R {
+            off[r] = if RUN {
+                *x.offsets.get_unchecked(k) + r
+            } else {
+                *x.offsets.get_unchecked(k + r)
+            };
+        }
         let out = gwt.as_mut_ptr().add(k * oc + c);
         let mut acc = [[L::splat(0.0); V]; R];
         for r in 0..R {
@@ -358,9 +371,9 @@ unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize>(
             for v in 0..V {
                 d[v] = L::load(g_p.add(v * L::N));
             }
-            let patch = src.add(base + off);
+            let patch = src.add(base);
             for r in 0..R {
-                let a = L::splat(*patch.add(r));
+                let a = L::splat(*patch.add(off[r]));
                 for v in 0..V {
                     acc[r][v] = L::mul_add(a, d[v], acc[r][v]);
                 }
@@ -376,7 +389,7 @@ unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize>(
 }
 
 /// Pixels per tile of [`grad_patches_add`].
-const GRAD_PIXELS: usize = 4;
+const GRAD_PIXELS: usize = 6;
 
 /// `src_grad[bases[p] + offsets[k]] += Σ_o grad_out[p][o] · w[o][k]`, pixel after pixel
 /// (`w` is row-major `channels × k`, the layer's weight); `x.src` only gives the length.

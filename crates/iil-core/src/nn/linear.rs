@@ -132,12 +132,14 @@ multiversion! {
 /// Largest per-row weight block (and output width) of [`Linear::forward_shared`], in values.
 const SHARED_REST: usize = 1024;
 
-/// `sums[j] = Σ_i rows[i][j]` for a row-major matrix with `cols` columns.
-pub(crate) fn sum_rows(rows: &[f32], cols: usize, sums: &mut [f32]) {
-    sums.fill(0.0);
-    for row in rows.chunks_exact(cols) {
-        for (s, &g) in sums.iter_mut().zip(row) {
-            *s += g;
+multiversion! {
+    /// `sums[j] = Σ_i rows[i][j]` for a row-major matrix with `cols` columns.
+    pub(crate) fn sum_rows(rows: &[f32], cols: usize, sums: &mut [f32]) {
+        sums.fill(0.0);
+        for row in rows.chunks_exact(cols) {
+            for (s, &g) in sums.iter_mut().zip(row) {
+                *s += g;
+            }
         }
     }
 }
