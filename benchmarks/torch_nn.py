@@ -14,6 +14,8 @@ It builds and runs `cargo run --release -p iil-core --example nn_speed` (JSON ti
 PyTorch in this process with N intra-op threads (default 1: ours is single-threaded), and
 prints one table of medians in microseconds with the ratio torch / ours. Wall and CPU time
 (this thread's) are both reported; on a machine shared with other jobs, trust CPU time.
+Last, the CNN training step's multiply-adds per CPU second on both sides, as a fraction of
+this core's f32 FMA peak (`cargo run --release -p iil-core --example fma_peak`).
 """
 
 import argparse
@@ -109,6 +111,33 @@ def cnn():
     )
 
 
+def cnn_step_macs():
+    """Multiply-adds of one CNN training step on a batch of 32: the forward pass, the weight
+    gradients, and the input gradients of every layer but the first (which training skips)."""
+    macs, first = 0, True
+    shape = (3, 64, 64)
+    for layer in cnn():
+        if isinstance(layer, torch.nn.Conv2d):
+            k, s = layer.kernel_size[0], layer.stride[0]
+            out = (layer.out_channels, (shape[1] - k) // s + 1, (shape[2] - k) // s + 1)
+            product = out[0] * out[1] * out[2] * shape[0] * k * k
+            shape = out
+        elif isinstance(layer, torch.nn.Linear):
+            product = layer.in_features * layer.out_features
+        else:
+            continue
+        macs += product * (2 if first else 3)
+        first = False
+    return 32 * macs
+
+
+def fma_peak():
+    """This core's f32 multiply-add peak in GMAC/s (`examples/fma_peak.rs`)."""
+    cmd = ["cargo", "run", "--quiet", "--release", "-p", "iil-core", "--example", "fma_peak"]
+    out = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])["gmac_per_s"]
+
+
 def torch_timings():
     torch.manual_seed(0)
     mlp_net, cnn_net = mlp(), cnn()
@@ -163,7 +192,19 @@ def main():
             line += f"{wall / our_wall:>11.1f}x{cpu / our_cpu:>11.1f}x"
         print(line)
     if ours:
-        print(json.dumps({"torch": theirs, "iil": ours}))
+        peak, macs = fma_peak(), cnn_step_macs()
+        step = {
+            "torch": theirs["cnn_adam_train_step_32"][1],
+            "iil": ours["cpu_us"]["cnn_adam_train_step_32"],
+        }
+        rates = {side: macs / us / 1e3 for side, us in step.items()}
+        print(
+            f"CNN training step: {macs / 1e6:.1f} M multiply-adds; per CPU second "
+            f"iil {rates['iil']:.1f} GMAC/s ({rates['iil'] / peak:.0%} of the FMA peak), "
+            f"torch {rates['torch']:.1f} GMAC/s ({rates['torch'] / peak:.0%}); "
+            f"peak {peak:.1f} GMAC/s"
+        )
+        print(json.dumps({"torch": theirs, "iil": ours, "fma_peak_gmac_per_s": peak}))
 
 
 if __name__ == "__main__":
