@@ -79,7 +79,7 @@ pub fn base64(bytes: &[u8]) -> String {
     out
 }
 
-/// The bytes of standard base64 with padding ([`base64`]'s); anything else is an error.
+/// The bytes of standard base64 with padding ([`base64()`]'s); anything else is an error.
 pub fn base64_decode(text: &str) -> Result<Vec<u8>, String> {
     let text = text.as_bytes();
     if !text.len().is_multiple_of(4) {
