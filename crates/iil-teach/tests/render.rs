@@ -539,10 +539,7 @@ fn mcap_output_keeps_the_log_and_adds_the_frames_for_foxglove() {
     assert_eq!(pictures[steps.len() - 1].1, steps[steps.len() - 1]);
     let first: serde_json::Value = serde_json::from_slice(&pictures[0].2).unwrap();
     assert_eq!(first["format"], "png");
-    use base64::Engine as _;
-    let png = base64::engine::general_purpose::STANDARD
-        .decode(first["data"].as_str().unwrap())
-        .unwrap();
+    let png = iil_teach::log::base64_decode(first["data"].as_str().unwrap()).unwrap();
     let mut reader = png::Decoder::new(std::io::Cursor::new(png))
         .read_info()
         .unwrap();

@@ -4,10 +4,8 @@
 use std::path::Path;
 
 use anyhow::Context;
-use base64::Engine as _;
-use base64::engine::general_purpose::STANDARD;
 use iil_envs::Image;
-use iil_teach::log::{AddedChannel, copy_with_channel};
+use iil_teach::log::{AddedChannel, base64, copy_with_channel};
 
 /// The frames' topic in the output.
 pub const TOPIC: &str = "/iil/render";
@@ -49,7 +47,7 @@ impl Frames {
                 let message = serde_json::json!({
                     "timestamp": {"sec": t / 1_000_000_000, "nsec": t % 1_000_000_000},
                     "frame_id": "iil",
-                    "data": STANDARD.encode(png),
+                    "data": base64(&png),
                     "format": "png",
                 });
                 (t, message.to_string().into_bytes())

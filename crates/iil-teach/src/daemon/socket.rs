@@ -101,11 +101,10 @@ impl Drop for Socket {
 }
 
 fn refuse_all(listener: UnixListener) {
-    let busy = DaemonMessage::Error(ErrorReply {
-        code: ErrorCode::Busy,
-        message: "another teacher is connected; one teacher at a time".into(),
-        line: None,
-    });
+    let busy = DaemonMessage::Error(ErrorReply::new(
+        ErrorCode::Busy,
+        "another teacher is connected; one teacher at a time",
+    ));
     let mut line = serde_json::to_vec(&busy).unwrap_or_default();
     line.push(b'\n');
     loop {

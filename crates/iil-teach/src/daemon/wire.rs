@@ -46,14 +46,15 @@ fn space_dim(space: &Space) -> usize {
 pub fn ready(run: &ResolvedRun, env: &dyn Env, clock: Clock) -> Ready {
     let spec = env.spec();
     let keys = env.feedback().keys().iter().map(|&k| KeyInput::Feedback(k));
+    let feedback = feedback_space(run, env);
     Ready {
         protocol: PROTOCOL_VERSION,
         env: spec.id.to_string(),
         observation_space: finite(&spec.observation_space),
         action_space: finite(&spec.action_space),
         state_names: spec.state_names.iter().map(|s| s.to_string()).collect(),
-        feedback: feedback_space(run, env),
-        key_meanings: key_meanings(&feedback_space(run, env), env, run.teacher.fine),
+        key_meanings: key_meanings(&feedback, env, run.teacher.fine),
+        feedback,
         keys: keys.chain(std::iter::once(KeyInput::Restart)).collect(),
         clock,
         late_ticks: run.credit_delay as u64,

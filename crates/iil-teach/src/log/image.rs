@@ -1,5 +1,7 @@
 //! Image observations as Foxglove's `foxglove.RawImage`, JSON-encoded (pixels in base64).
 
+use base64::Engine as _;
+use base64::engine::general_purpose::STANDARD;
 use iil_envs::Image;
 use serde::{Deserialize, Serialize};
 
@@ -56,70 +58,16 @@ impl RawImage {
     }
 }
 
-const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-
 /// Standard base64 with padding (RFC 4648 §4), as JSON schemas' `contentEncoding: base64`.
 pub fn base64(bytes: &[u8]) -> String {
-    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = u32::from(b[0]) << 16 | u32::from(b[1]) << 8 | u32::from(b[2]);
-        for i in 0..4 {
-            if i <= chunk.len() {
-                out.push(ALPHABET[(n >> (18 - 6 * i) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
+    STANDARD.encode(bytes)
 }
 
 /// The bytes of standard base64 with padding ([`base64()`]'s); anything else is an error.
 pub fn base64_decode(text: &str) -> Result<Vec<u8>, String> {
-    let text = text.as_bytes();
-    if !text.len().is_multiple_of(4) {
-        return Err(format!(
-            "{} base64 characters are not groups of 4",
-            text.len()
-        ));
-    }
-    let sextet = |c: u8| match c {
-        b'A'..=b'Z' => Some(c - b'A'),
-        b'a'..=b'z' => Some(c - b'a' + 26),
-        b'0'..=b'9' => Some(c - b'0' + 52),
-        b'+' => Some(62),
-        b'/' => Some(63),
-        _ => None,
-    };
-    let mut out = Vec::with_capacity(text.len() / 4 * 3);
-    let groups = text.len() / 4;
-    for (g, group) in text.chunks(4).enumerate() {
-        // Padding only at the end: `xx==` or `xxx=`.
-        let pad = if g + 1 == groups {
-            group.iter().rev().take_while(|&&c| c == b'=').count()
-        } else {
-            0
-        };
-        if pad > 2 {
-            return Err("a base64 group of padding only".into());
-        }
-        let mut n = 0u32;
-        for (i, &c) in group.iter().enumerate() {
-            let v = if i >= 4 - pad {
-                0
-            } else {
-                sextet(c).ok_or(format!("{:?} is not a base64 character", c as char))?
-            };
-            n = n << 6 | u32::from(v);
-        }
-        out.extend_from_slice(&n.to_be_bytes()[1..4 - pad]);
-    }
-    Ok(out)
+    STANDARD
+        .decode(text)
+        .map_err(|e| format!("not base64: {e}"))
 }
 
 #[cfg(test)]

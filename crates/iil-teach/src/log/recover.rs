@@ -32,16 +32,7 @@ pub struct Recovery {
 /// record) and writes them to `output`, a new, finished MCAP file (with summary and footer).
 /// Refuses to write over `input`.
 pub fn recover(input: &Path, output: &Path) -> Result<Recovery, LogError> {
-    if let (Ok(a), Ok(b)) = (input.canonicalize(), output.canonicalize())
-        && a == b
-    {
-        return Err(LogError::SameFile(input.to_path_buf()));
-    }
-    let source = File::open(input).map_err(|e| LogError::io(input, e))?;
-    let out = File::create(output).map_err(|e| LogError::io(output, e))?;
-    let (recovery, mut out) = recover_to(BufReader::new(source), BufWriter::new(out))?;
-    out.flush().map_err(|e| LogError::io(output, e))?;
-    Ok(recovery)
+    copy_file(input, output, None)
 }
 
 /// [`recover`] between streams; returns the output.
@@ -69,6 +60,15 @@ pub fn copy_with_channel(
     output: &Path,
     channel: AddedChannel,
 ) -> Result<Recovery, LogError> {
+    copy_file(input, output, Some(channel))
+}
+
+/// [`copy_adding`] from the file `input` to a new file `output` (never `input` itself).
+fn copy_file(
+    input: &Path,
+    output: &Path,
+    added: Option<AddedChannel>,
+) -> Result<Recovery, LogError> {
     if let (Ok(a), Ok(b)) = (input.canonicalize(), output.canonicalize())
         && a == b
     {
@@ -76,8 +76,7 @@ pub fn copy_with_channel(
     }
     let source = File::open(input).map_err(|e| LogError::io(input, e))?;
     let out = File::create(output).map_err(|e| LogError::io(output, e))?;
-    let (copied, mut out) =
-        copy_adding(BufReader::new(source), BufWriter::new(out), Some(channel))?;
+    let (copied, mut out) = copy_adding(BufReader::new(source), BufWriter::new(out), added)?;
     out.flush().map_err(|e| LogError::io(output, e))?;
     Ok(copied)
 }

@@ -63,6 +63,15 @@ pub struct ErrorReply {
 }
 
 impl ErrorReply {
+    /// A reply about no line (`busy`, a client's own refusal).
+    pub fn new(code: ErrorCode, message: impl Into<String>) -> Self {
+        ErrorReply {
+            code,
+            message: message.into(),
+            line: None,
+        }
+    }
+
     /// An error about input line `line`.
     pub fn at(line: u64, code: ErrorCode, message: impl Into<String>) -> Self {
         ErrorReply {

@@ -220,11 +220,10 @@ impl Relay {
                 match item {
                     Incoming::Message(message) => self.pass_to_browser(&message),
                     Incoming::Unreadable(problem) => {
-                        let reply = ErrorReply {
-                            code: ErrorCode::BadJson,
-                            message: format!("the relay could not read the daemon: {problem}"),
-                            line: None,
-                        };
+                        let reply = ErrorReply::new(
+                            ErrorCode::BadJson,
+                            format!("the relay could not read the daemon: {problem}"),
+                        );
                         self.pass_to_browser(&DaemonMessage::Error(reply));
                     }
                     Incoming::Closed | Incoming::Failed(_) => {
@@ -257,11 +256,10 @@ impl Relay {
             return;
         }
         if self.browser.is_some() {
-            let busy = ErrorReply {
-                code: ErrorCode::Busy,
-                message: "another browser is teaching this session; one at a time".into(),
-                line: None,
-            };
+            let busy = ErrorReply::new(
+                ErrorCode::Busy,
+                "another browser is teaching this session; one at a time",
+            );
             let _ = socket.send(Message::text(to_json(&DaemonMessage::Error(busy))));
             let _ = socket.close(None);
             let _ = socket.flush();
@@ -317,11 +315,10 @@ impl Relay {
     /// One protocol message from the page, as one line to the daemon (which checks it).
     fn pass_to_daemon(&mut self, text: &str) -> Result<(), WebError> {
         if text.contains('\n') {
-            let reply = ErrorReply {
-                code: ErrorCode::BadJson,
-                message: "one protocol message per WebSocket message, without a newline".into(),
-                line: None,
-            };
+            let reply = ErrorReply::new(
+                ErrorCode::BadJson,
+                "one protocol message per WebSocket message, without a newline",
+            );
             self.pass_to_browser(&DaemonMessage::Error(reply));
             return Ok(());
         }
