@@ -90,12 +90,13 @@ def test_gymnasium_loop_matches_the_rust_env_bit_for_bit(env_id):
             rust_action(env.action_space, action)
         )
         assert obs.tobytes() == raw_obs.tobytes()
-        assert (reward, terminated, truncated, info) == (
-            raw_reward,
-            raw_terminated,
-            raw_truncated,
-            raw_info,
-        )
+        assert (reward, terminated, truncated) == (raw_reward, raw_terminated, raw_truncated)
+        # Under Gymnasium's TimeLimit the env inside cannot know its last step, so KUKA's end
+        # figures come with every step; at the episode's end the infos are equal.
+        if terminated or truncated:
+            assert info == raw_info
+        else:
+            assert raw_info.items() <= info.items()
         if terminated or truncated:
             episodes += 1
             obs, _ = env.reset()
@@ -166,9 +167,10 @@ def test_record_video_writes_an_episode_of_every_env(env_id, tmp_path):
 
 
 
-def test_time_limit_and_the_rust_limit_agree():
+def test_time_limit_is_the_ids_limit():
     env = gymnasium.make("iil/CartPole-v0")
     raw = env.unwrapped.iil
+    assert raw.max_episode_steps is None, "the TimeLimit alone cuts episodes"
     env.reset(seed=0)
     steps, done = 0, False
     while not done:
@@ -176,6 +178,19 @@ def test_time_limit_and_the_rust_limit_agree():
         steps += 1
         done = terminated or truncated
     assert (steps, truncated, terminated) == (200, True, False)
+
+
+@pytest.mark.parametrize("limit", [120, 350])
+def test_make_honours_max_episode_steps_below_and_above_the_ids_limit(limit):
+    env = gymnasium.make("iil/CartPole-v0", max_episode_steps=limit)
+    assert env.spec.max_episode_steps == limit
+    env.reset(seed=0)
+    steps, truncated = 0, False
+    while not truncated:
+        _, _, terminated, truncated, _ = env.step(int(env.unwrapped.iil.expert()))
+        assert not terminated, "the expert balances the pole"
+        steps += 1
+    assert steps == limit
 
 
 def test_an_env_option_sets_the_step_limit_above_the_ids():

@@ -212,15 +212,15 @@ impl Episode {
         self.state
     }
 
-    /// Records the state after a step of an episode of at most `max_steps` steps:
+    /// Records the state after a step of an episode under `spec`'s step limit:
     /// `(terminated, truncated)`.
-    fn advance(&mut self, state: CartPoleState, max_steps: usize) -> (bool, bool) {
+    fn advance(&mut self, state: CartPoleState, spec: &EnvSpec) -> (bool, bool) {
         self.state = state;
         self.steps += 1;
         let [x, _, theta, _] = state;
         let terminated = !(-X_THRESHOLD..=X_THRESHOLD).contains(&x)
             || !(-THETA_THRESHOLD..=THETA_THRESHOLD).contains(&theta);
-        let truncated = self.steps >= max_steps;
+        let truncated = spec.truncates_at(self.steps);
         self.running = !(terminated || truncated);
         (terminated, truncated)
     }
@@ -261,7 +261,7 @@ impl Family for CartPole {
                 high: high.to_vec(),
             },
             action_space: Space::Discrete { n: 2 },
-            max_episode_steps,
+            max_episode_steps: Some(max_episode_steps),
             solved_threshold,
             control_dt: f64::from(TAU),
             state_names: vec!["x", "x_dot", "theta", "theta_dot"],
@@ -301,9 +301,7 @@ impl Env for CartPole {
             return Err(EnvError::needs_reset(self.spec.id));
         }
         self.physics.step(force(action));
-        let (terminated, truncated) = self
-            .episode
-            .advance(self.physics.state(), self.spec.max_episode_steps);
+        let (terminated, truncated) = self.episode.advance(self.physics.state(), &self.spec);
         Ok(Step {
             obs: Observation::Vector(self.episode.state.to_vec()),
             reward: 1.0,

@@ -15,8 +15,10 @@ pub struct EnvSpec {
     pub observation_space: Space,
     /// What [`Env::step`] takes.
     pub action_space: Space,
-    /// Truncation limit: an episode never runs longer than this many steps.
-    pub max_episode_steps: usize,
+    /// Truncation limit: an episode never runs longer than this many steps. `None`: the env has
+    /// no limit of its own and something outside it ends episodes (Gymnasium's `TimeLimit`
+    /// over `gymnasium.make`'s envs, so that `make(id, max_episode_steps=N)` holds for any N).
+    pub max_episode_steps: Option<usize>,
     /// The evaluation mean return at which the task counts as solved.
     pub solved_threshold: f64,
     /// Simulated seconds per `step`.
@@ -26,6 +28,13 @@ pub struct EnvSpec {
     /// Gymnasium's render modes: `["rgb_array"]` for an env whose [`Env::render`] draws a
     /// picture, empty for one that draws none.
     pub render_modes: &'static [&'static str],
+}
+
+impl EnvSpec {
+    /// Whether an episode that has run `steps` steps is cut by the step limit.
+    pub fn truncates_at(&self, steps: usize) -> bool {
+        self.max_episode_steps.is_some_and(|limit| steps >= limit)
+    }
 }
 
 /// The result of one [`Env::step`], as Gymnasium's `(obs, reward, terminated, truncated, info)`.

@@ -9,7 +9,7 @@
 //!
 //! ```no_run
 //! use iil_envs::{make, spec, Options};
-//! assert_eq!(spec("CartPole-v0", &Options::new()).unwrap().max_episode_steps, 200);
+//! assert_eq!(spec("CartPole-v0", &Options::new()).unwrap().max_episode_steps, Some(200));
 //! let mut env = make("CartPole-v0", &Options::new()).unwrap();
 //! env.reset(Some(0), None).unwrap();
 //! let mut episode_return = 0.0;

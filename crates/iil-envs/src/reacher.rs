@@ -214,7 +214,7 @@ impl Family for Reacher {
             id,
             observation_space: Space::uniform_box(10, f32::NEG_INFINITY, f32::INFINITY),
             action_space: Space::uniform_box(2, -1.0, 1.0),
-            max_episode_steps: MAX_EPISODE_STEPS,
+            max_episode_steps: Some(MAX_EPISODE_STEPS),
             solved_threshold: SOLVED_THRESHOLD,
             control_dt: arm::PHYSICS_DT * arm::FRAME_SKIP as f64,
             state_names: vec![
@@ -336,7 +336,7 @@ impl Env for Reacher {
         let tip = self.fingertip();
         let reward_dist = -(tip[0] - self.goal[0]).hypot(tip[1] - self.goal[1]);
         let reward_ctrl = -(a[0] * a[0] + a[1] * a[1]);
-        let truncated = self.steps >= self.spec.max_episode_steps;
+        let truncated = self.spec.truncates_at(self.steps);
         self.needs_reset = truncated;
         Ok(Step {
             obs: self.observation(),

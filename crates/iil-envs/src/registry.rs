@@ -58,8 +58,12 @@ impl Registration {
             },
             options: |id| {
                 let mut options = option_schema(&F::defaults(id));
-                if let Ok(spec) = F::spec(id, &F::defaults(id)) {
-                    options.push(step_limit_option(spec.max_episode_steps));
+                if let Ok(EnvSpec {
+                    max_episode_steps: Some(limit),
+                    ..
+                }) = F::spec(id, &F::defaults(id))
+                {
+                    options.push(step_limit_option(limit));
                 }
                 options
             },
@@ -98,24 +102,29 @@ pub(crate) fn parse<F: Family>(
 }
 
 /// The option every env takes besides its own: the step at which an episode is truncated
-/// (default: the id's limit), as `gymnasium.make(id, max_episode_steps=N)` sets it.
+/// (default: the id's limit), as `gymnasium.make_vec(id, n, max_episode_steps=N)` sets it, or
+/// `null` for no limit of the env's own (`gymnasium.make`'s envs: its `TimeLimit` cuts them).
 pub const STEP_LIMIT_OPTION: &str = "max_episode_steps";
 
-/// `options` without [`STEP_LIMIT_OPTION`], and its value (a positive integer).
+/// `options` without [`STEP_LIMIT_OPTION`], and its value if given: a positive integer, or
+/// `None` for no limit.
 fn step_limit<'a>(
     id: &str,
     options: &'a Options,
-) -> Result<(Option<usize>, Cow<'a, Options>), EnvError> {
+) -> Result<(Option<Option<usize>>, Cow<'a, Options>), EnvError> {
     let Some(value) = options.get(STEP_LIMIT_OPTION) else {
         return Ok((None, Cow::Borrowed(options)));
     };
     let mut own = options.clone();
     own.remove(STEP_LIMIT_OPTION);
+    if value.is_null() {
+        return Ok((Some(None), Cow::Owned(own)));
+    }
     match value.as_u64().and_then(|n| usize::try_from(n).ok()) {
-        Some(n) if n >= 1 => Ok((Some(n), Cow::Owned(own))),
+        Some(n) if n >= 1 => Ok((Some(Some(n)), Cow::Owned(own))),
         _ => Err(EnvError::BadOption {
             env: id.to_string(),
-            message: format!("`{STEP_LIMIT_OPTION}` = {value} is not a positive integer"),
+            message: format!("`{STEP_LIMIT_OPTION}` = {value} is not a positive integer or null"),
         }),
     }
 }
@@ -126,9 +135,10 @@ fn step_limit_option(default: usize) -> EnvOption {
         name: STEP_LIMIT_OPTION.to_string(),
         default: default.into(),
         schema: serde_json::json!({
-            "type": "integer",
+            "type": ["integer", "null"],
             "minimum": 1,
-            "description": "The step at which an episode is truncated (every env takes it).",
+            "description": "The step at which an episode is truncated (every env takes it); \
+                null: no limit of the env's own.",
         }),
     }
 }

@@ -175,7 +175,7 @@ fn spec_is_consistent() {
         assert_eq!(spec.id, r.id);
         assert_eq!(env.state().len(), spec.state_names.len(), "{}", r.id);
         assert!(
-            spec.max_episode_steps > 0 && spec.control_dt > 0.0,
+            spec.max_episode_steps.is_some_and(|n| n > 0) && spec.control_dt > 0.0,
             "{}",
             r.id
         );
@@ -235,7 +235,7 @@ fn no_episode_outlasts_its_limit() {
     for r in REGISTRY {
         let mut env = make(r.id);
         env.reset(Some(0), None).unwrap();
-        let limit = env.spec().max_episode_steps;
+        let limit = env.spec().max_episode_steps.unwrap();
         if !(0..limit).any(|_| env.step(&env.expert()).unwrap().done()) {
             panic!("{}: no end after {limit} steps", r.id);
         }

@@ -428,7 +428,7 @@ fn spec_and_state_are_consistent() {
     assert_eq!(obs.as_vector().unwrap().len(), low.len());
     assert_eq!(env.state().len(), env.spec().state_names.len());
     assert!((env.spec().control_dt - 0.05).abs() < 1e-12);
-    assert_eq!(env.spec().max_episode_steps, 100);
+    assert_eq!(env.spec().max_episode_steps, Some(100));
     let names = env.feedback().feature_names().len();
     let mut phi = vec![0.0; names];
     env.feedback().features(obs.as_vector().unwrap(), &mut phi);

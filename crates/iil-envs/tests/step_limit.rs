@@ -1,5 +1,6 @@
-//! Every env takes `max_episode_steps` (the step it truncates at) besides its own options, as
-//! `gymnasium.make(id, max_episode_steps=N)` sets it: below or above the id's own limit.
+//! Every env takes `max_episode_steps` (the step it truncates at) besides its own options:
+//! below or above the id's own limit, or `null` for none (Gymnasium's `TimeLimit` cuts the
+//! envs of `gymnasium.make`).
 
 use iil_envs::{Env, Options, ids, make};
 use serde_json::json;
@@ -14,7 +15,7 @@ fn every_env_takes_a_step_limit() {
     for id in ids() {
         let limit = 7;
         let mut env = env(id, json!({ "max_episode_steps": limit }));
-        assert_eq!(env.spec().max_episode_steps, limit, "{id}");
+        assert_eq!(env.spec().max_episode_steps, Some(limit), "{id}");
         assert_eq!(
             iil_envs::spec(
                 id,
@@ -22,7 +23,7 @@ fn every_env_takes_a_step_limit() {
             )
             .unwrap()
             .max_episode_steps,
-            limit
+            Some(limit)
         );
         env.reset(Some(0), None).unwrap();
         let mut steps = 0;
@@ -59,4 +60,33 @@ fn every_env_takes_a_step_limit() {
         e.contains("max_episode_steps") && e.contains("positive integer"),
         "{e}"
     );
+}
+
+#[test]
+fn without_a_limit_no_episode_is_truncated() {
+    for id in ids() {
+        let own = iil_envs::spec(id, &Options::new())
+            .unwrap()
+            .max_episode_steps;
+        let own = own.expect("every id has a limit of its own");
+        let mut env = env(id, json!({ "max_episode_steps": null }));
+        assert_eq!(env.spec().max_episode_steps, None, "{id}");
+        env.reset(Some(0), None).unwrap();
+        for _ in 0..own + 5 {
+            let action = env.expert();
+            let step = env.step(&action).unwrap();
+            assert!(!step.truncated, "{id}");
+            if id.starts_with("KukaReach") {
+                // Any step may be the last one, so the end figures come with every step.
+                let keys: Vec<_> = step.info.iter().map(|(k, _)| *k).collect();
+                assert!(
+                    keys.contains(&"final_distance") && keys.contains(&"success"),
+                    "{keys:?}"
+                );
+            }
+            if step.terminated {
+                env.reset(None, None).unwrap();
+            }
+        }
+    }
 }

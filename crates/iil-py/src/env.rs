@@ -100,7 +100,7 @@ impl PyEnv {
     }
 
     #[getter]
-    fn max_episode_steps(&self) -> usize {
+    fn max_episode_steps(&self) -> Option<usize> {
         self.inner.spec().max_episode_steps
     }
 

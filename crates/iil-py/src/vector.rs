@@ -205,7 +205,7 @@ impl PyVecEnv {
     }
 
     #[getter]
-    fn max_episode_steps(&self) -> usize {
+    fn max_episode_steps(&self) -> Option<usize> {
         self.spec().max_episode_steps
     }
 

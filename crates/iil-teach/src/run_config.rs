@@ -212,7 +212,7 @@ impl RunConfig {
 
     /// Fills in the defaults (preset, teacher kind, name) and checks every value.
     pub fn resolve(&self) -> Result<ResolvedRun, ConfigError> {
-        let limit = env_spec(&self.env, &self.env_options, "env_options")?.max_episode_steps;
+        let limit = step_limit(&self.env, &self.env_options, "env_options")?;
         for (key, value) in [
             ("credit_delay", self.credit_delay),
             ("credit_window", self.credit_window),
@@ -229,7 +229,7 @@ impl RunConfig {
         }
         if !self.test_env_options.is_empty() {
             let options = test_options(&self.env_options, &self.test_env_options);
-            env_spec(&self.env, &options, "test_env_options")?;
+            step_limit(&self.env, &options, "test_env_options")?;
         }
         let algorithm =
             AlgorithmConfig::resolve(self.algorithm.name, &self.env, &self.algorithm.config)?;
@@ -325,6 +325,19 @@ fn env_spec(id: &str, options: &Options, options_key: &str) -> Result<EnvSpec, C
     })
 }
 
+/// The step limit of `id` under `options`: a run's episodes must end, so `null` (no limit) is
+/// refused.
+fn step_limit(id: &str, options: &Options, options_key: &str) -> Result<usize, ConfigError> {
+    env_spec(id, options, options_key)?
+        .max_episode_steps
+        .ok_or_else(|| {
+            ConfigError::new(
+                options_key,
+                "`max_episode_steps` = null: a run's episodes must end; give a step limit",
+            )
+        })
+}
+
 /// `base` with `replaced`'s keys replaced: the env options of a test phase.
 pub(crate) fn test_options(base: &Options, replaced: &Options) -> Options {
     let mut options = base.clone();
@@ -388,6 +401,24 @@ mod tests {
                 && e.reason.contains("init_range"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn an_env_without_a_step_limit_is_refused() {
+        for key in ["env_options", "test_env_options"] {
+            let mut c = RunConfig::default();
+            let no_limit = Options::from_iter([(
+                iil_envs::STEP_LIMIT_OPTION.to_string(),
+                serde_json::Value::Null,
+            )]);
+            *if key == "env_options" {
+                &mut c.env_options
+            } else {
+                &mut c.test_env_options
+            } = no_limit;
+            let e = c.resolve().unwrap_err();
+            assert!(e.key == key && e.reason.contains("must end"), "{e}");
+        }
     }
 
     #[test]

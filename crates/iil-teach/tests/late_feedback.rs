@@ -44,7 +44,7 @@ impl Mirror {
                 id: "Mirror-v0",
                 observation_space: Space::uniform_box(1, -1.0, 1.0),
                 action_space: Space::uniform_box(1, -1.0, 1.0),
-                max_episode_steps: STEPS,
+                max_episode_steps: Some(STEPS),
                 solved_threshold: -5.0,
                 control_dt: 0.02,
                 state_names: vec!["x"],

@@ -288,7 +288,7 @@ fn v0_truncates_at_200() {
         steps += 1;
     }
     assert_eq!(steps + 1, 200);
-    assert_eq!(env.spec().max_episode_steps, 200);
+    assert_eq!(env.spec().max_episode_steps, Some(200));
     assert_eq!(env.spec().solved_threshold, 195.0);
 }
 

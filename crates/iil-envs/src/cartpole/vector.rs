@@ -94,7 +94,7 @@ impl VecEnv for CartPoleVec {
                 self.autoreset[i] = false;
             } else {
                 let (terminated, truncated) =
-                    self.episodes[i].advance(self.physics.state_of(i), self.spec.max_episode_steps);
+                    self.episodes[i].advance(self.physics.state_of(i), &self.spec);
                 (out.rewards[i], out.terminated[i], out.truncated[i]) =
                     (1.0, terminated, truncated);
                 self.autoreset[i] = terminated || truncated;

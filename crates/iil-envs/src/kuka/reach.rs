@@ -144,7 +144,8 @@ struct Episode {
 /// - **Episode end**: terminated when ‖tip − target‖ < 0.03 m (success) or when the tip leaves
 ///   the workspace box x ∈ [0.25, 0.85], y ∈ [−0.4, 0.4], z ∈ [0.02, 0.65]; truncated after
 ///   100 steps. `Step::info`: `distance` and `target` (index 0..4) every step; `final_distance`
-///   and `success` (0/1) on the last step — the thesis reports final distance per target.
+///   and `success` (0/1) on the last step — the thesis reports final distance per target —
+///   and on every step under `max_episode_steps: null`, where the env cannot know its last.
 /// - **Reset**: the target at one of the four places (x ∈ {0.45, 0.65}, y = ±0.2, on the
 ///   table) uniformly, or fixed by option `target`; the tip at home (0.55, 0, 0.35) plus
 ///   U(−0.05, 0.05) per axis (option `start_noise`), posture by IK, at rest.
@@ -244,7 +245,7 @@ impl Family for KukaReach {
             id,
             observation_space,
             action_space,
-            max_episode_steps: MAX_EPISODE_STEPS,
+            max_episode_steps: Some(MAX_EPISODE_STEPS),
             solved_threshold: SOLVED_THRESHOLD,
             control_dt: CONTROL_SUBSTEPS as f64 * PHYSICS_DT,
             state_names,
@@ -436,10 +437,12 @@ impl Env for KukaReach {
         let episode = self.episode.as_mut().expect("checked above");
         episode.steps += 1;
         let terminated = success || outside;
-        let truncated = !terminated && episode.steps >= self.spec.max_episode_steps;
+        let truncated = !terminated && self.spec.truncates_at(episode.steps);
         episode.done = terminated || truncated;
         let mut info = vec![("distance", distance), ("target", episode.target as f64)];
-        if episode.done {
+        // Without a limit of its own, any step may be the last one (a wrapper's limit ends the
+        // episode), so the end figures come with every step.
+        if episode.done || self.spec.max_episode_steps.is_none() {
             info.extend([
                 ("final_distance", distance),
                 ("success", f64::from(u8::from(success))),

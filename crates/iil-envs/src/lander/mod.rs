@@ -231,7 +231,7 @@ impl Family for LunarLander {
                 high: vec![2.5, 2.5, 10.0, 10.0, tau, 10.0, 1.0, 1.0],
             },
             action_space,
-            max_episode_steps: MAX_EPISODE_STEPS,
+            max_episode_steps: Some(MAX_EPISODE_STEPS),
             solved_threshold: SOLVED_THRESHOLD,
             control_dt: 1.0 / f64::from(world::FPS),
             state_names: STATE_NAMES.to_vec(),
@@ -315,7 +315,7 @@ impl Env for LunarLander {
         self.throttle = throttle;
         let t = self.episode.advance(throttle, &mut self.rng);
         let terminated = t.outcome != Outcome::Flying;
-        let truncated = self.episode.steps >= self.spec.max_episode_steps;
+        let truncated = self.spec.truncates_at(self.episode.steps);
         self.running = !(terminated || truncated);
         Ok(Step {
             obs: Observation::Vector(t.obs.to_vec()),

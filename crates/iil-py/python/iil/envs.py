@@ -2,8 +2,10 @@
 
 Every id of ``iil.ids()`` is registered under the namespace ``iil/`` with its step limit and
 solved threshold; keyword arguments of ``gymnasium.make`` are the env's options
-(``gymnasium.make("iil/KukaReach-v0", observation="vector")``). ``gymnasium.make_vec`` gives
-the Rust-stepped :class:`iil.vector.IilVectorEnv`.
+(``gymnasium.make("iil/KukaReach-v0", observation="vector")``). As with Gymnasium's own envs,
+the step limit is ``gymnasium.make``'s ``TimeLimit``, so ``max_episode_steps=N`` holds below and
+above the id's limit (the env inside has none of its own). ``gymnasium.make_vec`` gives the
+Rust-stepped :class:`iil.vector.IilVectorEnv`.
 
 Spaces: ``Discrete(n)``; ``Box(low, high, float32)`` for vectors; camera images are
 ``Box(0, 255, (height, width, 3), uint8)``. Every env draws itself (``render_mode="rgb_array"``,
@@ -79,6 +81,15 @@ class IilEnv(gymnasium.Env[np.ndarray, Any]):
         return None
 
 
+class GymnasiumEnv(IilEnv):
+    """The env of ``gymnasium.make("iil/<id>")``: an :class:`IilEnv` without a step limit of its
+    own, since ``gymnasium.make`` wraps it in a ``TimeLimit`` of the id's limit or of its
+    ``max_episode_steps``."""
+
+    def __init__(self, env_id: str, render_mode: str | None = None, **options: Any) -> None:
+        super().__init__(env_id, render_mode, max_episode_steps=None, **options)
+
+
 def register() -> None:
     """Registers every iil env id as ``iil/<id>`` (a second call changes nothing), from its
     static spec (``iil.spec``): no env is built."""
@@ -89,7 +100,7 @@ def register() -> None:
         spec = _iil.spec(env_id)
         gymnasium.register(
             id=name,
-            entry_point="iil.envs:IilEnv",
+            entry_point="iil.envs:GymnasiumEnv",
             vector_entry_point="iil.vector:IilVectorEnv",
             kwargs={"env_id": env_id},
             max_episode_steps=spec["max_episode_steps"],

@@ -98,7 +98,7 @@ fn registry_makes_both_ids() {
     ] {
         let env = crate::make(id, &Options::new()).unwrap();
         assert_eq!(env.spec().action_space, space);
-        assert_eq!(env.spec().max_episode_steps, 1000);
+        assert_eq!(env.spec().max_episode_steps, Some(1000));
         assert_eq!(env.spec().solved_threshold, 200.0);
         assert_eq!(env.state().len(), env.spec().state_names.len());
     }
