@@ -9,9 +9,11 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 venv="${IIL_VENV:-$root/.venv}"
 
-echo "== system packages: ffmpeg (iil-teach render's MP4 test), chromium and its driver (iil-teach web's browser tests)"
+echo "== system packages: ffmpeg (iil-teach render's MP4 test), chromium and its driver (iil-teach web's browser tests), unshare and ip (the sweep's Ray cluster in a network namespace)"
 missing=()
 command -v ffmpeg > /dev/null || missing+=(ffmpeg)
+command -v unshare > /dev/null || missing+=(util-linux)
+command -v ip > /dev/null || missing+=(iproute2)
 command -v chromium > /dev/null || missing+=(chromium)
 command -v chromedriver > /dev/null || missing+=(chromium-driver)
 if [ "${#missing[@]}" -gt 0 ]; then
@@ -33,11 +35,11 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --release --locked --
 echo "== Rust: cargo test --workspace --release"
 cargo test --workspace --release --locked
 
-echo "== Python: pip install ./crates/iil-py (the package and the iil-teach command) into the venv"
+echo "== Python: pip install './crates/iil-py[sweep]' (the package, the iil-teach command and Ray) into the venv"
 # The venv's maturin builds it (no build isolation: nothing to download), reusing the release
 # build above; the command is the release binary the Rust tests ran.
 PATH="$venv/bin:$PATH" "$venv/bin/python" -m pip install --quiet --no-build-isolation \
-  ./crates/iil-py
+  './crates/iil-py[sweep]'
 
 echo "== Python: the stubs match the extension module (mypy.stubtest)"
 "$venv/bin/python" -m mypy.stubtest iil._iil

@@ -46,6 +46,7 @@ fn _iil(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(vector::make_vec, m)?)?;
     m.add_function(wrap_pyfunction!(teach::configs, m)?)?;
     m.add_function(wrap_pyfunction!(teach::experiment, m)?)?;
+    m.add_function(wrap_pyfunction!(teach::experiment_summary, m)?)?;
     m.add_function(wrap_pyfunction!(log::scan_log, m)?)?;
     m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
     m.add_function(wrap_pyfunction!(log::replay_frames, m)?)?;

@@ -10,6 +10,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use iil_teach::contract::RunError;
 use iil_teach::log::RunLog;
+use iil_teach::records::RunSummary;
+use iil_teach::results::ExperimentSummary;
 use iil_teach::run_config::{ResolvedRun, RunConfig};
 use iil_teach::session::Session;
 use pyo3::exceptions::PyUserWarning;
@@ -332,4 +334,16 @@ pub fn experiment(
             Ok(summary)
         })
         .collect()
+}
+
+/// The summary of finished runs of one config (`iil-teach experiment --summary`'s): `runs`
+/// are their summaries as JSON (a run's `RunSummary`), the result is JSON too.
+#[pyfunction]
+pub fn experiment_summary(config: &str, runs: Vec<String>) -> PyResult<String> {
+    let runs = runs
+        .iter()
+        .map(|text| serde_json::from_str(text))
+        .collect::<Result<Vec<RunSummary>, _>>()
+        .map_err(|e| Error::Value(format!("not a run's summary: {e}")))?;
+    Ok(json_text(&ExperimentSummary::new(config, &runs))?)
 }

@@ -298,7 +298,7 @@ pub struct Progress {
 }
 
 /// A finished run.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
     /// The run's name.
     pub name: String,

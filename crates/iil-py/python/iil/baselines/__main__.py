@@ -40,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     results = []
     for seed in range(args.seeds):
         def line(e: Any, seed: int = seed) -> None:
-            _emit(out, {"algo": args.algo, "env": args.env, "seed": seed, **e.as_dict()})
+            _emit(out, evaluation_line(args.algo, args.env, seed, e))
 
         try:
             result = run(args.algo, args.env, seed, args.max_steps, args.eval_episodes, line)
@@ -51,6 +51,11 @@ def main(argv: list[str] | None = None) -> int:
         _emit(out, {"run": results[-1]})
     _emit(out, {"summary": summary(results)})
     return 0
+
+
+def evaluation_line(algo: str, env: str, seed: int, evaluation: Any) -> dict[str, Any]:
+    """The JSON line of one evaluation (an ``iil.baselines.Evaluation``) of a run."""
+    return {"algo": algo, "env": env, "seed": seed, **evaluation.as_dict()}
 
 
 def summary(results: list[dict[str, Any]]) -> dict[str, Any]:

@@ -1,6 +1,6 @@
 """`python -m iil.report RUNS... -o DIR`: the report of the runs' MCAP logs, and of RL
 baselines' JSON lines (`python -m iil.baselines --out F.jsonl`) beside them; a directory stands
-for every `*.mcap` and `*.jsonl` under it."""
+for every `*.mcap` and `*.jsonl` under it (a sweep's output directory: its runs)."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from concurrent.futures.process import BrokenProcessPool
 from iil.log import LogError, TruncatedLogWarning
 from iil.report import write
 from iil.report.runs import default_jobs
+from iil.sweep.table import TABLE_FILE
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -66,8 +67,10 @@ def _progress(done: int, total: int) -> None:
 
 
 def _logs(arg: pathlib.Path) -> list[pathlib.Path]:
+    """The logs of a file or directory; a sweep's table is not one (its runs are)."""
     if arg.is_dir():
-        return sorted([*arg.rglob("*.mcap"), *arg.rglob("*.jsonl")])
+        found = [*arg.rglob("*.mcap"), *arg.rglob("*.jsonl")]
+        return sorted(p for p in found if p.name != TABLE_FILE)
     return [arg]
 
 
