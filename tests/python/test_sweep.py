@@ -95,6 +95,7 @@ seed = [0, 1]
     ("[[grids]]\nseed = [1]", "unknown table"),
     ("[[grid]]\nconfig = [\"no_such_config\"]", "no_such_config"),
     ("[[grid]]\nseed = [1, 1]", "same name"),
+    ("[base.algorithm]\nseed = { range = [0, 2] }", "axes belong in a [[grid]]"),
 ])
 def test_a_bad_sweep_file_names_the_key(tmp_path, block, said):
     with pytest.raises(SweepError, match=None) as e:
@@ -145,6 +146,16 @@ teacher.person.error_rate = 1.5
     again = sweep(str(path), "--out", str(out))
     assert "0 to run, 6 complete already, 1 refused" in again.stderr, again.stderr
     assert {p: p.stat().st_mtime_ns for p in out.glob("*.mcap")} == stamps
+    assert table(out) == rows
+
+    # A lost run is run again, and its log is the same bytes (the seed decides everything).
+    lost = out / "cartpole_dcoach-error_rate=0.3-s1.mcap"
+    log = lost.read_bytes()
+    lost.unlink()
+    (out / "cartpole_dcoach-error_rate=0.3-s1.json").unlink()
+    again = sweep(str(path), "--out", str(out))
+    assert "1 to run, 5 complete already, 1 refused" in again.stderr, again.stderr
+    assert lost.read_bytes() == log
     assert table(out) == rows
 
     # The report reads the output directory as it reads runs (the table is not a log).

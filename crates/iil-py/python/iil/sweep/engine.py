@@ -19,11 +19,13 @@ error, and the others go on.
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import json
 import logging
 import os
 import pathlib
+import shutil
 import sys
 import tempfile
 import time
@@ -57,12 +59,24 @@ class Outcome:
     ran: bool = False
 
 
-def teach(config: dict[str, Any], name: str) -> tuple[str, bytes]:
-    """Runs a taught point on this node: its summary (JSON) and its log's bytes."""
-    with tempfile.TemporaryDirectory(prefix="iil-sweep-") as tmp:
-        run_config = _iil.RunConfig(None, {**config, "out_dir": tmp, "name": name})
+def teach(config: dict[str, Any], name: str, scratch: str) -> tuple[str, bytes]:
+    """Runs a taught point on this node: its summary (JSON) and its log's bytes. The log is
+    written in ``<the node's temporary directory>/<scratch>/<name>/``, a path that depends on
+    the sweep and the point alone, since the log records it: the same sweep gives the same
+    logs, byte for byte, wherever its points run."""
+    tmp = pathlib.Path(tempfile.gettempdir()) / scratch / name
+    shutil.rmtree(tmp, ignore_errors=True)  # what a killed attempt left
+    try:
+        run_config = _iil.RunConfig(None, {**config, "out_dir": str(tmp), "name": name})
         summary = _iil.Session(run_config, None, True).run()
         return summary, pathlib.Path(json.loads(summary)["log_path"]).read_bytes()
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def scratch_name(out: pathlib.Path) -> str:
+    """The name of the nodes' scratch directory for the sweep whose output is ``out``."""
+    return "iil-sweep-" + hashlib.sha256(str(out.resolve()).encode()).hexdigest()[:12]
 
 
 def baseline(config: dict[str, Any]) -> str:
@@ -82,12 +96,13 @@ def baseline(config: dict[str, Any]) -> str:
     return "".join(json.dumps(line) + "\n" for line in lines)
 
 
-def _task(config: dict[str, Any], name: str, is_baseline: bool) -> tuple[str, Any]:
+def _task(config: dict[str, Any], name: str, is_baseline: bool,
+          scratch: str) -> tuple[str, Any]:
     """A point's Ray task: the id of the node that ran it, and what the point returns."""
     import ray
 
     node = ray.get_runtime_context().get_node_id()
-    return node, baseline(config) if is_baseline else teach(config, name)
+    return node, baseline(config) if is_baseline else teach(config, name, scratch)
 
 
 def check(point: Point) -> str | None:
@@ -194,7 +209,7 @@ def _run_on_ray(points: list[Point], out: pathlib.Path, address: str | None,
         # SPREAD: the runs are independent and CPU-bound, so a cluster's nodes share them from
         # the start instead of filling the driver's node first.
         task = ray.remote(num_cpus=1, max_retries=RETRIES, scheduling_strategy="SPREAD")(_task)
-        queue = iter(points)
+        queue, scratch = iter(points), scratch_name(out)
         pending: dict[Any, Point] = {}
 
         def submit() -> None:
@@ -202,7 +217,7 @@ def _run_on_ray(points: list[Point], out: pathlib.Path, address: str | None,
             # the driver's and the scheduler's memory stay bounded however many points.
             window = IN_FLIGHT_PER_CPU * max(1, int(ray.cluster_resources().get("CPU", 1)))
             for p in itertools.islice(queue, max(0, window - len(pending))):
-                pending[task.remote(p.config, p.name, p.is_baseline)] = p
+                pending[task.remote(p.config, p.name, p.is_baseline, scratch)] = p
 
         submit()
         outcomes = []

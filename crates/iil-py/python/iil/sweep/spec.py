@@ -93,6 +93,10 @@ def load(path: str | os.PathLike[str]) -> Sweep:
         raise SweepError(f"{path}: unknown table(s) {sorted(unknown)}; a sweep has [base], "
                          "[[grid]] and [[random]]")
     base = _flatten(text.get("base", {}))
+    axes = [k for k, v in base.items() if isinstance(v, Mapping) and _is_axis_table(v)]
+    if axes:
+        raise SweepError(f"{path}: [base] `{axes[0]}` = {base[axes[0]]}: axes belong in a "
+                         "[[grid]] or [[random]] block")
     blocks = [(b, "grid", i) for i, b in enumerate(text.get("grid", []))]
     blocks += [(b, "random", i) for i, b in enumerate(text.get("random", []))]
     if not blocks:
