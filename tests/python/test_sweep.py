@@ -5,21 +5,21 @@ network namespace of its own with only loopback, whose worker node is killed mid
 from __future__ import annotations
 
 import json
-import os
 import pathlib
 import re
-import secrets
-import signal
 import subprocess
 import sys
-import time
 from collections.abc import Iterator
 
 import pytest
 
 import iil.teach
+from binaries import ROOT
 from iil.sweep import SweepError, load
 from iil.sweep.table import TABLE_FILE
+
+sys.path.insert(0, str(ROOT / "scripts"))
+from loopback_cluster import LoopbackCluster  # noqa: E402
 
 SHORT = """
 [base]
@@ -174,78 +174,14 @@ def test_a_changed_sweep_under_the_same_output_is_refused(tmp_path):
     assert done.returncode == 2 and "another config" in done.stderr, done.stderr
 
 
-# The cluster: a head and a worker node, each with one CPU, in a network namespace that has
-# only loopback (Ray advertises the machine's interface address otherwise), token auth on.
-CLUSTER_SWEEP = SHORT + """
+# The cluster: a head and a worker node, one CPU each, in a network namespace that has only
+# loopback (scripts/loopback_cluster.py), token auth on.
+CLUSTER_SWEEP = SHORT.replace("test_episodes = 2", "test_episodes = 150") + """
 [[grid]]
 teacher.person.error_rate = [0.0, 0.1, 0.2, 0.3]
 teacher.person.delay = [0, 4]
 seed = { range = [0, 4] }
 """
-
-
-class Cluster:
-    def __init__(self, tmp: pathlib.Path) -> None:
-        self.holder = subprocess.Popen(["unshare", "--net", "sleep", "3600"])
-        self.prefix = ("nsenter", "-t", str(self.holder.pid), "-n")
-        self.env = {**os.environ, "RAY_AUTH_MODE": "token",
-                    "RAY_AUTH_TOKEN": secrets.token_hex(32), "RAY_USAGE_STATS_ENABLED": "0"}
-        self.port = 6390 + secrets.randbelow(100)
-        self.address = f"127.0.0.1:{self.port}"
-        self.nodes: list[subprocess.Popen[bytes]] = []
-        self.ray = str(pathlib.Path(sys.executable).with_name("ray"))
-        self.logs = tmp
-        # The holder has its namespace once unshare has made it, before it runs sleep.
-        own = os.readlink("/proc/self/ns/net")
-        for _ in range(100):
-            if os.readlink(f"/proc/{self.holder.pid}/ns/net") != own:
-                break
-            time.sleep(0.05)
-        subprocess.run([*self.prefix, "ip", "link", "set", "lo", "up"], check=True)
-        links = subprocess.run([*self.prefix, "ip", "-o", "link"], capture_output=True,
-                               text=True, check=True).stdout.splitlines()
-        assert len(links) == 1 and links[0].split(":")[1].strip() == "lo", links
-        assert ",UP," in links[0], links
-
-    def start_node(self, head: bool) -> subprocess.Popen[bytes]:
-        role = ["--head", f"--port={self.port}", "--include-dashboard=false"] if head else [
-            f"--address={self.address}"]
-        log = open(self.logs / f"node{len(self.nodes)}.log", "wb")
-        node = subprocess.Popen(
-            [*self.prefix, self.ray, "start", *role, "--node-ip-address=127.0.0.1",
-             "--num-cpus=1", "--disable-usage-stats", "--block"],
-            env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-        self.nodes.append(node)
-        return node
-
-    def run(self, *args: str, **kw) -> subprocess.CompletedProcess[str]:
-        return subprocess.run([*self.prefix, sys.executable, *args], capture_output=True,
-                              text=True, env=self.env, timeout=300, **kw)
-
-    def wait_for_nodes(self, n: int) -> list[str]:
-        probe = (f"import ray; ray.init(address='{self.address}', logging_level='ERROR'); "
-                 "print(' '.join(x['NodeManagerAddress'] for x in ray.nodes() if x['Alive']))")
-        for _ in range(120):
-            done = self.run("-c", probe)
-            addresses = done.stdout.split()
-            if done.returncode == 0 and len(addresses) == n:
-                return addresses
-            time.sleep(0.5)
-        raise AssertionError(f"the cluster never had {n} nodes: {done.stderr[-2000:]}")
-
-    @staticmethod
-    def kill(node: subprocess.Popen[bytes]) -> None:
-        try:
-            os.killpg(node.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        node.wait()
-
-    def close(self) -> None:
-        for node in self.nodes:
-            self.kill(node)
-        self.holder.kill()
-        self.holder.wait()
 
 
 def nodes(out: pathlib.Path) -> set[str]:
@@ -254,12 +190,9 @@ def nodes(out: pathlib.Path) -> set[str]:
 
 
 @pytest.fixture
-def cluster(tmp_path) -> Iterator[Cluster]:
-    c = Cluster(tmp_path)
-    try:
+def cluster(tmp_path) -> Iterator[LoopbackCluster]:
+    with LoopbackCluster(tmp_path) as c:
         yield c
-    finally:
-        c.close()
 
 
 def test_a_sweep_on_a_two_node_cluster_survives_a_killed_node_and_matches_the_local_one(
@@ -269,22 +202,20 @@ def test_a_sweep_on_a_two_node_cluster_survives_a_killed_node_and_matches_the_lo
     local = sweep(str(path), "--out", str(local_out))
     assert local.returncode == 0, local.stderr
 
-    cluster.start_node(head=True)
-    cluster.wait_for_nodes(1)
-    worker = cluster.start_node(head=False)
-    assert cluster.wait_for_nodes(2) == ["127.0.0.1", "127.0.0.1"]
+    cluster.start_node()
+    worker = cluster.start_node()
+    assert cluster.node_addresses() == ["127.0.0.1", "127.0.0.1"]
 
-    driver = subprocess.Popen(
-        [*cluster.prefix, sys.executable, "-m", "iil.sweep", str(path), "--out",
-         str(cluster_out), "--address", cluster.address],
-        env=cluster.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    driver = cluster.popen("-m", "iil.sweep", str(path), "--out", str(cluster_out),
+                           "--address", cluster.address, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE)
     assert driver.stderr is not None
     progress, killed_at = [], None
     for line in driver.stderr:
         progress.append(line)
         counted = re.match(r"\[(\d+)/32\] done", line)
         done = int(counted[1]) if counted else 0
-        if killed_at is None and done >= 8 and len(nodes(cluster_out)) == 2:
+        if killed_at is None and done >= 6 and len(nodes(cluster_out)) == 2:
             # Mid-sweep, once both nodes have run points: the worker's running task is
             # retried on the head.
             cluster.kill(worker)
@@ -299,12 +230,13 @@ def test_a_sweep_on_a_two_node_cluster_survives_a_killed_node_and_matches_the_lo
     assert len(list(cluster_out.glob("*.mcap"))) == 32 and not list(cluster_out.glob(".*"))
     # Runs are deterministic by seed: the same table as on this machine's local Ray.
     assert table(cluster_out) == table(local_out)
-    # Ray says on the driver's stdout, before the table, that it retries the dead node's task.
-    assert "will be retried" in stdout, stdout
+    # Ray says on the driver's stdout, before the table, that the node died (and that it
+    # retries the task that was running there, when the kill caught one).
+    assert "will be retried" in stdout or "marked dead" in stdout, stdout
     assert stdout[stdout.index("group "):] == local.stdout
 
     resumed = cluster.run("-m", "iil.sweep", str(path), "--out", str(cluster_out),
-                          "--address", cluster.address)
+                          "--address", cluster.address, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     assert "0 to run, 32 complete already" in resumed.stderr
 
