@@ -98,8 +98,8 @@ pub use vector::CartPoleVec;
 
 use crate::registry::Family;
 use crate::{
-    Action, Env, EnvError, EnvSpec, Observation, Options, Space, Step, episode_options,
-    feedback::FeedbackMap,
+    Action, Env, EnvError, EnvSpec, ObsRows, Observation, Options, Space, Step, VecEnv,
+    episode_options, feedback::FeedbackMap,
 };
 
 /// Termination angle: 12° in radians, as Gymnasium computes it.
@@ -335,6 +335,18 @@ impl Env for CartPole {
 
     fn boxed_clone(&self) -> Box<dyn Env> {
         Box::new(self.clone())
+    }
+
+    /// The carts of the next `n` episodes in one world ([`CartPoleVec`]): the stream is drawn
+    /// only at reset, and carts in one world run bit for bit as alone.
+    fn next_episodes(
+        &self,
+        n: usize,
+        seed: Option<u64>,
+        obs: ObsRows<'_>,
+    ) -> Option<Result<Box<dyn VecEnv>, EnvError>> {
+        let vector = CartPoleVec::next_episodes(self, n, seed, obs);
+        Some(vector.map(|v| Box::new(v) as Box<dyn VecEnv>))
     }
 }
 

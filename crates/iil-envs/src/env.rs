@@ -3,7 +3,9 @@
 use serde::Serialize;
 
 use crate::scene::Scene;
-use crate::{Action, EnvError, Image, Observation, Options, Space, feedback::FeedbackMap};
+use crate::{
+    Action, EnvError, Image, ObsRows, Observation, Options, Space, VecEnv, feedback::FeedbackMap,
+};
 
 /// What an environment is: its id, spaces, episode limit, solved threshold, control period and
 /// pictures. [`crate::spec`] gives it for an id and options without building the env.
@@ -76,6 +78,26 @@ pub trait Env: Send + Sync {
 
     /// A snapshot of the whole env, PRNG included.
     fn boxed_clone(&self) -> Box<dyn Env>;
+
+    /// The episodes of this env's next `n` resets side by side: a [`VecEnv`] whose env i
+    /// starts where the (i+1)-th of `n` resets of this env would (the first with `seed`, the
+    /// others continuing the PRNG stream, default options), its first observations written
+    /// into `obs`, and steps bit for bit as that episode would here until it ends. This env
+    /// does not move.
+    ///
+    /// `None` (the default) where that cannot be: where the episodes do not share a world
+    /// cheaper than they run alone, or where an episode's start depends on the one before it
+    /// beyond the reset's own draws (the landers draw their engines' dispersion from the
+    /// stream at every step, so each episode starts where the steps of the last one left it).
+    fn next_episodes(
+        &self,
+        n: usize,
+        seed: Option<u64>,
+        obs: ObsRows<'_>,
+    ) -> Option<Result<Box<dyn VecEnv>, EnvError>> {
+        let _ = (n, seed, obs);
+        None
+    }
 
     /// What a person watching sees now (`scene`); `None` for an env that draws nothing (the
     /// default), whose [`EnvSpec::render_modes`] is empty.

@@ -39,6 +39,9 @@ pub trait VecEnv: Send + Sync {
 
     /// Each env's picture of its current state (`None` for envs that draw none).
     fn render(&mut self) -> Vec<Option<Image>>;
+
+    /// Env i's full privileged state ([`Env::state`]).
+    fn state(&self, i: usize) -> Vec<f32>;
 }
 
 /// The observations of a batch, flat and row by row: f32 vectors or uint8 images.
@@ -192,5 +195,9 @@ impl VecEnv for EnvVec {
 
     fn render(&mut self) -> Vec<Option<Image>> {
         self.envs.iter_mut().map(|env| env.render()).collect()
+    }
+
+    fn state(&self, i: usize) -> Vec<f32> {
+        self.envs[i].state()
     }
 }

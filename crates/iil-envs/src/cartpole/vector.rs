@@ -28,14 +28,41 @@ impl CartPoleVec {
     /// `n` cart-poles `id` with `options`, or `None` if `id` is not a cart-pole id.
     pub(crate) fn of_id(id: &str, n: usize, options: &Options) -> Option<Result<Self, EnvError>> {
         let &(id, ..) = VERSIONS.iter().find(|v| v.0 == id)?;
-        Some(parse::<CartPole>(id, options).map(|(spec, options)| Self {
+        Some(parse::<CartPole>(id, options).map(|(spec, options)| Self::new(spec, options, n)))
+    }
+
+    fn new(spec: EnvSpec, options: CartPoleOptions, n: usize) -> Self {
+        Self {
             spec,
             options,
             physics: CartPolePhysics::build_many(&vec![[0.0; 4]; n]),
             episodes: vec![Episode::new(); n],
             autoreset: vec![false; n],
             forces: vec![0.0; n],
-        }))
+        }
+    }
+
+    /// The episodes of the next `n` resets of `single` ([`Env::next_episodes`]): cart i gets
+    /// the single env's stream as it stands after i + 1 resets, so it starts where that
+    /// reset would, and a cart's steps draw nothing.
+    ///
+    /// [`Env::next_episodes`]: crate::Env::next_episodes
+    pub(super) fn next_episodes(
+        single: &CartPole,
+        n: usize,
+        seed: Option<u64>,
+        mut obs: ObsRows<'_>,
+    ) -> Result<Self, EnvError> {
+        let start = single.options.start(single.spec.id)?;
+        let mut vector = Self::new(single.spec.clone(), single.options.clone(), n);
+        let mut stream = single.episode.clone();
+        for i in 0..n {
+            let state = stream.begin(if i == 0 { seed } else { None }, start);
+            vector.episodes[i] = stream.clone();
+            vector.physics.restart_cart(i, state);
+            vector.observe(i, &mut obs);
+        }
+        Ok(vector)
     }
 
     /// Writes cart `i`'s state as observation row `i`.
@@ -108,6 +135,10 @@ impl VecEnv for CartPoleVec {
         let (width, height) = super::FRAME_SIZE;
         let draw = |e: &Episode| Some(super::scene::scene(&e.state).raster(width, height));
         self.episodes.iter().map(draw).collect()
+    }
+
+    fn state(&self, i: usize) -> Vec<f32> {
+        self.episodes[i].state.to_vec()
     }
 }
 
@@ -255,6 +286,98 @@ mod tests {
             step_obs(vector.as_mut(), &good).unwrap(),
             step_obs(twin.as_mut(), &good).unwrap()
         );
+    }
+
+    /// A policy whose pushes depend on the state and the step, so that episodes end at
+    /// different steps (some fall, some last).
+    fn wobbly(obs: &[f32], step: usize) -> Action {
+        Action::Discrete(usize::from(
+            (obs[2] + 0.3 * obs[3] > 0.0) != (step % 11 == 3),
+        ))
+    }
+
+    fn bits(v: &[f32]) -> Vec<u32> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn the_next_episodes_side_by_side_are_the_next_serial_episodes_bit_for_bit() {
+        let options = serde_json::json!({"init_range": 0.2});
+        let options = options.as_object().unwrap();
+        for (id, seed) in [("CartPole-v0", None), ("CartPole-v1", Some(5))] {
+            let mut single = make(id, options).unwrap();
+            // Mid-episode, as the env is when a training episode has just ended.
+            single.reset(Some(11), None).unwrap();
+            for k in 0..7 {
+                single.step(&wobbly(&single.state(), k)).unwrap();
+            }
+            let n = 6;
+            let mut obs = vec![0.0f32; n * 4];
+            let mut vector = single
+                .next_episodes(n, seed, ObsRows::Vector(&mut obs))
+                .expect("cart-poles run side by side")
+                .unwrap();
+            let mut lengths = Vec::new();
+            // Cart i against the (i+1)-th reset of the single env, one episode after another.
+            let mut steps = vec![0; n];
+            let mut done = vec![false; n];
+            let mut serial: Vec<Vec<(Vec<f32>, f64, bool, bool)>> = Vec::new();
+            for i in 0..n {
+                let first = single
+                    .reset(if i == 0 { seed } else { None }, None)
+                    .unwrap();
+                let Observation::Vector(first) = first else {
+                    unreachable!()
+                };
+                assert_eq!(
+                    bits(&first),
+                    bits(&obs[i * 4..(i + 1) * 4]),
+                    "{id} start {i}"
+                );
+                let mut episode = Vec::new();
+                let mut k = 0;
+                loop {
+                    let step = single.step(&wobbly(&single.state(), k)).unwrap();
+                    let Observation::Vector(o) = step.obs.clone() else {
+                        unreachable!()
+                    };
+                    episode.push((o, step.reward, step.terminated, step.truncated));
+                    k += 1;
+                    if step.done() {
+                        break;
+                    }
+                }
+                lengths.push(k);
+                serial.push(episode);
+            }
+            while done.iter().any(|d| !d) {
+                let actions: Vec<Action> =
+                    (0..n).map(|i| wobbly(&vector.state(i), steps[i])).collect();
+                let rows = step_rows(vector.as_mut(), &actions).unwrap();
+                for i in 0..n {
+                    if done[i] {
+                        continue;
+                    }
+                    let (o, reward, terminated, truncated) = &serial[i][steps[i]];
+                    let got = &rows.obs[i * 4..(i + 1) * 4];
+                    assert_eq!(bits(got), bits(o), "{id} episode {i} step {}", steps[i]);
+                    assert_eq!(
+                        (rows.rewards[i], rows.terminated[i], rows.truncated[i]),
+                        (*reward, *terminated, *truncated),
+                        "{id} episode {i} step {}",
+                        steps[i]
+                    );
+                    steps[i] += 1;
+                    done[i] = *terminated || *truncated;
+                }
+            }
+            assert_eq!(steps, lengths);
+            lengths.sort_unstable();
+            assert!(
+                lengths[0] < lengths[n - 1],
+                "{id}: every episode ran {lengths:?} steps"
+            );
+        }
     }
 
     #[test]
