@@ -82,6 +82,11 @@ pub struct RunArgs {
     /// The run's name (default `<env>-<algorithm>-<teacher>-<preset>-s<seed>`).
     #[arg(long)]
     pub name: Option<String>,
+    /// Runs each evaluation's episodes one after another even where the env runs them as one
+    /// batch (the log is the same, byte for byte): the path the batch replaces, kept for the
+    /// side-by-side benchmark `benchmarks/runs_per_cpu.py`.
+    #[arg(long, hide = true)]
+    pub serial_eval: bool,
 }
 
 fn parse_algorithm(s: &str) -> Result<AlgorithmName, String> {
@@ -183,6 +188,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<RunSummary> {
     )?;
     let progress = EpisodeLines::new(run.episodes + run.test_episodes, std::io::stdout())?;
     let mut session = session(run)?;
+    if args.serial_eval {
+        session.evaluate_serially();
+    }
     session.observe(Box::new(progress));
     session.pretrain()?;
     writeln!(

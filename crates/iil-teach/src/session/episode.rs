@@ -17,15 +17,15 @@ use crate::records::{
 };
 
 /// An episode in progress.
-struct Episode {
+pub(super) struct Episode {
     phase: Phase,
     /// The agent's observation vector now.
-    obs: Vec<f32>,
+    pub(super) obs: Vec<f32>,
     /// The next observation vector (a buffer swapped with `obs`).
     next_obs: Vec<f32>,
     /// The image observation now, with its sequence among the session's images.
     image: Option<(u32, Image)>,
-    summary: EpisodeSummary,
+    pub(super) summary: EpisodeSummary,
     /// The updates of the episode's end or of the pre-training.
     last: Updates,
 }
@@ -47,9 +47,20 @@ impl<R: Record> Session<R> {
         phase: Phase,
         budget: Option<usize>,
     ) -> Result<(EpisodeSummary, Updates), RunError> {
+        self.episode_of(phase, budget, Self::step)
+    }
+
+    /// Runs one episode of `phase` as [`Session::episode`] does, each step taken by `step`
+    /// (the env's, or a batched evaluation's replayed); returns whether it ended the episode.
+    pub(super) fn episode_of(
+        &mut self,
+        phase: Phase,
+        budget: Option<usize>,
+        mut step: impl FnMut(&mut Self, &mut Episode) -> Result<bool, RunError>,
+    ) -> Result<(EpisodeSummary, Updates), RunError> {
         let mut episode = self.begin(phase)?;
         while budget.is_none_or(|b| (episode.summary.length as usize) < b) {
-            let ended = self.step(&mut episode)?;
+            let ended = step(self, &mut episode)?;
             let reset = std::mem::take(&mut self.pending.end_episode);
             if ended || reset || self.pending.stop {
                 break;
@@ -93,17 +104,50 @@ impl<R: Record> Session<R> {
     /// One step: the agent acts, the teacher may give feedback (taught episodes), the agent
     /// learns from it, the env executes, the observers hear of it. Returns whether the step
     /// ended the episode.
-    fn step(&mut self, episode: &mut Episode) -> Result<bool, RunError> {
-        let phase = episode.phase;
-        self.tick(phase)?;
-        let at = StepIndex {
-            phase,
+    pub(super) fn step(&mut self, episode: &mut Episode) -> Result<bool, RunError> {
+        let at = self.step_index(episode)?;
+        let proposed = self.agent.act(&episode.obs, Self::mode(at.phase))?;
+        let state = self.env.state();
+        let stepped = self.show_and_decide(at, episode, &state, &proposed)?;
+        let step = self.env.step(&to_env_action(&stepped.executed))?;
+        self.executed(at, episode, state, &proposed, stepped, step)
+    }
+
+    /// A step taken elsewhere (a batched evaluation's): the agent proposed `proposed` in
+    /// `state`, the env returned `step`. The observers hear of it as of a step taken here.
+    /// Returns whether it ended the episode.
+    pub(super) fn replay_step(
+        &mut self,
+        episode: &mut Episode,
+        state: Vec<f32>,
+        proposed: &Action,
+        step: StepResult,
+    ) -> Result<bool, RunError> {
+        let at = self.step_index(episode)?;
+        let stepped = self.show_and_decide(at, episode, &state, proposed)?;
+        self.executed(at, episode, state, proposed, stepped, step)
+    }
+
+    /// The tick of the step to come (realtime), and its index.
+    fn step_index(&mut self, episode: &Episode) -> Result<StepIndex, RunError> {
+        self.tick(episode.phase)?;
+        Ok(StepIndex {
+            phase: episode.phase,
             episode: episode.summary.episode,
             step: episode.summary.length,
-        };
-        let proposed = self.agent.act(&episode.obs, Self::mode(phase))?;
-        let state = self.env.state();
-        let scene = match self.wants_scene(phase) {
+        })
+    }
+
+    /// Shows the step to the observers (its scene if anyone draws it) and decides what is
+    /// executed.
+    fn show_and_decide(
+        &mut self,
+        at: StepIndex,
+        episode: &Episode,
+        state: &[f32],
+        proposed: &Action,
+    ) -> Result<Stepped, RunError> {
+        let scene = match self.wants_scene(at.phase) {
             true => self.env.scene(),
             false => None,
         };
@@ -114,12 +158,25 @@ impl<R: Record> Session<R> {
                 sequence: *sequence,
                 image,
             }),
-            state: &state,
-            proposed: &proposed,
+            state,
+            proposed,
             scene: scene.as_ref(),
         })?;
-        let stepped = self.decide(at, &episode.obs, &proposed)?;
-        let step = self.env.step(&to_env_action(&stepped.executed))?;
+        self.decide(at, &episode.obs, proposed)
+    }
+
+    /// The env executed `stepped` in `state` with the result `step`: the agent learns from
+    /// it (taught episodes), the observers hear of it, the episode goes on. Returns whether
+    /// the step ended the episode.
+    fn executed(
+        &mut self,
+        at: StepIndex,
+        episode: &mut Episode,
+        state: Vec<f32>,
+        proposed: &Action,
+        stepped: Stepped,
+        step: StepResult,
+    ) -> Result<bool, RunError> {
         observation_vector(&step.obs, &mut episode.next_obs);
         self.learn_from_step(episode, &stepped.executed)?;
         if let Some(f) = &stepped.feedback {
@@ -127,7 +184,7 @@ impl<R: Record> Session<R> {
             self.feedback_count += 1;
             self.tell_feedback(at.step, f)?;
         }
-        let record = self.transition_record(at, episode, state, &proposed, &stepped, &step);
+        let record = self.transition_record(at, episode, state, proposed, &stepped, &step);
         self.notify(SessionEvent::Transition(&record))?;
         // The step is done before the observers hear of it: a checkpoint a teacher asks for
         // counts the step and continues at the next one's time.

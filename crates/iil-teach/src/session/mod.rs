@@ -16,7 +16,8 @@
 //!         every-b-steps update                                         agent.step_done
 //!         Feedback, Transition, Executed     notify                    Observer::notify
 //!     episode end: late ticks, agent.end_episode; EpisodeEnd
-//!     9 evaluation episodes: π(o) mean, no teacher, no updates; Evaluation, Trained
+//!     9 evaluation episodes: π(o) mean, no teacher, no updates (as one batch where the env
+//!     runs them side by side, `evaluation`); Evaluation, Trained
 //! test phase: N episodes with the frozen policy
 //! Finished: the agent's final state
 //! ```
@@ -41,6 +42,7 @@
 mod clock;
 mod control;
 mod episode;
+mod evaluation;
 
 use std::io::Write;
 use std::path::Path;
@@ -54,7 +56,7 @@ use iil_envs::Env;
 use crate::contract::{ConfigError, Observer, Record, RunError, SessionEvent, Teacher};
 use crate::credit::CreditHistory;
 use crate::log::{ChunkPolicy, RunInfo, RunLog};
-use crate::records::{EpisodeSummary, EvaluationSummary, Phase, TrainingRecord};
+use crate::records::{EpisodeSummary, Phase, TrainingRecord};
 use crate::run_config::ResolvedRun;
 
 /// Mixed into the run's seed for the person model's PRNG (so it is not the agent's stream).
@@ -102,6 +104,8 @@ pub struct Session<R: Record> {
     trouble: usize,
     /// Policy updates in the current training episode.
     policy_updates: usize,
+    /// The evaluation episodes run one after another even where they could run as a batch.
+    serial_evaluation: bool,
     credit: CreditHistory,
     summary: RunSummary,
 }
@@ -184,6 +188,7 @@ impl<R: Record> Session<R> {
             last_good: None,
             trouble: 0,
             policy_updates: 0,
+            serial_evaluation: false,
             summary,
         }
     }
@@ -310,26 +315,6 @@ impl<R: Record> Session<R> {
             summary: &summary,
         })?;
         Ok((summary, self.record.close()?))
-    }
-
-    fn evaluate(&mut self, after_episode: u64) -> Result<EvaluationSummary, RunError> {
-        let mut returns = Vec::with_capacity(self.run.eval_episodes);
-        for _ in 0..self.run.eval_episodes {
-            if self.pending.stop {
-                break;
-            }
-            returns.push(self.episode(Phase::Eval, None)?.0.episode_return);
-        }
-        let mean = mean(&returns).unwrap_or(f64::NAN);
-        let evaluation = EvaluationSummary {
-            run: self.run.name.clone(),
-            after_episode,
-            solved: mean >= self.summary.threshold,
-            returns,
-            mean,
-        };
-        self.notify(SessionEvent::Evaluation(&evaluation))?;
-        Ok(evaluation)
     }
 
     /// Which action the agent takes in `phase`.
