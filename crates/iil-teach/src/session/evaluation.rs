@@ -195,9 +195,7 @@ impl<R: Record> Session<R> {
                     state,
                     proposed,
                     step,
-                } = steps
-                    .next()
-                    .expect("a batched episode's last step ends it");
+                } = steps.next().expect("a batched episode's last step ends it");
                 done.push(to_env_action(&proposed));
                 session.replay_step(episode, state, &proposed, step)
             })?;
