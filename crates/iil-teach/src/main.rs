@@ -12,6 +12,13 @@ use iil_teach::{log, replay};
 
 mod cli;
 
+/// Every allocation of the command goes to mimalloc, as the Python extension's do: rapier's
+/// multibody solver (the landers' legs, the reacher's arm) allocates and frees small matrices
+/// every sub-step, and the log's records allocate a few buffers every step, where glibc's
+/// malloc and free took ≈ 5 % of a run (`docs/performance.md`, "Runs per CPU second").
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The iil teaching workbench: teach an agent with a scripted teacher (`run`, `experiment`, the
 /// shipped configs `configs`), serve a teaching session to a teacher outside the process
 /// (`serve`, `teacher`), read the MCAP logs of teaching runs (`inspect`, `recover`) and make
