@@ -10,10 +10,10 @@ Each run is a fresh `iil-teach` process; its CPU time (user + system, all its th
 `getrusage(RUSAGE_CHILDREN)`'s, not wall time, which the other processes of a shared machine
 move several-fold. The serial path is the same binary with the hidden flag `--serial-eval`
 (each evaluation's episodes one after another, as before the batch); `--baseline BIN` adds
-another binary run as it is (e.g. a build of the commit before), serially. Rounds alternate
-the paths; each path's figure is its best round. Every round checks that the batched and the
-serial run wrote the same log, byte for byte (both run in directories of their own with the
-same relative log path, which the log's config record holds).
+another binary run as it is (e.g. a build of the commit before; a line on stderr says if its
+log differs). Rounds alternate the paths; each path's figure is its best round. Every round
+checks that the batched and the serial run wrote the same log, byte for byte (each run in a
+directory of its own with the same relative log path, which the log's config record holds).
 
     python benchmarks/runs_per_cpu.py [--bin target/release/iil-teach] [--rounds 3]
                                       [--baseline BIN] [--only CartPole-v0 ...]
@@ -79,6 +79,8 @@ def main() -> None:
                     print(f"{env} round {r + 1}: {name} {cpu:.3f} s of CPU", file=sys.stderr)
                 if logs["batched"] != logs["serial"]:
                     sys.exit(f"{env}: the batched and the serial run wrote different logs")
+                if "baseline" in logs and logs["baseline"] != logs["batched"]:
+                    print(f"{env}: the baseline wrote another log", file=sys.stderr)
             rows.append((env, best))
     names = list(paths)
     print("| env | " + " | ".join(f"{n} s of CPU (runs/s)" for n in names)
