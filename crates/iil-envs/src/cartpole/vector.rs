@@ -150,6 +150,9 @@ mod tests {
     use super::*;
     use crate::{Env, Observation, make, make_vec};
 
+    /// One env's step: observation, reward, terminated, truncated.
+    type Row = (Vec<f32>, f64, bool, bool);
+
     /// `n` single envs `id`, stepped with Gymnasium's next-step autoreset by hand.
     struct Singles {
         envs: Vec<Box<dyn Env>>,
@@ -157,7 +160,7 @@ mod tests {
     }
 
     impl Singles {
-        fn step(&mut self, actions: &[Action]) -> Vec<(Vec<f32>, f64, bool, bool)> {
+        fn step(&mut self, actions: &[Action]) -> Vec<Row> {
             let mut rows = Vec::new();
             for ((env, ended), action) in self.envs.iter_mut().zip(&mut self.ended).zip(actions) {
                 if *ended {
@@ -321,7 +324,7 @@ mod tests {
             // Cart i against the (i+1)-th reset of the single env, one episode after another.
             let mut steps = vec![0; n];
             let mut done = vec![false; n];
-            let mut serial: Vec<Vec<(Vec<f32>, f64, bool, bool)>> = Vec::new();
+            let mut serial: Vec<Vec<Row>> = Vec::new();
             for i in 0..n {
                 let first = single
                     .reset(if i == 0 { seed } else { None }, None)
