@@ -41,7 +41,7 @@ enum Command {
     /// episode, final evaluation mean, test mean) and the log's path, `<OUT>/<name>.mcap`
     /// (`<name>-1.mcap`, … if that file exists: no log is ever overwritten). Progress goes to
     /// stderr.
-    Run(cli::RunArgs),
+    Run(cli::RunCommand),
     /// Run one config for several seeds in parallel: one log per run, then the median and the
     /// range of the solved-at episode.
     Experiment(cli::ExperimentArgs),

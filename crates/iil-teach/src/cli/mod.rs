@@ -15,7 +15,7 @@ mod web;
 pub use configs::list_configs;
 pub use experiment::{ExperimentArgs, experiment};
 pub use render::{RenderArgs, render};
-pub use run::{RunArgs, run};
+pub use run::{RunArgs, RunCommand, run};
 pub use serve::{ServeArgs, TeacherArgs, serve, teacher};
 pub use tui::{TuiArgs, tui};
 pub use web::{WebArgs, web};

@@ -82,6 +82,13 @@ pub struct RunArgs {
     /// The run's name (default `<env>-<algorithm>-<teacher>-<preset>-s<seed>`).
     #[arg(long)]
     pub name: Option<String>,
+}
+
+/// The options of `run`: the run's, and how its evaluations run.
+#[derive(Args, Clone, Debug, Default)]
+pub struct RunCommand {
+    #[command(flatten)]
+    pub run: RunArgs,
     /// Runs each evaluation's episodes one after another even where the env runs them as one
     /// batch (the log is the same, byte for byte): the path the batch replaces, kept for the
     /// side-by-side benchmark `benchmarks/runs_per_cpu.py`.
@@ -173,8 +180,8 @@ impl RunArgs {
 }
 
 /// Runs one session, printing a line per training episode and a summary table on stdout.
-pub fn run(args: &RunArgs) -> anyhow::Result<RunSummary> {
-    let run = args.config()?.resolve()?;
+pub fn run(args: &RunCommand) -> anyhow::Result<RunSummary> {
+    let run = args.run.config()?.resolve()?;
     let mut out = std::io::stdout();
     writeln!(
         out,
