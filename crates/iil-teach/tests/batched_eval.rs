@@ -1,6 +1,6 @@
-//! The batched evaluation (`session/evaluation.rs`) against the serial one it replaces: the
-//! same log, byte for byte, on every env, and the same events when observers ask things in
-//! the middle of an evaluation.
+//! The batched evaluation and test episodes (`session/batch.rs`) against the serial ones they
+//! replace: the same log, byte for byte, on every env, and the same events when observers ask
+//! things in the middle of a batch.
 
 use std::sync::{Arc, Mutex};
 
@@ -11,11 +11,11 @@ use iil_teach::records::Phase;
 use iil_teach::run_config::{ResolvedRun, RunConfig};
 use iil_teach::session::Session;
 
-/// A short run of `env` whose evaluations have several episodes (D-COACH with its preset),
-/// or the error of an env without one.
+/// A short run of `env` whose evaluations have several episodes and whose test phase is more
+/// than one batch (D-COACH with its preset), or the error of an env without one.
 fn short_run(env: &str) -> Result<ResolvedRun, String> {
     let toml =
-        format!("env = {env:?}\nepisodes = 3\neval_episodes = 5\ntest_episodes = 1\nseed = 2\n");
+        format!("env = {env:?}\nepisodes = 3\neval_episodes = 5\ntest_episodes = 21\nseed = 2\n");
     let config = RunConfig::from_toml(&toml).unwrap();
     config.resolve().map_err(|e| e.to_string())
 }
@@ -28,11 +28,12 @@ struct Seen {
     evaluations: Vec<Vec<f64>>,
 }
 
-/// Keeps what it sees and asks, at given evaluation steps (the index of the Step event among
-/// the evaluation's), to end the episode, to checkpoint, to stop, or starts drawing scenes.
+/// Keeps what it sees and asks, at given steps of `phase` (the index of the Step event among
+/// the phase's), to end the episode, to checkpoint, to stop, or starts drawing scenes.
 struct Asker {
     seen: Arc<Mutex<Seen>>,
-    eval_steps: usize,
+    phase: Phase,
+    steps: usize,
     end_at: Vec<usize>,
     checkpoint_at: Vec<usize>,
     scenes_from: Option<usize>,
@@ -43,7 +44,8 @@ impl Asker {
     fn quiet(seen: Arc<Mutex<Seen>>) -> Self {
         Asker {
             seen,
-            eval_steps: 0,
+            phase: Phase::Eval,
+            steps: 0,
             end_at: Vec::new(),
             checkpoint_at: Vec::new(),
             scenes_from: None,
@@ -62,9 +64,9 @@ impl Observer for Asker {
                     "{now_ns} step {:?} {} {} scene {:?}",
                     at.phase, at.episode, at.step, scene
                 ));
-                if at.phase == Phase::Eval {
-                    let k = self.eval_steps;
-                    self.eval_steps += 1;
+                if at.phase == self.phase {
+                    let k = self.steps;
+                    self.steps += 1;
                     asked.end_episode = self.end_at.contains(&k);
                     asked.checkpoint = self.checkpoint_at.contains(&k);
                     asked.stop = self.stop_at == Some(k);
@@ -77,7 +79,7 @@ impl Observer for Asker {
     }
 
     fn wants_scene(&self, phase: Phase) -> bool {
-        phase == Phase::Eval && self.scenes_from.is_some_and(|k| self.eval_steps > k)
+        phase == self.phase && self.scenes_from.is_some_and(|k| self.steps > k)
     }
 }
 
@@ -147,19 +149,51 @@ fn requests_in_a_batched_evaluation_are_acted_on_as_in_the_serial_one() {
             stop_at: Some(75),
             ..Asker::quiet(seen)
         };
-        let (batched, seen_batched) = logged(&run, false, ask);
-        let (serial, seen_serial) = logged(&run, true, ask);
-        assert!(batched == serial, "{id}: the logs differ");
-        assert_eq!(seen_batched, seen_serial, "{id}");
-        let events = &seen_serial.events;
-        assert!(
-            events
-                .iter()
-                .any(|e| e.contains("Eval") && e.contains("scene Some")),
-            "{id}"
-        );
-        assert!(events.iter().any(|e| e.contains("Checkpointed")), "{id}");
-        // Stopped in the first evaluation: no test episode ran to its end.
-        assert_eq!(seen_serial.evaluations.len(), 1, "{id}");
+        let seen = same_batched_and_serially(&run, ask);
+        // Stopped in the first evaluation.
+        assert_eq!(seen.evaluations.len(), 1, "{id}");
     }
+}
+
+#[test]
+fn requests_in_the_batched_test_phase_are_acted_on_as_in_the_serial_one() {
+    for id in ["CartPole-v0", "CartPole-v1"] {
+        let run = short_run(id).unwrap();
+        // Scenes from the 46th test step on (the rest of that batch then runs serially), and
+        // a stop after.
+        let ask = |seen| Asker {
+            phase: Phase::Test,
+            end_at: vec![2, 30],
+            checkpoint_at: vec![5],
+            scenes_from: Some(45),
+            stop_at: Some(70),
+            ..Asker::quiet(seen)
+        };
+        let seen = same_batched_and_serially(&run, ask);
+        assert_eq!(seen.evaluations.len(), 3, "{id}");
+        let ends = seen
+            .events
+            .iter()
+            .filter(|e| e.contains("EpisodeEnd"))
+            .count();
+        assert_eq!(
+            ends,
+            3 * 6 + 21,
+            "{id}: every test episode ran, the stopped ones a step"
+        );
+    }
+}
+
+/// What `asker` saw of `run`, batched and serially the same, as the logs; asserts that it
+/// asked something in the middle of a batch that drew scenes and checkpointed.
+fn same_batched_and_serially(run: &ResolvedRun, asker: impl Fn(Arc<Mutex<Seen>>) -> Asker) -> Seen {
+    let id = &run.env;
+    let (batched, seen_batched) = logged(run, false, &asker);
+    let (serial, seen_serial) = logged(run, true, &asker);
+    assert!(batched == serial, "{id}: the logs differ");
+    assert_eq!(seen_batched, seen_serial, "{id}");
+    let events = &seen_serial.events;
+    assert!(events.iter().any(|e| e.contains("scene Some")), "{id}");
+    assert!(events.iter().any(|e| e.contains("Checkpointed")), "{id}");
+    seen_serial
 }

@@ -77,6 +77,7 @@ impl<R: Record> Session<R> {
         self.pretrain_steps = progress.pretrain_steps;
         self.now_ns = progress.log_time_ns;
         self.next_seed = Some(self.run.seed.wrapping_add(progress.global_steps));
+        self.test_ahead.clear();
         self.summary.training.clone_from(&progress.training);
         self.summary.solved_at = progress.solved_at;
         self.summary.solved_after_steps = progress.solved_after_steps;

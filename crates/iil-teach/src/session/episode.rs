@@ -47,6 +47,8 @@ impl<R: Record> Session<R> {
         phase: Phase,
         budget: Option<usize>,
     ) -> Result<(EpisodeSummary, Updates), RunError> {
+        // Its reset moves the env's stream past where test episodes computed ahead start.
+        self.test_ahead.clear();
         self.episode_of(phase, budget, Self::step)
     }
 

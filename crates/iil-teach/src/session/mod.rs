@@ -17,8 +17,8 @@
 //!         Feedback, Transition, Executed     notify                    Observer::notify
 //!     episode end: late ticks, agent.end_episode; EpisodeEnd
 //!     9 evaluation episodes: π(o) mean, no teacher, no updates (as one batch where the env
-//!     runs them side by side, `evaluation`); Evaluation, Trained
-//! test phase: N episodes with the frozen policy
+//!     runs them side by side, `batch`); Evaluation, Trained
+//! test phase: N episodes with the frozen policy (batches of them, as the evaluations)
 //! Finished: the agent's final state
 //! ```
 //!
@@ -39,10 +39,10 @@
 //! state from the start of the training episode (the last good weights); the episode's
 //! [`TrainingRecord::numerical_trouble`] counts it.
 
+mod batch;
 mod clock;
 mod control;
 mod episode;
-mod evaluation;
 
 use std::io::Write;
 use std::path::Path;
@@ -104,8 +104,11 @@ pub struct Session<R: Record> {
     trouble: usize,
     /// Policy updates in the current training episode.
     policy_updates: usize,
-    /// The evaluation episodes run one after another even where they could run as a batch.
+    /// The evaluation and test episodes run one after another even where they could run as
+    /// batches.
     serial_evaluation: bool,
+    /// Test episodes computed ahead, in the order they come (`batch`).
+    test_ahead: std::collections::VecDeque<batch::Ahead>,
     credit: CreditHistory,
     summary: RunSummary,
 }
@@ -189,6 +192,7 @@ impl<R: Record> Session<R> {
             trouble: 0,
             policy_updates: 0,
             serial_evaluation: false,
+            test_ahead: Default::default(),
             summary,
         }
     }
@@ -300,7 +304,7 @@ impl<R: Record> Session<R> {
             self.env = iil_envs::make(&self.run.env, &self.run.test_options())?;
             self.next_seed = Some(self.run.seed);
         }
-        let (summary, _) = self.episode(Phase::Test, None)?;
+        let summary = self.next_test_episode()?;
         self.summary.test_returns.push(summary.episode_return);
         Ok(summary)
     }
