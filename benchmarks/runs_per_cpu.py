@@ -1,17 +1,19 @@
-"""Runs per CPU second of whole taught runs, the batched evaluation against the serial one,
-side by side in one run:
+"""Runs per CPU second of whole taught runs, the batched evaluation and test episodes against
+the serial ones, side by side in one run:
 
 - CartPole-v0 and CartPole-v1: `iil-teach run --test-episodes 0` (D-COACH, the oracle action
   corrector, 50 training episodes each followed by 9 evaluation episodes, logged);
 - LunarLander-v3 and LunarLanderContinuous-v3: the shipped `lander_dcoach` and
-  `lander_cont_dcoach` configs with `--episodes 40 --test-episodes 0`.
+  `lander_cont_dcoach` configs with `--episodes 40 --test-episodes 0`;
+- the shipped `cartpole_dcoach` config as it is (CartPole-v0, 50 training episodes with 9
+  evaluation episodes each, then 3000 test episodes, which run in batches too).
 
 Each run is a fresh `iil-teach` process; its CPU time (user + system, all its threads) is
 `getrusage(RUSAGE_CHILDREN)`'s, not wall time, which the other processes of a shared machine
 move several-fold. The serial path is the same binary with the hidden flag `--serial-eval`
-(each evaluation's episodes one after another, as before the batch); `--baseline BIN` adds
-another binary run as it is (e.g. a build of the commit before; a line on stderr says if its
-log differs). Rounds alternate the paths; each path's figure is its best round. Every round
+(each evaluation's and the test phase's episodes one after another, as before the batches);
+`--baseline BIN` adds another binary run as it is (e.g. a build of the commit before; a line
+on stderr says if its log differs). Rounds alternate the paths; each path's figure is its best round. Every round
 checks that the batched and the serial run wrote the same log, byte for byte (each run in a
 directory of its own with the same relative log path, which the log's config record holds).
 
@@ -30,13 +32,14 @@ import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
-#: The workloads: env id → the arguments of `iil-teach run`.
+#: The workloads: env id (or shipped config) → the arguments of `iil-teach run`.
 WORKLOADS = {
     "CartPole-v0": ["--env", "CartPole-v0", "--test-episodes", "0"],
     "CartPole-v1": ["--env", "CartPole-v1", "--test-episodes", "0"],
     "LunarLander-v3": ["--config", "lander_dcoach", "--episodes", "40", "--test-episodes", "0"],
     "LunarLanderContinuous-v3": ["--config", "lander_cont_dcoach", "--episodes", "40",
                                  "--test-episodes", "0"],
+    "cartpole_dcoach": ["--config", "cartpole_dcoach"],
 }
 
 
@@ -83,7 +86,7 @@ def main() -> None:
                     print(f"{env}: the baseline wrote another log", file=sys.stderr)
             rows.append((env, best))
     names = list(paths)
-    print("| env | " + " | ".join(f"{n} s of CPU (runs/s)" for n in names)
+    print("| run | " + " | ".join(f"{n} s of CPU (runs/s)" for n in names)
           + " | batched ÷ serial |" + (" batched ÷ baseline |" if args.baseline else ""))
     print("|---" * (len(names) + 2 + bool(args.baseline)) + "|")
     for env, best in rows:

@@ -89,9 +89,9 @@ pub struct RunArgs {
 pub struct RunCommand {
     #[command(flatten)]
     pub run: RunArgs,
-    /// Runs each evaluation's episodes one after another even where the env runs them as one
-    /// batch (the log is the same, byte for byte): the path the batch replaces, kept for the
-    /// side-by-side benchmark `benchmarks/runs_per_cpu.py`.
+    /// Runs the evaluation and test episodes one after another even where the env runs them
+    /// as batches (the log is the same, byte for byte): the path the batches replace, kept for
+    /// the side-by-side benchmark `benchmarks/runs_per_cpu.py`.
     #[arg(long, hide = true)]
     pub serial_eval: bool,
 }
