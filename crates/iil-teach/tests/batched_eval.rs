@@ -11,11 +11,14 @@ use iil_teach::records::Phase;
 use iil_teach::run_config::{ResolvedRun, RunConfig};
 use iil_teach::session::Session;
 
-/// A short run of `env` whose evaluations have several episodes and whose test phase is more
-/// than one batch (D-COACH with its preset), or the error of an env without one.
+/// A short run of `env` whose evaluations have several episodes, and for the cart-poles a test
+/// phase of more than one batch (64: `session/batch.rs`), with D-COACH and its preset; or the
+/// error of an env without one.
 fn short_run(env: &str) -> Result<ResolvedRun, String> {
-    let toml =
-        format!("env = {env:?}\nepisodes = 3\neval_episodes = 5\ntest_episodes = 21\nseed = 2\n");
+    let tests = if env.starts_with("CartPole") { 70 } else { 2 };
+    let toml = format!(
+        "env = {env:?}\nepisodes = 3\neval_episodes = 5\ntest_episodes = {tests}\nseed = 2\n"
+    );
     let config = RunConfig::from_toml(&toml).unwrap();
     config.resolve().map_err(|e| e.to_string())
 }
@@ -178,7 +181,7 @@ fn requests_in_the_batched_test_phase_are_acted_on_as_in_the_serial_one() {
             .count();
         assert_eq!(
             ends,
-            3 * 6 + 21,
+            3 * 6 + 70,
             "{id}: every test episode ran, the stopped ones a step"
         );
     }

@@ -25,9 +25,11 @@ use crate::contract::{Record, RunError, SessionEvent};
 use crate::convert::to_env_action;
 use crate::records::{EpisodeSummary, EvaluationSummary, Phase};
 
-/// The test episodes computed ahead at most: the world's fixed cost per step shared by this
-/// many carts, and at most this many episodes' steps held.
-pub(super) const TEST_BATCH: usize = 16;
+/// The test episodes computed ahead at most. The more carts share a world step the less each
+/// costs (a CartPole-v0 run with 3000 test episodes took 1.44 s of CPU with 16, 1.41 s with
+/// 32, 1.29 s with 64 and 128), while the steps held grow (64 × 500 cart-pole steps are a few
+/// megabytes) and so do those thrown away when the run stops early.
+pub(super) const TEST_BATCH: usize = 64;
 
 /// One step of a batched episode: what the serial loop would have seen.
 struct Recorded {
