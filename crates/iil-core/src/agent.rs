@@ -56,7 +56,10 @@ pub trait Agent: Send {
     /// The algorithm's name (`"d-coach"`, `"tips"`, `"hg-dagger"`, `"bc"`).
     fn algorithm(&self) -> &'static str;
 
-    /// The action for `obs` in `mode`.
+    /// The action for `obs` in `mode`. In `Mode::Eval` a function of `obs` alone (no draw
+    /// from the PRNG, nothing kept between calls): the teaching loop asks it for the steps of
+    /// several evaluation episodes interleaved, and must get what it would one episode after
+    /// another.
     fn act(&mut self, obs: &[f32], mode: Mode) -> Result<Action, CoreError>;
 
     /// The label the teacher's `feedback` about `at` means (D-COACH: clip(a + e·h); TIPS: the

@@ -53,6 +53,7 @@ impl<R: Record> Session<R> {
     }
 
     pub(super) fn evaluate(&mut self, after_episode: u64) -> Result<EvaluationSummary, RunError> {
+        // Its resets move the env's stream past where test episodes computed ahead start.
         self.test_ahead.clear();
         let mut returns = Vec::with_capacity(self.run.eval_episodes);
         let mut batch = self.batch(Phase::Eval, self.run.eval_episodes)?;
@@ -124,7 +125,7 @@ impl<R: Record> Session<R> {
         };
         let mut vector = vector?;
         let starts: Vec<Vec<f32>> = obs.chunks(dim).map(<[f32]>::to_vec).collect();
-        let episodes = self.run_batch(vector.as_mut(), obs, dim)?;
+        let episodes = self.run_batch(Self::mode(phase), vector.as_mut(), obs, dim)?;
         Ok(starts
             .into_iter()
             .zip(episodes)
@@ -133,9 +134,11 @@ impl<R: Record> Session<R> {
     }
 
     /// Steps every episode of `vector` (first observations `obs`, rows of `dim`) with the
-    /// mean policy until each has ended; returns each episode's steps.
+    /// agent's actions in `mode` (the mean policy: the agent does not change, whatever order
+    /// it is asked in) until each has ended; returns each episode's steps.
     fn run_batch(
         &mut self,
+        mode: Mode,
         vector: &mut dyn VecEnv,
         mut obs: Vec<f32>,
         dim: usize,
@@ -158,7 +161,7 @@ impl<R: Record> Session<R> {
                     proposed.push(None);
                     continue;
                 }
-                let action = self.agent.act(row, Mode::Eval)?;
+                let action = self.agent.act(row, mode)?;
                 // Every episode runs at the first tick, which fills the actions in order.
                 match actions.get_mut(i) {
                     Some(slot) => *slot = to_env_action(&action),

@@ -298,7 +298,8 @@ impl<R: Record> Session<R> {
 
     /// One episode of the test phase (frozen policy); returns its summary.
     /// With `test_env_options`, the first one replaces the env by one built with the test
-    /// phase's options, reset with the run's seed.
+    /// phase's options, reset with the run's seed. Where the env runs episodes side by side,
+    /// a call computes the next ones ahead (up to 64, `batch`) and the next calls replay them.
     pub fn test_episode(&mut self) -> Result<EpisodeSummary, RunError> {
         if self.episodes[Phase::Test as usize] == 0 && !self.run.test_env_options.is_empty() {
             self.env = iil_envs::make(&self.run.env, &self.run.test_options())?;
