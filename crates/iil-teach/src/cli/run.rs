@@ -84,6 +84,18 @@ pub struct RunArgs {
     pub name: Option<String>,
 }
 
+/// The options of `run`: the run's, and how its evaluations run.
+#[derive(Args, Clone, Debug, Default)]
+pub struct RunCommand {
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Runs the evaluation and test episodes one after another even where the env runs them
+    /// as batches (the log is the same, byte for byte): the path the batches replace, kept for
+    /// the side-by-side benchmark `benchmarks/runs_per_cpu.py`.
+    #[arg(long, hide = true)]
+    pub serial_eval: bool,
+}
+
 fn parse_algorithm(s: &str) -> Result<AlgorithmName, String> {
     let all = AlgorithmName::ALL.iter().copied();
     all.clone().find(|a| a.name() == s).ok_or_else(|| {
@@ -168,8 +180,8 @@ impl RunArgs {
 }
 
 /// Runs one session, printing a line per training episode and a summary table on stdout.
-pub fn run(args: &RunArgs) -> anyhow::Result<RunSummary> {
-    let run = args.config()?.resolve()?;
+pub fn run(args: &RunCommand) -> anyhow::Result<RunSummary> {
+    let run = args.run.config()?.resolve()?;
     let mut out = std::io::stdout();
     writeln!(
         out,
@@ -183,6 +195,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<RunSummary> {
     )?;
     let progress = EpisodeLines::new(run.episodes + run.test_episodes, std::io::stdout())?;
     let mut session = session(run)?;
+    if args.serial_eval {
+        session.evaluate_serially();
+    }
     session.observe(Box::new(progress));
     session.pretrain()?;
     writeln!(

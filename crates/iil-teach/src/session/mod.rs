@@ -16,8 +16,9 @@
 //!         every-b-steps update                                         agent.step_done
 //!         Feedback, Transition, Executed     notify                    Observer::notify
 //!     episode end: late ticks, agent.end_episode; EpisodeEnd
-//!     9 evaluation episodes: π(o) mean, no teacher, no updates; Evaluation, Trained
-//! test phase: N episodes with the frozen policy
+//!     9 evaluation episodes: π(o) mean, no teacher, no updates (as one batch where the env
+//!     runs them side by side, `batch`); Evaluation, Trained
+//! test phase: N episodes with the frozen policy (batches of them, as the evaluations)
 //! Finished: the agent's final state
 //! ```
 //!
@@ -38,6 +39,7 @@
 //! state from the start of the training episode (the last good weights); the episode's
 //! [`TrainingRecord::numerical_trouble`] counts it.
 
+mod batch;
 mod clock;
 mod control;
 mod episode;
@@ -54,7 +56,7 @@ use iil_envs::Env;
 use crate::contract::{ConfigError, Observer, Record, RunError, SessionEvent, Teacher};
 use crate::credit::CreditHistory;
 use crate::log::{ChunkPolicy, RunInfo, RunLog};
-use crate::records::{EpisodeSummary, EvaluationSummary, Phase, TrainingRecord};
+use crate::records::{EpisodeSummary, Phase, TrainingRecord};
 use crate::run_config::ResolvedRun;
 
 /// Mixed into the run's seed for the person model's PRNG (so it is not the agent's stream).
@@ -102,6 +104,11 @@ pub struct Session<R: Record> {
     trouble: usize,
     /// Policy updates in the current training episode.
     policy_updates: usize,
+    /// The evaluation and test episodes run one after another even where they could run as
+    /// batches.
+    serial_evaluation: bool,
+    /// Test episodes computed ahead, in the order they come (`batch`).
+    test_ahead: std::collections::VecDeque<batch::Ahead>,
     credit: CreditHistory,
     summary: RunSummary,
 }
@@ -184,6 +191,8 @@ impl<R: Record> Session<R> {
             last_good: None,
             trouble: 0,
             policy_updates: 0,
+            serial_evaluation: false,
+            test_ahead: Default::default(),
             summary,
         }
     }
@@ -289,13 +298,14 @@ impl<R: Record> Session<R> {
 
     /// One episode of the test phase (frozen policy); returns its summary.
     /// With `test_env_options`, the first one replaces the env by one built with the test
-    /// phase's options, reset with the run's seed.
+    /// phase's options, reset with the run's seed. Where the env runs episodes side by side,
+    /// a call computes the next ones ahead (up to 64, `batch`) and the next calls replay them.
     pub fn test_episode(&mut self) -> Result<EpisodeSummary, RunError> {
         if self.episodes[Phase::Test as usize] == 0 && !self.run.test_env_options.is_empty() {
             self.env = iil_envs::make(&self.run.env, &self.run.test_options())?;
             self.next_seed = Some(self.run.seed);
         }
-        let (summary, _) = self.episode(Phase::Test, None)?;
+        let summary = self.next_test_episode()?;
         self.summary.test_returns.push(summary.episode_return);
         Ok(summary)
     }
@@ -310,26 +320,6 @@ impl<R: Record> Session<R> {
             summary: &summary,
         })?;
         Ok((summary, self.record.close()?))
-    }
-
-    fn evaluate(&mut self, after_episode: u64) -> Result<EvaluationSummary, RunError> {
-        let mut returns = Vec::with_capacity(self.run.eval_episodes);
-        for _ in 0..self.run.eval_episodes {
-            if self.pending.stop {
-                break;
-            }
-            returns.push(self.episode(Phase::Eval, None)?.0.episode_return);
-        }
-        let mean = mean(&returns).unwrap_or(f64::NAN);
-        let evaluation = EvaluationSummary {
-            run: self.run.name.clone(),
-            after_episode,
-            solved: mean >= self.summary.threshold,
-            returns,
-            mean,
-        };
-        self.notify(SessionEvent::Evaluation(&evaluation))?;
-        Ok(evaluation)
     }
 
     /// Which action the agent takes in `phase`.
