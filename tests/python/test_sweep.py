@@ -13,6 +13,7 @@ from collections.abc import Iterator
 
 import pytest
 
+import iil.log
 import iil.teach
 from binaries import ROOT
 from iil.sweep import SweepError, load
@@ -163,6 +164,19 @@ teacher.person.error_rate = 1.5
                              str(tmp_path / "report")], capture_output=True, text=True)
     assert report.returncode == 0, report.stderr
     assert "6 runs in 2 groups" in report.stdout
+
+
+def test_with_a_shared_output_the_nodes_write_the_logs(tmp_path):
+    path = write(tmp_path, SHORT + "[[grid]]\nseed = [0, 1, 2]\n")
+    copied, shared = tmp_path / "copied", tmp_path / "shared"
+    assert sweep(str(path), "--out", str(copied)).returncode == 0
+    done = sweep(str(path), "--out", str(shared), "--shared")
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in shared.iterdir()) == sorted(p.name for p in copied.iterdir())
+    assert table(shared) == table(copied)
+    for point in load(path).points:
+        a, b = (iil.log.read(d / f"{point.name}.mcap") for d in (shared, copied))
+        assert a.complete and a.transitions.equals(b.transitions)
 
 
 def test_a_changed_sweep_under_the_same_output_is_refused(tmp_path):

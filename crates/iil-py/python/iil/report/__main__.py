@@ -67,10 +67,12 @@ def _progress(done: int, total: int) -> None:
 
 
 def _logs(arg: pathlib.Path) -> list[pathlib.Path]:
-    """The logs of a file or directory; a sweep's table is not one (its runs are)."""
+    """The logs of a file or directory; a sweep's table is not one (its runs are), nor is a
+    file under a hidden directory (a sweep's scratch space)."""
     if arg.is_dir():
         found = [*arg.rglob("*.mcap"), *arg.rglob("*.jsonl")]
-        return sorted(p for p in found if p.name != TABLE_FILE)
+        return sorted(p for p in found if p.name != TABLE_FILE
+                      and not any(part.startswith(".") for part in p.relative_to(arg).parts))
     return [arg]
 
 

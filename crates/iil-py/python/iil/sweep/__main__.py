@@ -1,4 +1,4 @@
-"""`python -m iil.sweep SWEEP.toml [--address ADDR] [--out DIR]`: every point of a sweep file
+"""`python -m iil.sweep SWEEP.toml [--address ADDR] [--out DIR] [--shared]`: every point of a sweep file
 (docs/sweeps.md) as a Ray task; the logs and summaries in DIR, a JSON line per group in
 DIR/sweep.jsonl and the table on stdout. Without --address Ray runs on this machine with a
 worker per CPU; a second invocation runs only what is not complete."""
@@ -22,6 +22,10 @@ def main(argv: list[str] | None = None) -> int:
                              "start Ray on this machine)")
     parser.add_argument("--out", type=pathlib.Path, default=None,
                         help="the output directory (default sweeps/<sweep file's stem>)")
+    parser.add_argument("--shared", action="store_true",
+                        help="the output directory is the same path on every node (a shared "
+                             "file system): the nodes write the logs there and send back only "
+                             "the summaries (default: logs travel back to the driver as bytes)")
     parser.add_argument("--list", action="store_true",
                         help="print the points (name and axis values) and run nothing")
     args = parser.parse_args(argv)
@@ -36,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     out = args.out or pathlib.Path("sweeps") / args.sweep.stem
     try:
-        outcomes = run(sweep.points, out, args.address)
+        outcomes = run(sweep.points, out, args.address, shared=args.shared)
     except spec.SweepError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -4,7 +4,9 @@ Each taught run writes its MCAP log on the node that runs it, in a temporary dir
 the task returns the log's bytes with the run's summary: the driver writes both into the
 output directory. Logs travel back as bytes so that a cluster needs no shared file system
 (the nodes' disks and the driver's are all it uses), at the price of every log passing
-through the driver; ``docs/sweeps.md`` says where that stops scaling.
+through the driver; ``docs/sweeps.md`` says where that stops scaling. Where the output
+directory is a path that every node sees (``shared``: a cluster file system), the nodes write
+the logs there themselves and only the summaries travel.
 
 A baseline point (stable-baselines3) returns the JSON lines ``python -m iil.baselines`` writes
 of its seed, which land as ``<out>/<name>.jsonl``; ``python -m iil.report`` reads both kinds.
@@ -19,6 +21,7 @@ error, and the others go on.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
@@ -59,17 +62,26 @@ class Outcome:
     ran: bool = False
 
 
-def teach(config: dict[str, Any], name: str, scratch: str) -> tuple[str, bytes]:
+def teach(config: dict[str, Any], name: str, scratch: str,
+          shared: str | None) -> tuple[str, bytes | None]:
     """Runs a taught point on this node: its summary (JSON) and its log's bytes. The log is
     written in ``<the node's temporary directory>/<scratch>/<name>/``, a path that depends on
     the sweep and the point alone, since the log records it: the same sweep gives the same
-    logs, byte for byte, wherever its points run."""
-    tmp = pathlib.Path(tempfile.gettempdir()) / scratch / name
+    logs, byte for byte, wherever its points run. With ``shared``, the output directory as
+    every node sees it, the log is written in ``<shared>/.scratch/<name>/`` and moved into
+    place by this node, and only the summary travels back (no bytes: None)."""
+    root = pathlib.Path(shared, ".scratch") if shared else pathlib.Path(tempfile.gettempdir(),
+                                                                          scratch)
+    tmp = root / name
     shutil.rmtree(tmp, ignore_errors=True)  # what a killed attempt left
     try:
         run_config = _iil.RunConfig(None, {**config, "out_dir": str(tmp), "name": name})
         summary = _iil.Session(run_config, None, True).run()
-        return summary, pathlib.Path(json.loads(summary)["log_path"]).read_bytes()
+        log = pathlib.Path(json.loads(summary)["log_path"])
+        if shared is None:
+            return summary, log.read_bytes()
+        os.replace(log, pathlib.Path(shared, f"{name}.mcap"))
+        return summary, None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -96,13 +108,13 @@ def baseline(config: dict[str, Any]) -> str:
     return "".join(json.dumps(line) + "\n" for line in lines)
 
 
-def _task(config: dict[str, Any], name: str, is_baseline: bool,
-          scratch: str) -> tuple[str, Any]:
+def _task(config: dict[str, Any], name: str, is_baseline: bool, scratch: str,
+          shared: str | None) -> tuple[str, Any]:
     """A point's Ray task: the id of the node that ran it, and what the point returns."""
     import ray
 
     node = ray.get_runtime_context().get_node_id()
-    return node, baseline(config) if is_baseline else teach(config, name, scratch)
+    return node, baseline(config) if is_baseline else teach(config, name, scratch, shared)
 
 
 def check(point: Point) -> str | None:
@@ -150,13 +162,18 @@ def completed(out: pathlib.Path, point: Point) -> dict[str, Any] | None:
     return result
 
 
-def store(out: pathlib.Path, point: Point, result: dict[str, Any], log: bytes,
+def store(out: pathlib.Path, point: Point, result: dict[str, Any], log: bytes | None,
           suffix: str, node: str) -> None:
     """Writes a finished point's files: its log (``.mcap``; a baseline's JSON lines,
-    ``.jsonl``), then its JSON (the mark of a complete run, with the id of the Ray node that
-    ran it), each by rename so that neither is ever half written."""
+    ``.jsonl``; None: the node wrote it into ``out``), then its JSON (the mark of a complete
+    run, with the id of the Ray node that ran it), each by rename so that neither is ever half
+    written."""
     path = out / f"{point.name}{suffix}"
-    _write_atomically(path, log)
+    if log is not None:
+        _write_atomically(path, log)
+    elif not path.exists():
+        raise SweepError(f"{path} is missing although its node wrote it: with --shared the "
+                         "output directory must be the same path on every node")
     result = {**result, "log_path": str(path)}
     record = {"name": point.name, "axes": point.axes, "config": point.config, "node": node,
               "result": result}
@@ -173,9 +190,10 @@ def _write_atomically(path: pathlib.Path, data: bytes) -> None:
 
 
 def run(points: Sequence[Point], out: pathlib.Path, address: str | None = None,
-        progress: IO[str] = sys.stderr) -> list[Outcome]:
+        progress: IO[str] = sys.stderr, shared: bool = False) -> list[Outcome]:
     """Runs every point of ``points`` that is not complete in ``out``, on the Ray cluster at
-    ``address`` (None: a local one, a worker per CPU); the outcome of every point, in order."""
+    ``address`` (None: a local one, a worker per CPU); the outcome of every point, in order.
+    ``shared``: ``out`` is a path every node sees, where the nodes write the logs."""
     out.mkdir(parents=True, exist_ok=True)
     outcomes: dict[str, Outcome] = {}
     todo = []
@@ -191,12 +209,15 @@ def run(points: Sequence[Point], out: pathlib.Path, address: str | None = None,
     report = _Progress(len(todo), progress)
     report.start(outcomes.values())
     if todo:
-        for outcome in _run_on_ray(todo, out, address, report.finished):
+        for outcome in _run_on_ray(todo, out, address, shared, report.finished):
             outcomes[outcome.point.name] = outcome
+        if shared:
+            with contextlib.suppress(OSError):  # left when a node died mid-run
+                (out / ".scratch").rmdir()
     return [outcomes[p.name] for p in points]
 
 
-def _run_on_ray(points: list[Point], out: pathlib.Path, address: str | None,
+def _run_on_ray(points: list[Point], out: pathlib.Path, address: str | None, shared: bool,
                 finished: Callable[[Outcome], None]) -> list[Outcome]:
     import ray
 
@@ -210,6 +231,7 @@ def _run_on_ray(points: list[Point], out: pathlib.Path, address: str | None,
         # the start instead of filling the driver's node first.
         task = ray.remote(num_cpus=1, max_retries=RETRIES, scheduling_strategy="SPREAD")(_task)
         queue, scratch = iter(points), scratch_name(out)
+        shared_dir = str(out.resolve()) if shared else None
         pending: dict[Any, Point] = {}
 
         def submit() -> None:
@@ -217,7 +239,7 @@ def _run_on_ray(points: list[Point], out: pathlib.Path, address: str | None,
             # the driver's and the scheduler's memory stay bounded however many points.
             window = IN_FLIGHT_PER_CPU * max(1, int(ray.cluster_resources().get("CPU", 1)))
             for p in itertools.islice(queue, max(0, window - len(pending))):
-                pending[task.remote(p.config, p.name, p.is_baseline, scratch)] = p
+                pending[task.remote(p.config, p.name, p.is_baseline, scratch, shared_dir)] = p
 
         submit()
         outcomes = []
@@ -244,12 +266,15 @@ def _collect(ray: Any, ref: Any, point: Point, out: pathlib.Path) -> Outcome:
     except ray.exceptions.RayError as e:
         return Outcome(point, None, f"{type(e).__name__}: {e}", ran=True)
     node, value = value
-    if point.is_baseline:
-        lines = value.splitlines()
-        store(out, point, json.loads(lines[-1])["run"], value.encode(), ".jsonl", node)
-    else:
-        text, log = value
-        store(out, point, json.loads(text), log, ".mcap", node)
+    try:
+        if point.is_baseline:
+            lines = value.splitlines()
+            store(out, point, json.loads(lines[-1])["run"], value.encode(), ".jsonl", node)
+        else:
+            text, log = value
+            store(out, point, json.loads(text), log, ".mcap", node)
+    except SweepError as e:
+        return Outcome(point, None, str(e), ran=True)
     return Outcome(point, completed(out, point), ran=True)
 
 
