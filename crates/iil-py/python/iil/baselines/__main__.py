@@ -16,14 +16,18 @@ from iil.baselines.envs import EnvNotRegistered
 from iil.baselines.hyperparameters import ALGORITHMS
 
 
+#: A run's training env steps at most, and its evaluation episodes, unless given.
+DEFAULT_MAX_STEPS, DEFAULT_EVAL_EPISODES = 200_000, 9
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m iil.baselines", description=__doc__)
     parser.add_argument("--algo", choices=ALGORITHMS, required=True)
     parser.add_argument("--env", required=True, help="our env id, e.g. CartPole-v0")
     parser.add_argument("--seeds", type=int, default=1, help="runs, seeds 0..N-1 (default 1)")
-    parser.add_argument("--max-steps", type=int, default=200_000,
-                        help="training env steps per run at most (default 200000)")
-    parser.add_argument("--eval-episodes", type=int, default=9)
+    parser.add_argument("--max-steps", type=int, default=DEFAULT_MAX_STEPS,
+                        help=f"training env steps per run at most (default {DEFAULT_MAX_STEPS})")
+    parser.add_argument("--eval-episodes", type=int, default=DEFAULT_EVAL_EPISODES)
     parser.add_argument("--out", type=argparse.FileType("w"), default=sys.stdout,
                         help="the JSON lines' file (default stdout)")
     args = parser.parse_args(argv)

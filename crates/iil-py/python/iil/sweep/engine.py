@@ -37,7 +37,7 @@ from dataclasses import dataclass
 from typing import IO, Any
 
 from iil import _iil
-from iil.baselines.__main__ import evaluation_line
+from iil.baselines.__main__ import DEFAULT_EVAL_EPISODES, DEFAULT_MAX_STEPS, evaluation_line
 from iil.sweep.spec import BASELINES, Point, SweepError
 
 #: How often Ray re-runs a task whose worker process or node died.
@@ -46,7 +46,8 @@ RETRIES = 3
 IN_FLIGHT_PER_CPU = 2
 #: The fields of a baseline point's ``baselines`` table, with their defaults
 #: (``python -m iil.baselines``' options).
-BASELINE_FIELDS = {"algo": None, "env": None, "max_steps": 200_000, "eval_episodes": 9}
+BASELINE_FIELDS = {"algo": None, "env": None, "max_steps": DEFAULT_MAX_STEPS,
+                   "eval_episodes": DEFAULT_EVAL_EPISODES}
 
 
 @dataclass(frozen=True)

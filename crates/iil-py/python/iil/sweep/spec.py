@@ -37,8 +37,6 @@ CONFIG = "config"
 BASELINES = "baselines"
 #: Per-axis tables of a block.
 RANGE, DRAWS = "range", ("uniform", "log_uniform", "integers")
-#: The keys of a ``[[random]]`` block that are not config keys.
-RANDOM_KEYS = ("draws", "rng_seed")
 
 
 class SweepError(ValueError):
