@@ -164,11 +164,11 @@ def completed(out: pathlib.Path, point: Point) -> dict[str, Any] | None:
 
 
 def store(out: pathlib.Path, point: Point, result: dict[str, Any], log: bytes | None,
-          suffix: str, node: str) -> None:
+          suffix: str, node: str) -> dict[str, Any]:
     """Writes a finished point's files: its log (``.mcap``; a baseline's JSON lines,
     ``.jsonl``; None: the node wrote it into ``out``), then its JSON (the mark of a complete
     run, with the id of the Ray node that ran it), each by rename so that neither is ever half
-    written."""
+    written; the result as stored (with its log's path)."""
     path = out / f"{point.name}{suffix}"
     if log is not None:
         _write_atomically(path, log)
@@ -179,6 +179,7 @@ def store(out: pathlib.Path, point: Point, result: dict[str, Any], log: bytes | 
     record = {"name": point.name, "axes": point.axes, "config": point.config, "node": node,
               "result": result}
     _write_atomically(out / f"{point.name}.json", json.dumps(record, indent=1).encode())
+    return result
 
 
 def _write_atomically(path: pathlib.Path, data: bytes) -> None:
@@ -270,13 +271,14 @@ def _collect(ray: Any, ref: Any, point: Point, out: pathlib.Path) -> Outcome:
     try:
         if point.is_baseline:
             lines = value.splitlines()
-            store(out, point, json.loads(lines[-1])["run"], value.encode(), ".jsonl", node)
+            stored = store(out, point, json.loads(lines[-1])["run"], value.encode(), ".jsonl",
+                           node)
         else:
             text, log = value
-            store(out, point, json.loads(text), log, ".mcap", node)
+            stored = store(out, point, json.loads(text), log, ".mcap", node)
     except SweepError as e:
         return Outcome(point, None, str(e), ran=True)
-    return Outcome(point, completed(out, point), ran=True)
+    return Outcome(point, stored, ran=True)
 
 
 class _Progress:
