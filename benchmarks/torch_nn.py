@@ -5,6 +5,10 @@ Workloads (the same as crates/iil-core/benches/workloads.rs):
   1 sample, one fit on a batch of 32, and the D-COACH feedback step's learning (1 + 32).
 - CNN 64x64x3 -> conv 16 (8x8/4) -> conv 32 (4x4/2) -> conv 32 (3x3/1) -> 64 -> 6 (the
   KukaReach policy): forward of one image, one Adam training step on a batch of 32.
+- The keypoint encoders' parameter-free layers, forward and backward to the input on a batch
+  of 32 with a fixed output gradient: the spatial soft-argmax of a 16x16x32 map (softmax over
+  the pixels, then the expected coordinates, as robomimic's SpatialSoftmax) and CoordConv's two
+  coordinate channels appended to a 64x64x3 image.
 A "fit" is zero_grad, forward, MSE, backward, optimizer step, as in `fit_batch`. Samples are
 drawn in turn from a fixed pool of 256, as on the Rust side.
 
@@ -138,6 +142,42 @@ def fma_peak():
     return json.loads(out.strip().splitlines()[-1])["gmac_per_s"]
 
 
+def coordinates(n):
+    """numpy.linspace(-1, 1, n), the grid iil-core's layers use."""
+    return torch.linspace(-1.0, 1.0, n)
+
+
+def layer_workload(input_shape, layer):
+    """Forward and backward to the input of `layer` on the next 32 samples of a pool."""
+    pool = Pool(input_shape, 1)
+    out_len = layer(pool.x[:1]).numel()
+    grad = torch.rand((32, out_len), generator=torch.Generator().manual_seed(1)) * 2 - 1
+
+    def step():
+        x, _ = pool.take(32)
+        x = x.detach().requires_grad_()
+        layer(x).reshape(32, -1).backward(grad)
+        return x.grad
+
+    return step
+
+
+def soft_argmax(x):
+    """(N, C, H, W) -> (N, 2C) keypoints [x0, y0, x1, y1, ...]."""
+    n, c, h, w = x.shape
+    ys, xs = torch.meshgrid(coordinates(h), coordinates(w), indexing="ij")
+    grid = torch.stack([xs.reshape(-1), ys.reshape(-1)], dim=1)  # (H*W, 2)
+    weights = torch.softmax(x.reshape(n, c, h * w), dim=-1)
+    return torch.matmul(weights, grid).reshape(n, 2 * c)
+
+
+def coord_channels(x):
+    """(N, C, H, W) -> (N, C + 2, H, W), each pixel's x and y in [-1, 1] appended."""
+    n, _, h, w = x.shape
+    ys, xs = torch.meshgrid(coordinates(h), coordinates(w), indexing="ij")
+    return torch.cat([x, torch.stack([xs, ys]).expand(n, 2, h, w)], dim=1)
+
+
 def torch_timings():
     torch.manual_seed(0)
     mlp_net, cnn_net = mlp(), cnn()
@@ -154,6 +194,10 @@ def torch_timings():
         mlp_fwd()
     cnn_fit(32)
     cnn_fwd()
+    soft_argmax_step = layer_workload((32, 16, 16), soft_argmax)
+    coord_step = layer_workload((3, 64, 64), coord_channels)
+    soft_argmax_step()
+    coord_step()
     return {
         "mlp_forward_1": time_us(21, 2000, mlp_fwd),
         "mlp_adam_fit_1": time_us(21, 500, lambda: mlp_fit(1)),
@@ -161,6 +205,8 @@ def torch_timings():
         "dcoach_feedback_step": time_us(21, 250, feedback_step),
         "cnn_forward_1": time_us(11, 100, cnn_fwd),
         "cnn_adam_train_step_32": time_us(7, 5, lambda: cnn_fit(32)),
+        "soft_argmax_fwd_bwd_32": time_us(11, 200, soft_argmax_step),
+        "coord_channels_fwd_bwd_32": time_us(11, 200, coord_step),
     }
 
 

@@ -7,7 +7,7 @@ use std::hint::black_box;
 
 #[path = "support/workloads.rs"]
 mod workloads;
-use workloads::{CnnWorkload, MlpWorkload};
+use workloads::{CnnWorkload, LayerWorkload, MlpWorkload};
 
 fn mlp(c: &mut Criterion) {
     let mut w = MlpWorkload::warmed_up();
@@ -34,5 +34,16 @@ fn cnn(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, mlp, cnn);
+fn layers(c: &mut Criterion) {
+    let mut soft_argmax = LayerWorkload::soft_argmax();
+    c.bench_function("soft_argmax_16x16x32/forward_backward_32", |b| {
+        b.iter(|| soft_argmax.forward_backward_32())
+    });
+    let mut coords = LayerWorkload::coord_channels();
+    c.bench_function("coord_channels_64x64x3/forward_backward_32", |b| {
+        b.iter(|| coords.forward_backward_32())
+    });
+}
+
+criterion_group!(benches, mlp, cnn, layers);
 criterion_main!(benches);

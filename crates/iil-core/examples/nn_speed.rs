@@ -12,7 +12,7 @@ mod cpu_time;
 use cpu_time::thread_cpu_ns;
 #[path = "../benches/support/workloads.rs"]
 mod workloads;
-use workloads::{CnnWorkload, MlpWorkload};
+use workloads::{CnnWorkload, LayerWorkload, MlpWorkload};
 
 /// Median over `rounds` of the mean (wall, on-CPU) time of `iters` calls, in microseconds.
 fn time_us(rounds: usize, iters: usize, mut f: impl FnMut()) -> (f64, f64) {
@@ -36,6 +36,10 @@ fn median(values: &mut [f64]) -> f64 {
 fn main() {
     let mut mlp = MlpWorkload::warmed_up();
     let mut cnn = CnnWorkload::warmed_up();
+    let (mut soft_argmax, mut coords) = (
+        LayerWorkload::soft_argmax(),
+        LayerWorkload::coord_channels(),
+    );
     let timings = [
         ("mlp_forward_1", time_us(21, 20000, || mlp.forward_1())),
         (
@@ -62,6 +66,14 @@ fn main() {
             time_us(7, 10, || {
                 let _ = cnn.train_step_32();
             }),
+        ),
+        (
+            "soft_argmax_fwd_bwd_32",
+            time_us(11, 200, || soft_argmax.forward_backward_32()),
+        ),
+        (
+            "coord_channels_fwd_bwd_32",
+            time_us(11, 200, || coords.forward_backward_32()),
         ),
     ];
     let wall: serde_json::Map<_, _> = timings

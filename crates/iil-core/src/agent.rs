@@ -77,6 +77,13 @@ pub trait Agent: Send {
         Ok(FeedbackReport { label, updates })
     }
 
+    /// The group of the pairs learned from now on (the loop: the episode's target position,
+    /// where the env has one), which `balance_groups` balances minibatches over. An agent
+    /// that keeps no demo buffer ignores it.
+    fn set_group(&mut self, group: u16) {
+        let _ = group;
+    }
+
     /// The env executed `transition`: t advances and the every-b-steps update runs.
     fn step_done(&mut self, transition: Transition<'_>) -> Result<Updates, CoreError>;
 

@@ -68,6 +68,7 @@ impl BcConfig {
             interval_updates: 0,
             exploration: Exploration::Mean,
             augment_shift: 0,
+            balance_groups: false,
         }
     }
 

@@ -75,6 +75,8 @@ impl NetworkConfig {
                     width: image.width,
                     channels: image.channels,
                     convs: image.convs.clone(),
+                    coord_channels: image.coord_channels,
+                    keypoints: image.keypoints,
                     hidden,
                     output,
                     activation,
@@ -128,9 +130,31 @@ pub struct ImageEncoder {
     pub channels: usize,
     /// The convolutions, in order, each followed by the LeakyReLU.
     pub convs: Vec<ConvSpec>,
+    /// CoordConv: each pixel's x and y in [−1, 1] as two more input channels, so that the
+    /// filters see where they are (not in the thesis; false, the default, = the plain image).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub coord_channels: bool,
+    /// The spatial soft-argmax instead of flatten: each channel of the last convolution's map
+    /// becomes its expected (x, y), the head's `2 · channels` inputs (not in the thesis;
+    /// false, the default, = flatten).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub keypoints: bool,
 }
 
 impl ImageEncoder {
+    /// A `height × width × channels` image through `convs`, flattened (no coordinate
+    /// channels, no keypoints).
+    pub fn new(height: usize, width: usize, channels: usize, convs: Vec<ConvSpec>) -> Self {
+        ImageEncoder {
+            height,
+            width,
+            channels,
+            convs,
+            coord_channels: false,
+            keypoints: false,
+        }
+    }
+
     /// The input image's shape.
     pub fn shape(&self) -> ImageShape {
         ImageShape {
@@ -153,6 +177,10 @@ pub struct AdamConfig {
     pub beta2: f32,
     /// Added to the denominator.
     pub eps: f32,
+    /// Decoupled weight decay λ (AdamW, [`Adam`]'s `weight_decay`): every parameter shrinks by
+    /// `lr·λ` of itself per step. 0, the default, = Adam (not in the thesis code).
+    #[serde(default, skip_serializing_if = "is_zero_f32")]
+    pub weight_decay: f32,
 }
 
 impl Default for AdamConfig {
@@ -163,6 +191,7 @@ impl Default for AdamConfig {
             beta1: 0.9,
             beta2: 0.999,
             eps: 1e-8,
+            weight_decay: 0.0,
         }
     }
 }
@@ -170,10 +199,10 @@ impl Default for AdamConfig {
 impl AdamConfig {
     /// A fresh optimiser with these constants.
     pub fn build(&self) -> Adam {
-        Adam::new(self.lr, self.beta1, self.beta2, self.eps)
+        Adam::new(self.lr, self.beta1, self.beta2, self.eps).with_weight_decay(self.weight_decay)
     }
 
-    /// Checks lr > 0, 0 ≤ β < 1, ε > 0; errors name `field`.
+    /// Checks lr > 0, 0 ≤ β < 1, ε > 0, 0 ≤ λ with lr·λ < 1; errors name `field`.
     pub fn validate(&self, field: &str) -> Result<(), CoreError> {
         let check = |name: &str, ok: bool, v: f32, want: &str| {
             if ok {
@@ -203,6 +232,14 @@ impl AdamConfig {
             self.eps > 0.0 && self.eps.is_finite(),
             self.eps,
             "> 0",
+        )?;
+        // lr·λ ≥ 1 would flip or zero every parameter at each step.
+        let decay = self.weight_decay;
+        check(
+            "weight_decay",
+            decay >= 0.0 && self.lr * decay < 1.0,
+            decay,
+            "≥ 0 and below 1 / lr",
         )
     }
 }
@@ -241,10 +278,25 @@ pub struct LearnerConfig {
     /// minibatches as stored (not in the thesis).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub augment_shift: usize,
+    /// Minibatches from D balanced over the pairs' groups ([`crate::DemoBuffer`]'s
+    /// `sample_balanced_into`: each group in D an equal share of every minibatch) instead of
+    /// uniform over the pairs. The loop labels each pair with its episode's target position
+    /// where the env has one (KukaReach), so that a position taught less is not fitted less
+    /// (the thesis' remark, 5.6). False, the default, = uniform (not in the thesis).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub balance_groups: bool,
 }
 
 fn is_zero(v: &usize) -> bool {
     *v == 0
+}
+
+fn is_zero_f32(v: &f32) -> bool {
+    *v == 0.0
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 impl LearnerConfig {
@@ -262,6 +314,7 @@ impl LearnerConfig {
             interval_updates: 1,
             exploration: Exploration::Mean,
             augment_shift: 0,
+            balance_groups: false,
         }
     }
 

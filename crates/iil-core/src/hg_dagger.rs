@@ -116,6 +116,10 @@ impl Agent for HgDagger {
         self.core.learn(obs, label)
     }
 
+    fn set_group(&mut self, group: u16) {
+        self.core.learner.set_group(group);
+    }
+
     fn step_done(&mut self, _transition: Transition<'_>) -> Result<Updates, CoreError> {
         Ok(self.core.step_done())
     }

@@ -1,6 +1,7 @@
 //! `PolicyLearner`: the policy, its optimiser and its demo buffer, and the updates Tables 3.1
 //! and 4.1 share — immediate updates on a new pair, minibatch updates from the buffer, the
-//! every-b-steps update; minibatch images randomly shifted when `augment_shift` says so.
+//! every-b-steps update; minibatch images randomly shifted when `augment_shift` says so, and
+//! minibatches balanced over the pairs' groups when `balance_groups` does.
 //! D-COACH, TIPS and HG-DAgger each own one.
 
 use rand::SeedableRng;
@@ -24,6 +25,8 @@ pub struct PolicyLearner {
     label: Vec<f32>,
     /// One image, for the random shift of minibatch images.
     shift_scratch: Vec<f32>,
+    /// The group of the pairs learned from now on ([`PolicyLearner::set_group`]).
+    group: u16,
 }
 
 impl PolicyLearner {
@@ -44,6 +47,7 @@ impl PolicyLearner {
             batch_labels: vec![0.0; cfg.batch_size * outputs],
             label: vec![0.0; outputs],
             shift_scratch: Vec::new(),
+            group: 0,
             cfg: cfg.clone(),
         })
     }
@@ -96,7 +100,7 @@ impl PolicyLearner {
     ) -> Result<Updates, CoreError> {
         self.set_label(obs, label)?;
         if append == Append::BeforeUpdates {
-            self.demos.push(obs, &self.label);
+            self.demos.push(obs, &self.label, self.group);
         }
         let mut loss = LossSum::default();
         for _ in 0..self.cfg.immediate_updates {
@@ -111,7 +115,7 @@ impl PolicyLearner {
         let immediate = self.cfg.immediate_updates;
         let batch = self.batch_updates(self.feedback_batch_updates(), rng, &mut loss);
         if append == Append::AfterUpdates {
-            self.demos.push(obs, &self.label);
+            self.demos.push(obs, &self.label, self.group);
         }
         Ok(Updates {
             immediate,
@@ -134,10 +138,16 @@ impl PolicyLearner {
         }
     }
 
+    /// The group of the pairs learned or stored from now on (the loop: the episode's target
+    /// position); what `balance_groups` balances minibatches over.
+    pub fn set_group(&mut self, group: u16) {
+        self.group = group;
+    }
+
     /// Appends (o, label) to D without updating (HG-DAgger's aggregation).
     pub fn store(&mut self, obs: &[f32], label: &Action) -> Result<(), CoreError> {
         self.set_label(obs, label)?;
-        self.demos.push(obs, &self.label);
+        self.demos.push(obs, &self.label, self.group);
         Ok(())
     }
 
@@ -179,8 +189,12 @@ impl PolicyLearner {
             return 0;
         }
         for _ in 0..n {
-            self.demos
-                .sample_into(rng, size, &mut self.batch_states, &mut self.batch_labels);
+            let (states, labels) = (&mut self.batch_states, &mut self.batch_labels);
+            if self.cfg.balance_groups {
+                self.demos.sample_balanced_into(rng, size, states, labels);
+            } else {
+                self.demos.sample_into(rng, size, states, labels);
+            }
             if let Some(image) = &self.cfg.policy.image {
                 random_shift_batch(
                     &mut self.batch_states,
@@ -215,6 +229,14 @@ impl PolicyLearner {
         let (states, labels) = self.demos.to_flat();
         w.f32s(&format!("{prefix}.demos.states"), &states);
         w.f32s(&format!("{prefix}.demos.labels"), &labels);
+        // Only when they matter, so that other checkpoints stay the bytes they were.
+        if self.cfg.balance_groups {
+            w.f32s(
+                &format!("{prefix}.demos.groups"),
+                &self.demos.groups_to_flat(),
+            );
+            w.f32s(&format!("{prefix}.group"), &[f32::from(self.group)]);
+        }
     }
 
     /// Restores what [`Self::save`] wrote.
@@ -245,8 +267,24 @@ impl PolicyLearner {
                 labels.len()
             )));
         }
+        let groups = match self.cfg.balance_groups {
+            true => {
+                let groups = r.f32s(&format!("{prefix}.demos.groups"))?;
+                if groups.len() != states.len() / sw {
+                    return Err(CoreError::Checkpoint(format!(
+                        "{prefix}.demos.groups: {} groups for {} pairs",
+                        groups.len(),
+                        states.len() / sw
+                    )));
+                }
+                let group = r.f32s(&format!("{prefix}.group"))?;
+                self.group = group.first().map_or(0, |&g| g as u16);
+                Some(groups)
+            }
+            false => None,
+        };
         self.demos = DemoBuffer::new(sw, lw, self.cfg.buffer_capacity);
-        self.demos.extend_flat(&states, &labels);
+        self.demos.extend_flat(&states, &labels, groups.as_deref());
         Ok(())
     }
 }

@@ -17,14 +17,17 @@ use iil_core::{
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Kind {
     DCoach,
+    /// D-COACH with minibatches balanced over the pairs' groups (the episode's, below).
+    DCoachBalanced,
     TipsSampling,
     TipsQp,
     HgDagger,
     Bc,
 }
 
-const KINDS: [Kind; 5] = [
+const KINDS: [Kind; 6] = [
     Kind::DCoach,
+    Kind::DCoachBalanced,
     Kind::TipsSampling,
     Kind::TipsQp,
     Kind::HgDagger,
@@ -84,6 +87,21 @@ fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
             )
             .unwrap(),
         ),
+        Kind::DCoachBalanced => Box::new(
+            DCoach::new(
+                3,
+                space(),
+                DCoachConfig {
+                    error_constant: 0.3,
+                    learner: LearnerConfig {
+                        balance_groups: true,
+                        ..learner()
+                    },
+                },
+                seed,
+            )
+            .unwrap(),
+        ),
         Kind::TipsSampling => tips(EncoderConfig::Sampling {
             candidates: Candidates::UniformBox {
                 n: 30,
@@ -123,7 +141,7 @@ fn teacher(kind: Kind, t: usize, s: &[f32], a: &Action) -> Option<Feedback> {
     let want = [-s[0], (s[1] - s[2]).clamp(-1.0, 1.0)];
     let a = values(a);
     Some(match kind {
-        Kind::DCoach => Feedback::Action(ActionCorrection::Shift {
+        Kind::DCoach | Kind::DCoachBalanced => Feedback::Action(ActionCorrection::Shift {
             h: vec![
                 Some((want[0] - a[0]).signum()),
                 Some((want[1] - a[1]).signum()),
@@ -164,6 +182,9 @@ fn run(agent: &mut dyn Agent, kind: Kind, start: usize, steps: usize) -> Trace {
     }
     let mut s = start_state(start);
     for t in start..start + steps {
+        if t % 10 == 0 {
+            agent.set_group((t / 10 % 3) as u16);
+        }
         let StepOutcome {
             proposed,
             executed,

@@ -11,17 +11,17 @@ use rand_pcg::Pcg64;
 /// `seed`; its network's weights.
 fn fitted(shift: usize, seed: u64) -> Vec<u8> {
     let mut cfg = LearnerConfig::new(&[8], 8);
-    cfg.policy.image = Some(ImageEncoder {
-        height: 8,
-        width: 8,
-        channels: 3,
-        convs: vec![ConvSpec {
+    cfg.policy.image = Some(ImageEncoder::new(
+        8,
+        8,
+        3,
+        vec![ConvSpec {
             out_channels: 4,
             kernel: 3,
             stride: 2,
             padding: 1,
         }],
-    });
+    ));
     cfg.augment_shift = shift;
     let space = ActionSpace::Discrete { n: 2 };
     cfg.validate("learner", &space).unwrap();

@@ -63,6 +63,10 @@ fn dcoach_errors_name_the_field() {
     );
     assert!(dcoach_error(|c| c.learner.optimizer.lr = 0.0).contains("learner.optimizer.lr"));
     assert!(dcoach_error(|c| c.learner.optimizer.beta2 = 1.0).contains("learner.optimizer.beta2"));
+    for decay in [-0.1, 1000.0, f32::NAN] {
+        let err = dcoach_error(|c| c.learner.optimizer.weight_decay = decay);
+        assert!(err.contains("learner.optimizer.weight_decay"), "{err}");
+    }
     assert!(
         dcoach_error(|c| c.learner.policy.hidden = vec![32, 0])
             .contains("learner.policy.hidden[1]")
@@ -89,17 +93,17 @@ fn augment_shift_needs_an_image_policy_and_a_smaller_shift() {
     );
     let discrete = ActionSpace::Discrete { n: 6 };
     let mut image = dcoach();
-    image.learner.policy.image = Some(ImageEncoder {
-        height: 16,
-        width: 24,
-        channels: 3,
-        convs: vec![ConvSpec {
+    image.learner.policy.image = Some(ImageEncoder::new(
+        16,
+        24,
+        3,
+        vec![ConvSpec {
             out_channels: 4,
             kernel: 3,
             stride: 2,
             padding: 1,
         }],
-    });
+    ));
     image.learner.augment_shift = 4;
     image.validate(&discrete).unwrap();
     image.learner.augment_shift = 16;
@@ -197,12 +201,28 @@ fn configs_round_trip_through_json_and_refuse_unknown_fields() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("batch_sise"), "{err}");
-    assert!(
-        !text.contains("augment_shift"),
-        "off is not written: {text}"
-    );
+    for off in [
+        "augment_shift",
+        "balance_groups",
+        "weight_decay",
+        "coord_channels",
+        "keypoints",
+    ] {
+        assert!(!text.contains(off), "off is not written: {off} in {text}");
+    }
+    // Every option on, written and read back.
+    let mut learner = LearnerConfig {
+        balance_groups: true,
+        ..LearnerConfig::new(&[32, 32], 32).with_updates(5)
+    };
+    learner.optimizer.weight_decay = 0.1;
+    learner.policy.image = Some(ImageEncoder {
+        coord_channels: true,
+        keypoints: true,
+        ..ImageEncoder::new(2, 2, 2, Vec::new())
+    });
     let d = DCoachConfig {
-        learner: LearnerConfig::new(&[32, 32], 32).with_updates(5),
+        learner,
         ..dcoach()
     };
     assert_eq!(

@@ -218,17 +218,17 @@ fn cnn_policy_learns_from_image_feedback() {
     let mut cfg = config(1, 1, 1, 8, 10);
     cfg.learner.optimizer.lr = 3e-3;
     cfg.learner.policy.hidden = vec![16];
-    cfg.learner.policy.image = Some(iil_core::config::ImageEncoder {
-        height: 8,
-        width: 8,
-        channels: 3,
-        convs: vec![iil_core::nn::ConvSpec {
+    cfg.learner.policy.image = Some(iil_core::config::ImageEncoder::new(
+        8,
+        8,
+        3,
+        vec![iil_core::nn::ConvSpec {
             out_channels: 4,
             kernel: 3,
             stride: 2,
             padding: 1,
         }],
-    });
+    ));
     let err = DCoach::new(10, ActionSpace::Discrete { n: 2 }, cfg.clone(), 0).unwrap_err();
     assert!(err.to_string().contains("policy.image"), "{err}");
     let mut agent = DCoach::new(8 * 8 * 3, ActionSpace::Discrete { n: 2 }, cfg, 8).unwrap();

@@ -100,6 +100,8 @@ fn networks() -> Vec<Network> {
                 padding: 0,
             },
         ],
+        coord_channels: false,
+        keypoints: false,
         hidden: vec![16],
         output: 6,
         activation: Activation::leaky_relu(),

@@ -276,6 +276,82 @@ fn whole_cnn_with_every_layer_kind() {
 }
 
 #[test]
+fn coord_channels() {
+    check(
+        &[LayerSpec::CoordChannels {
+            input: image(3, 4, 2),
+        }],
+        2,
+        (0.0, 1.0),
+        14,
+    );
+}
+
+#[test]
+fn soft_argmax() {
+    // Inputs up to ±3: sharp softmaxes as well as flat ones.
+    check(
+        &[LayerSpec::SoftArgmax {
+            input: image(4, 5, 3),
+        }],
+        3,
+        (0.0, 3.0),
+        15,
+    );
+}
+
+#[test]
+fn soft_argmax_on_a_single_row_and_column() {
+    // A 1-pixel axis has the one coordinate 0: its keypoint coordinate is constant.
+    check(
+        &[LayerSpec::SoftArgmax {
+            input: image(1, 6, 2),
+        }],
+        2,
+        (0.0, 1.0),
+        16,
+    );
+    check(
+        &[LayerSpec::SoftArgmax {
+            input: image(5, 1, 2),
+        }],
+        2,
+        (0.0, 1.0),
+        17,
+    );
+}
+
+/// The keypoint encoder as `CnnConfig` builds it: coordinate channels, a convolution whose 16
+/// filters take the vector kernels, the soft-argmax, a dense head.
+#[test]
+fn whole_cnn_with_coordinates_and_keypoints() {
+    let architecture = [
+        LayerSpec::CoordChannels {
+            input: image(6, 6, 3),
+        },
+        LayerSpec::Conv2d {
+            input: image(6, 6, 5),
+            out_channels: 16,
+            kernel: 3,
+            stride: 1,
+            padding: 1,
+        },
+        LayerSpec::Activation {
+            activation: Activation::Tanh,
+            len: 6 * 6 * 16,
+        },
+        LayerSpec::SoftArgmax {
+            input: image(6, 6, 16),
+        },
+        LayerSpec::Linear {
+            input: 32,
+            output: 3,
+        },
+    ];
+    check(&architecture, 2, (0.0, 1.0), 18);
+}
+
+#[test]
 fn whole_mlp_leaky_relu_hidden_tanh_output() {
     let architecture = [
         LayerSpec::Linear {

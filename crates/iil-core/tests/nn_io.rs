@@ -35,6 +35,8 @@ fn cnn(seed: u64) -> Network {
                 padding: 0,
             },
         ],
+        coord_channels: false,
+        keypoints: false,
         hidden: vec![8],
         output: 3,
         activation: Activation::leaky_relu(),

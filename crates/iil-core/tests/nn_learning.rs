@@ -68,6 +68,8 @@ fn cnn_learns_where_the_square_is() {
                 padding: 1,
             },
         ],
+        coord_channels: false,
+        keypoints: false,
         hidden: vec![32],
         output: 2,
         activation: Activation::leaky_relu(),

@@ -31,6 +31,8 @@ fn cnn_config() -> CnnConfig {
         width: 32,
         channels: 3,
         convs: vec![conv(8, 4, 2), conv(16, 3, 2), conv(16, 3, 1)],
+        coord_channels: false,
+        keypoints: false,
         hidden: vec![32],
         output: 4,
         activation: Activation::leaky_relu(),
@@ -55,6 +57,51 @@ fn cnn_sizes_and_parameter_count() {
     // 32 → 15 → 7 → 5 pixels per side; 5·5·16 = 400 features.
     let convs = (4 * 4 * 3 * 8 + 8) + (3 * 3 * 8 * 16 + 16) + (3 * 3 * 16 * 16 + 16);
     assert_eq!(net.param_count(), convs + 400 * 32 + 32 + 32 * 4 + 4);
+}
+
+/// Coordinate channels in front and the soft-argmax instead of flatten: the first convolution
+/// takes 5 channels and the head 2 values per channel of the last map (5·5·16 → 32).
+#[test]
+fn cnn_with_coordinates_and_keypoints_sizes_and_parameter_count() {
+    let config = CnnConfig {
+        coord_channels: true,
+        keypoints: true,
+        ..cnn_config()
+    };
+    let net = Network::cnn(&config, &mut Pcg64::seed_from_u64(0));
+    assert_eq!((net.input_len(), net.output_len()), (32 * 32 * 3, 4));
+    let convs = (4 * 4 * 5 * 8 + 8) + (3 * 3 * 8 * 16 + 16) + (3 * 3 * 16 * 16 + 16);
+    assert_eq!(net.param_count(), convs + 32 * 32 + 32 + 32 * 4 + 4);
+}
+
+/// Training skips the input gradient, and with coordinate channels first the layers before
+/// the first convolution too: the parameter gradients are those of the full backward pass.
+#[test]
+fn backward_params_gives_the_full_passes_parameter_gradients() {
+    for (coord_channels, keypoints) in [(false, false), (true, false), (true, true)] {
+        let config = CnnConfig {
+            coord_channels,
+            keypoints,
+            ..cnn_config()
+        };
+        let mut net = Network::cnn(&config, &mut Pcg64::seed_from_u64(3));
+        let x: Vec<f32> = (0..2 * net.input_len())
+            .map(|i| (i as f32 * 0.37).sin())
+            .collect();
+        let g: Vec<f32> = (0..2 * net.output_len())
+            .map(|i| (i as f32).cos())
+            .collect();
+        net.forward(&x, 2);
+        net.backward(&g);
+        let full: Vec<Vec<f32>> = net.grads().iter().map(|g| g.to_vec()).collect();
+        net.forward(&x, 2);
+        net.backward_params(&g);
+        let params: Vec<Vec<f32>> = net.grads().iter().map(|g| g.to_vec()).collect();
+        assert_eq!(
+            full, params,
+            "coord_channels {coord_channels}, keypoints {keypoints}"
+        );
+    }
 }
 
 #[test]

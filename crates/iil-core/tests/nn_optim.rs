@@ -48,14 +48,8 @@ fn assert_all_close(got: &[f32], want: &[f32], tolerance: f32) {
 #[test]
 #[allow(clippy::excessive_precision)]
 fn adam_matches_pytorch_after_five_steps() {
-    let mut net = golden_net();
-    let (x, y) = golden_batch();
-    let mut adam = Adam::new(0.05, 0.9, 0.999, 1e-8);
-    let losses: Vec<f32> = (0..5)
-        .map(|_| fit_batch(&mut net, &mut adam, &x, &y, 4))
-        .collect();
-    assert_all_close(
-        &losses,
+    let adam = five_golden_steps(
+        Adam::new(0.05, 0.9, 0.999, 1e-8),
         &[
             0.406126022,
             0.299800605,
@@ -63,40 +57,117 @@ fn adam_matches_pytorch_after_five_steps() {
             0.210733294,
             0.195520714,
         ],
-        1e-6,
+        [
+            &[
+                -0.214997783,
+                0.11838454,
+                0.296462446,
+                0.350519717,
+                0.0461123958,
+                -0.314078778,
+                -0.308751702,
+                -0.364272356,
+                -0.188762173,
+                0.255901635,
+                0.571481884,
+                0.732459903,
+            ],
+            &[0.257032484, 0.317977399, 0.207843557, 0.213936016],
+            &[
+                0.246723965,
+                0.0344480202,
+                0.120738529,
+                -0.652961791,
+                -0.475367516,
+                -0.195198968,
+                0.198162213,
+                0.0632469654,
+            ],
+            &[-0.0546653122, -0.0784487799],
+        ],
     );
-    let want: [&[f32]; 4] = [
-        &[
-            -0.214997783,
-            0.11838454,
-            0.296462446,
-            0.350519717,
-            0.0461123958,
-            -0.314078778,
-            -0.308751702,
-            -0.364272356,
-            -0.188762173,
-            0.255901635,
-            0.571481884,
-            0.732459903,
-        ],
-        &[0.257032484, 0.317977399, 0.207843557, 0.213936016],
-        &[
-            0.246723965,
-            0.0344480202,
-            0.120738529,
-            -0.652961791,
-            -0.475367516,
-            -0.195198968,
-            0.198162213,
-            0.0632469654,
-        ],
-        &[-0.0546653122, -0.0784487799],
-    ];
+    assert_eq!(adam.steps(), 5);
+}
+
+/// Five `fit_batch` steps of `adam` on the golden network and batch: the losses and the
+/// parameters against PyTorch's (`want`). Returns the optimiser.
+fn five_golden_steps(mut adam: Adam, losses: &[f32; 5], want: [&[f32]; 4]) -> Adam {
+    let mut net = golden_net();
+    let (x, y) = golden_batch();
+    let got: Vec<f32> = (0..5)
+        .map(|_| fit_batch(&mut net, &mut adam, &x, &y, 4))
+        .collect();
+    assert_all_close(&got, losses, 1e-6);
     for (got, want) in net.params().iter().zip(want) {
         assert_all_close(got, want, 2e-6);
     }
-    assert_eq!(adam.steps(), 5);
+    adam
+}
+
+/// Golden values from PyTorch 2.16 (float32): the network and batch above,
+/// `torch.optim.AdamW(lr=0.05, betas=(0.9, 0.999), eps=1e-8, weight_decay=0.5)`, five steps.
+#[test]
+#[allow(clippy::excessive_precision)]
+fn adamw_matches_pytorch_after_five_steps() {
+    five_golden_steps(
+        Adam::new(0.05, 0.9, 0.999, 1e-8).with_weight_decay(0.5),
+        &[
+            0.406126022,
+            0.29543519,
+            0.238951206,
+            0.219695836,
+            0.207796305,
+        ],
+        [
+            &[
+                -0.200185224,
+                0.0960324705,
+                0.254618108,
+                0.31179294,
+                0.0429461896,
+                -0.274988532,
+                -0.271131217,
+                -0.320766211,
+                -0.166919604,
+                0.242744893,
+                0.520287156,
+                0.661579967,
+            ],
+            &[0.227139026, 0.279298633, 0.168786287, 0.198042035],
+            &[
+                0.205962434,
+                0.0216661207,
+                0.122881874,
+                -0.592548072,
+                -0.441621602,
+                -0.185694695,
+                0.188232243,
+                0.0400987267,
+            ],
+            &[-0.0476106182, -0.0769089758],
+        ],
+    );
+}
+
+/// The decay is part of the checkpoint; a plain Adam's checkpoint does not mention it.
+#[test]
+fn adamw_checkpoint_keeps_its_decay() {
+    let (x, y) = golden_batch();
+    let mut net = golden_net();
+    let mut adam = Adam::new(1e-2, 0.9, 0.999, 1e-8).with_weight_decay(0.25);
+    fit_batch(&mut net, &mut adam, &x, &y, 4);
+    let restored = Adam::from_safetensors(&adam.to_safetensors()).unwrap();
+    assert_eq!(restored.weight_decay, 0.25);
+    assert_eq!(restored, adam);
+    let plain = Adam::new(1e-2, 0.9, 0.999, 1e-8).to_safetensors();
+    let (_, header) = safetensors::SafeTensors::read_metadata(&plain).unwrap();
+    assert!(
+        !header
+            .metadata()
+            .as_ref()
+            .unwrap()
+            .contains_key("weight_decay")
+    );
 }
 
 #[test]

@@ -162,12 +162,12 @@ fn kuka_reach_dcoach() -> DCoachConfig {
         padding: 1,
     };
     let mut learner = LearnerConfig::new(&[64], 32);
-    learner.policy.image = Some(ImageEncoder {
-        height: 64,
-        width: 64,
-        channels: 3,
-        convs: vec![conv(16), conv(32), conv(32)],
-    });
+    learner.policy.image = Some(ImageEncoder::new(
+        64,
+        64,
+        3,
+        vec![conv(16), conv(32), conv(32)],
+    ));
     DCoachConfig {
         error_constant: 1.0,
         learner,

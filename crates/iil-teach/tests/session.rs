@@ -1,8 +1,10 @@
 //! The teaching loop's bookkeeping on CartPole, its log, and lockstep determinism.
 
+use iil_core::{ActionSpace, Agent, DCoach};
+use iil_teach::algorithm::AlgorithmConfig;
 use iil_teach::log::AGENT_ATTACHMENT;
-use iil_teach::log::inspect_reader;
-use iil_teach::records::Phase;
+use iil_teach::log::{Item, Topic, inspect_reader, scan};
+use iil_teach::records::{Phase, Transition};
 use iil_teach::run_config::RunConfig;
 use iil_teach::session::{RunSummary, Session};
 
@@ -143,4 +145,44 @@ fn a_credit_delay_changes_what_is_learned_and_keeps_the_bookkeeping() {
         .map(|r| r.feedback_rate * r.length as f64)
         .sum();
     assert_eq!(stats.feedback_events, feedback.round() as u64);
+}
+
+/// With `balance_groups`, every pair D-COACH learns on KukaReach carries the target position of
+/// its episode (the loop's group), and the checkpoint keeps the groups.
+#[test]
+fn kuka_pairs_carry_their_episodes_target_as_group() {
+    let toml = "env = \"KukaReach-v0\"\nepisodes = 6\neval_episodes = 1\ntest_episodes = 0\n\
+                seed = 3\n[algorithm.config.learner]\nbalance_groups = true\n";
+    let config = RunConfig::from_toml(toml).unwrap().resolve().unwrap();
+    let AlgorithmConfig::DCoach(dcoach) = config.algorithm.clone() else {
+        panic!("{:?}", config.algorithm)
+    };
+    let (_, log) = run(toml);
+    let (mut targets, mut state) = (Vec::new(), None);
+    scan(log.as_slice(), |item| {
+        match item {
+            Item::Message(m) if m.channel.topic == Topic::Transition.name() => {
+                let t: Transition = serde_json::from_slice(&m.data).unwrap();
+                if t.phase == Phase::Train && t.feedback.is_some() {
+                    targets.push(t.info["target"] as u16);
+                }
+            }
+            Item::Attachment(a) => state = Some(a.data.into_owned()),
+            _ => {}
+        }
+        Ok(())
+    })
+    .unwrap();
+    let mut agent = DCoach::new(64 * 64 * 3, ActionSpace::Discrete { n: 6 }, dcoach, 0).unwrap();
+    agent.load(&state.unwrap()).unwrap();
+    let demos = agent.learner().demos();
+    let groups: Vec<u16> = (0..demos.len()).map(|i| demos.group(i)).collect();
+    assert_eq!(groups, targets);
+    let mut distinct = targets.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert!(
+        distinct.len() > 1,
+        "6 episodes reach more than one target: {distinct:?}"
+    );
 }

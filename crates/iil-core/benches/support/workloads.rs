@@ -1,7 +1,10 @@
 //! The timed workloads, shared by `benches/nn.rs` (criterion) and `examples/nn_speed.rs`
 //! (JSON for `benchmarks/torch_nn.py`), so both time exactly the same thing.
 
-use iil_core::nn::{Activation, Adam, CnnConfig, ConvSpec, Init, MlpConfig, Network, fit_batch};
+use iil_core::nn::{
+    Activation, Adam, CnnConfig, ConvSpec, ImageShape, Init, LayerSpec, MlpConfig, Network,
+    fit_batch,
+};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use std::hint::black_box;
@@ -120,6 +123,8 @@ fn thesis_cnn() -> CnnConfig {
         width: 64,
         channels: 3,
         convs: vec![conv(16, 8, 4), conv(32, 4, 2), conv(32, 3, 1)],
+        coord_channels: false,
+        keypoints: false,
         hidden: vec![64],
         output: 6,
         activation: Activation::leaky_relu(),
@@ -160,5 +165,55 @@ impl CnnWorkload {
     pub fn train_step_32(&mut self) -> f32 {
         let (x, y) = self.pool.take(32);
         fit_batch(&mut self.net, &mut self.adam, x, y, 32)
+    }
+}
+
+/// One parameter-free layer of the keypoint encoders (`docs/results.md`, scenario 6, issue 18)
+/// on a batch of 32: its forward pass and its backward pass to the input, for a fixed output
+/// gradient (`benchmarks/torch_nn.py` times PyTorch's equivalent).
+pub struct LayerWorkload {
+    net: Network,
+    pool: Pool,
+    grad: Vec<f32>,
+}
+
+impl LayerWorkload {
+    /// The spatial soft-argmax of a 16×16×32 feature map (64 keypoint coordinates).
+    pub fn soft_argmax() -> Self {
+        Self::warmed_up(LayerSpec::SoftArgmax {
+            input: image(16, 16, 32),
+        })
+    }
+
+    /// CoordConv's two coordinate channels appended to a 64×64×3 image.
+    pub fn coord_channels() -> Self {
+        Self::warmed_up(LayerSpec::CoordChannels {
+            input: image(64, 64, 3),
+        })
+    }
+
+    fn warmed_up(layer: LayerSpec) -> Self {
+        let mut rng = Pcg64::seed_from_u64(0);
+        let net = Network::from_architecture(&[layer], Init::Glorot, &mut rng).unwrap();
+        let pool = Pool::new(&mut rng, net.input_len(), net.output_len());
+        let grad = random(&mut rng, 32 * net.output_len());
+        let mut w = LayerWorkload { net, pool, grad };
+        w.forward_backward_32();
+        w
+    }
+
+    /// Forward and backward (the input gradient) on the next 32 samples.
+    pub fn forward_backward_32(&mut self) {
+        let (x, _) = self.pool.take(32);
+        black_box(self.net.forward(black_box(x), 32));
+        black_box(self.net.backward(&self.grad));
+    }
+}
+
+fn image(height: usize, width: usize, channels: usize) -> ImageShape {
+    ImageShape {
+        height,
+        width,
+        channels,
     }
 }

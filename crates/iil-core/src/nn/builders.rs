@@ -40,8 +40,9 @@ pub struct ConvSpec {
     pub padding: usize,
 }
 
-/// A CNN: convolutions on a `height × width × channels` (HWC) image, flatten, then an MLP head
-/// with `hidden` widths and `output` values.
+/// A CNN: convolutions on a `height × width × channels` (HWC) image (optionally with
+/// coordinate channels appended), flatten (or the spatial soft-argmax), then an MLP head with
+/// `hidden` widths and `output` values.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CnnConfig {
     /// Image rows.
@@ -52,6 +53,13 @@ pub struct CnnConfig {
     pub channels: usize,
     /// The encoder's convolutions, in order.
     pub convs: Vec<ConvSpec>,
+    /// CoordConv: append each pixel's x and y in [−1, 1] to the input image as two channels.
+    #[serde(default)]
+    pub coord_channels: bool,
+    /// The spatial soft-argmax instead of flatten: the last convolution's map becomes one
+    /// keypoint (x, y) per channel, the head's `2 · channels` inputs.
+    #[serde(default)]
+    pub keypoints: bool,
     /// Hidden widths of the head.
     pub hidden: Vec<usize>,
     /// Output values.
@@ -107,6 +115,13 @@ impl Network {
             channels: config.channels,
         };
         let mut layers = Vec::new();
+        if config.coord_channels {
+            let coords = LayerSpec::CoordChannels { input: shape };
+            shape = coords
+                .image_output()
+                .expect("coordinate channels are an image");
+            layers.push(coords);
+        }
         for (i, c) in config.convs.iter().enumerate() {
             let conv = LayerSpec::Conv2d {
                 input: shape,
@@ -123,15 +138,15 @@ impl Network {
             push_activation(&mut layers, config.activation, out.len());
             shape = out;
         }
-        layers.push(LayerSpec::Flatten { input: shape });
+        let encoded = if config.keypoints {
+            LayerSpec::SoftArgmax { input: shape }
+        } else {
+            LayerSpec::Flatten { input: shape }
+        };
+        let features = encoded.output_len();
+        layers.push(encoded);
         let acts = (config.activation, config.output_activation);
-        push_dense_stack(
-            &mut layers,
-            shape.len(),
-            &config.hidden,
-            config.output,
-            acts,
-        )?;
+        push_dense_stack(&mut layers, features, &config.hidden, config.output, acts)?;
         Network::from_architecture(&layers, config.init, rng)
     }
 }

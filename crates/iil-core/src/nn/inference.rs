@@ -343,6 +343,8 @@ mod tests {
                 stride: 1,
                 padding: 1,
             }],
+            coord_channels: false,
+            keypoints: false,
             hidden: vec![5],
             output: 3,
             activation: Activation::LeakyRelu(0.2),

@@ -2,10 +2,12 @@
 
 use super::activation::Activation;
 use super::conv::{Conv2d, ConvGeometry, ImageShape};
+use super::coord_channels;
 use super::error::{NnError, invalid};
 use super::flatten;
 use super::init::Init;
 use super::linear::Linear;
+use super::soft_argmax::SoftArgmax;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
@@ -46,6 +48,18 @@ pub enum LayerSpec {
         /// Input image shape.
         input: ImageShape,
     },
+    /// CoordConv's channels: every pixel of an HWC image gets its x and y in [−1, 1] as two
+    /// more channels (`channels + 2` out).
+    CoordChannels {
+        /// Input image shape.
+        input: ImageShape,
+    },
+    /// Spatial soft-argmax: each channel of an HWC map becomes its expected (x, y) under the
+    /// softmax over the pixels, `[x0, y0, x1, y1, …]` (`2 · channels` out).
+    SoftArgmax {
+        /// Input image shape.
+        input: ImageShape,
+    },
 }
 
 impl LayerSpec {
@@ -54,7 +68,10 @@ impl LayerSpec {
         match self {
             LayerSpec::Linear { input, .. } => *input,
             LayerSpec::Activation { len, .. } => *len,
-            LayerSpec::Conv2d { input, .. } | LayerSpec::Flatten { input } => input.len(),
+            LayerSpec::Conv2d { input, .. }
+            | LayerSpec::Flatten { input }
+            | LayerSpec::CoordChannels { input }
+            | LayerSpec::SoftArgmax { input } => input.len(),
         }
     }
 
@@ -65,12 +82,18 @@ impl LayerSpec {
             LayerSpec::Activation { len, .. } => *len,
             LayerSpec::Conv2d { .. } => self.image_output().map_or(0, |shape| shape.len()),
             LayerSpec::Flatten { input } => input.len(),
+            LayerSpec::CoordChannels { input } => coord_channels::output_shape(*input).len(),
+            LayerSpec::SoftArgmax { input } => SoftArgmax::output_len(*input),
         }
     }
 
-    /// The output image shape of a convolution (`None` for other layers).
+    /// The output image shape of a convolution or the coordinate channels (`None` for other
+    /// layers).
     pub(crate) fn image_output(&self) -> Option<ImageShape> {
-        self.geometry().map(|g| g.output())
+        match self {
+            LayerSpec::CoordChannels { input } => Some(coord_channels::output_shape(*input)),
+            _ => self.geometry().map(|g| g.output()),
+        }
     }
 
     fn geometry(&self) -> Option<ConvGeometry> {
@@ -114,7 +137,9 @@ impl LayerSpec {
                 }
                 positive("len", *len)
             }
-            LayerSpec::Flatten { input } => {
+            LayerSpec::Flatten { input }
+            | LayerSpec::CoordChannels { input }
+            | LayerSpec::SoftArgmax { input } => {
                 positive("height", input.height)?;
                 positive("width", input.width)?;
                 positive("channels", input.channels)
@@ -158,6 +183,8 @@ pub(crate) enum Layer {
     // Boxed: its scratch buffers would make every layer as large as a convolution.
     Conv2d(Box<Conv2d>),
     Flatten { input: ImageShape },
+    CoordChannels { input: ImageShape },
+    SoftArgmax(SoftArgmax),
 }
 
 /// A parameter tensor and its gradient, visited by the optimisers.
@@ -180,6 +207,8 @@ impl Layer {
                 rng,
             ))),
             LayerSpec::Flatten { input } => Layer::Flatten { input },
+            LayerSpec::CoordChannels { input } => Layer::CoordChannels { input },
+            LayerSpec::SoftArgmax { input } => Layer::SoftArgmax(SoftArgmax::new(input)),
         }
     }
 
@@ -205,6 +234,8 @@ impl Layer {
                 }
             }
             Layer::Flatten { input } => LayerSpec::Flatten { input: *input },
+            Layer::CoordChannels { input } => LayerSpec::CoordChannels { input: *input },
+            Layer::SoftArgmax(s) => LayerSpec::SoftArgmax { input: s.input },
         }
     }
 
@@ -215,6 +246,8 @@ impl Layer {
             Layer::Activation { activation, .. } => activation.forward(input, output),
             Layer::Conv2d(c) => c.forward(input, output, batch),
             Layer::Flatten { .. } => flatten::forward(input, output),
+            Layer::CoordChannels { input: shape } => coord_channels::forward(*shape, input, output),
+            Layer::SoftArgmax(s) => s.forward(input, output, batch),
         }
     }
 
@@ -235,7 +268,17 @@ impl Layer {
                 activation.backward(input, output, grad_output, gi)
             }
             (Layer::Flatten { .. }, Some(gi)) => flatten::backward(grad_output, gi),
-            (Layer::Activation { .. } | Layer::Flatten { .. }, None) => {}
+            (Layer::CoordChannels { input }, Some(gi)) => {
+                coord_channels::backward(*input, grad_output, gi)
+            }
+            (Layer::SoftArgmax(s), Some(gi)) => s.backward(output, grad_output, gi),
+            (
+                Layer::Activation { .. }
+                | Layer::Flatten { .. }
+                | Layer::CoordChannels { .. }
+                | Layer::SoftArgmax(_),
+                None,
+            ) => {}
         }
     }
 

@@ -36,6 +36,7 @@ mod activation;
 mod builders;
 mod conv;
 mod conv_kernels;
+mod coord_channels;
 mod error;
 mod flatten;
 mod gemm;
@@ -51,6 +52,7 @@ mod optim;
 mod panel_gemm;
 mod simd;
 mod small_gemm;
+mod soft_argmax;
 
 pub use activation::{Activation, DEFAULT_LEAKY_SLOPE};
 pub use builders::{CnnConfig, ConvSpec, MlpConfig};

@@ -165,10 +165,24 @@ impl Network {
     }
 
     /// Backward pass from the gradient stored by [`output_and_grad`](Network::output_and_grad).
+    /// Without `input_gradient` it stops at the first layer with parameters: the layers
+    /// before it (CoordConv's channels) have nothing to learn, and the gradient with respect
+    /// to that layer's input is the costliest part of a first convolution.
     pub(crate) fn backpropagate(&mut self, input_gradient: bool) {
+        let first_trainable = match input_gradient {
+            true => 0,
+            false => self
+                .layers
+                .iter()
+                .position(|l| l.params().is_some())
+                .unwrap_or(0),
+        };
         for (i, layer) in self.layers.iter_mut().enumerate().rev() {
+            if i < first_trainable {
+                break;
+            }
             let (below, above) = self.deltas.split_at_mut(i + 1);
-            let grad_input = if i > 0 || input_gradient {
+            let grad_input = if i > first_trainable || input_gradient {
                 below[i].resize(self.batch * layer.spec().input_len(), 0.0);
                 Some(&mut below[i][..])
             } else {

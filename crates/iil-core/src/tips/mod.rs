@@ -228,6 +228,10 @@ impl Agent for Tips {
             .learn(obs, &label.action, Append::BeforeUpdates, &mut self.rng)
     }
 
+    fn set_group(&mut self, group: u16) {
+        self.learner.set_group(group);
+    }
+
     fn step_done(&mut self, transition: Transition<'_>) -> Result<Updates, CoreError> {
         self.record(transition)?;
         self.t += 1;

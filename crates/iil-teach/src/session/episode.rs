@@ -64,6 +64,9 @@ impl<R: Record> Session<R> {
         self.episodes[phase as usize] += 1;
         let seed = self.next_seed.take();
         let first = self.env.reset(seed, None)?;
+        if let Some(i) = self.group_component {
+            self.agent.set_group(self.env.state()[i] as u16);
+        }
         self.credit.clear();
         // A `reset` asked between episodes had no episode to end.
         self.pending.end_episode = false;

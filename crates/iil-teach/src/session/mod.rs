@@ -60,6 +60,11 @@ use crate::run_config::ResolvedRun;
 /// Mixed into the run's seed for the person model's PRNG (so it is not the agent's stream).
 pub const PERSON_SEED_MIX: u64 = 0x9e37_79b9_7f4a_7c15;
 
+/// The privileged state component that labels an episode's learned pairs with their group
+/// ([`iil_core::Agent::set_group`], what the learner's `balance_groups` balances over):
+/// KukaReach's target position. Envs without it leave every pair in group 0.
+pub const GROUP_STATE: &str = "target_index";
+
 /// One run in progress.
 pub struct Session<R: Record> {
     run: ResolvedRun,
@@ -104,6 +109,8 @@ pub struct Session<R: Record> {
     policy_updates: usize,
     credit: CreditHistory,
     summary: RunSummary,
+    /// Where [`GROUP_STATE`] is in the env's state, if it has one.
+    group_component: Option<usize>,
 }
 
 impl<W: Write + Send> Session<RunLog<W>> {
@@ -160,7 +167,9 @@ impl<R: Record> Session<R> {
             solved_after_steps: None,
             test_returns: Vec::new(),
         };
+        let group_component = spec.state_names.iter().position(|&n| n == GROUP_STATE);
         Session {
+            group_component,
             credit: CreditHistory::new(run.credit_delay, run.credit_window, run.credit_kernel),
             dt_ns: (spec.control_dt * 1e9).round() as u64,
             next_seed: Some(run.seed),

@@ -14,6 +14,11 @@ use std::collections::HashMap;
 /// `θ ← θ − lr · (m / (1−β1ᵗ)) / (√(v / (1−β2ᵗ)) + ε)` — the paper's Algorithm 1 and
 /// PyTorch's `torch.optim.Adam` (TensorFlow's variant puts ε inside the bias correction).
 ///
+/// With a `weight_decay` λ > 0 it is AdamW (Loshchilov & Hutter 2019, PyTorch's
+/// `torch.optim.AdamW`): before that update every parameter shrinks, `θ ← θ · (1 − lr·λ)`,
+/// decoupled from the gradient's moments (an L2 term in the loss would be rescaled by them).
+/// λ = 0, the default, skips the step: the updates are Adam's, bit for bit.
+///
 /// Subnormal floats are avoided (they cost ~100× on x86): a gradient below 1e-16 in magnitude
 /// counts as 0, and a moment below 1e-30 becomes 0. Neither can move a parameter by more than
 /// `lr · 1e-16 / ε`, so the updates stay those of the formula; without it, a saturated or
@@ -34,6 +39,8 @@ pub struct Adam {
     pub beta2: f32,
     /// Added to the denominator.
     pub eps: f32,
+    /// Decoupled weight decay λ (0: plain Adam).
+    pub weight_decay: f32,
     t: u64,
     m: Vec<f32>,
     v: Vec<f32>,
@@ -47,10 +54,17 @@ impl Adam {
             beta1,
             beta2,
             eps,
+            weight_decay: 0.0,
             t: 0,
             m: Vec::new(),
             v: Vec::new(),
         }
+    }
+
+    /// The same optimiser with decoupled weight decay `weight_decay` (AdamW).
+    pub fn with_weight_decay(mut self, weight_decay: f32) -> Self {
+        self.weight_decay = weight_decay;
+        self
     }
 
     /// Steps taken so far.
@@ -72,7 +86,7 @@ impl Adam {
 
     /// The state (constants, `t`, moments) as safetensors.
     pub fn to_safetensors(&self) -> Vec<u8> {
-        let metadata = HashMap::from([
+        let mut metadata = HashMap::from([
             ("optimizer".to_string(), "adam".to_string()),
             ("lr".to_string(), self.lr.to_string()),
             ("beta1".to_string(), self.beta1.to_string()),
@@ -80,6 +94,10 @@ impl Adam {
             ("eps".to_string(), self.eps.to_string()),
             ("t".to_string(), self.t.to_string()),
         ]);
+        // Only when set, so that a plain Adam's state is the bytes it always was.
+        if self.weight_decay != 0.0 {
+            metadata.insert("weight_decay".into(), self.weight_decay.to_string());
+        }
         let n = self.m.len();
         let tensors = [
             ("m".to_string(), vec![n], &self.m[..]),
@@ -121,11 +139,16 @@ impl Adam {
             .map_err(|_| NnError::MissingTensor("m".into()))?
             .shape()
             .to_vec();
+        let weight_decay = match read_metadata_entry(header.metadata(), "weight_decay") {
+            Some(_) => number("weight_decay")?,
+            None => 0.0,
+        };
         Ok(Adam {
             lr: number("lr")?,
             beta1: number("beta1")?,
             beta2: number("beta2")?,
             eps: number("eps")?,
+            weight_decay,
             t,
             m: read_f32_tensor(&file, "m", &n)?,
             v: read_f32_tensor(&file, "v", &n)?,
@@ -155,11 +178,15 @@ impl Optimizer for Adam {
             inv_correction1: (1.0 / correction1) as f32,
             inv_correction2: (1.0 / correction2) as f32,
         };
+        let shrink = 1.0 - self.lr * self.weight_decay;
         let (mut m, mut v) = (&mut self.m[..], &mut self.v[..]);
         net.visit_params_mut(|value, grad| {
             let (m_here, m_rest) = std::mem::take(&mut m).split_at_mut(value.len());
             let (v_here, v_rest) = std::mem::take(&mut v).split_at_mut(value.len());
             (m, v) = (m_rest, v_rest);
+            if shrink != 1.0 {
+                value.iter_mut().for_each(|p| *p *= shrink);
+            }
             update(value, grad, m_here, v_here, &constants);
         });
     }
