@@ -27,12 +27,20 @@ pub(crate) fn output_shape(input: ImageShape) -> ImageShape {
 /// `batch × len`.
 pub(crate) fn forward(input: ImageShape, x: &[f32], out: &mut [f32]) {
     let c = input.channels;
-    let pixels = x.chunks_exact(c).zip(out.chunks_exact_mut(c + 2));
-    for (p, (src, dst)) in pixels.enumerate() {
-        let within = p % (input.height * input.width);
-        dst[..c].copy_from_slice(src);
-        dst[c] = coordinate(within % input.width, input.width);
-        dst[c + 1] = coordinate(within / input.width, input.height);
+    let rows = x.chunks_exact(input.width * c);
+    let out_rows = out.chunks_exact_mut(input.width * (c + 2));
+    for (r, (src, dst)) in rows.zip(out_rows).enumerate() {
+        let y = coordinate(r % input.height, input.height);
+        let pixels = src.chunks_exact(c).zip(dst.chunks_exact_mut(c + 2));
+        for (column, (src, dst)) in pixels.enumerate() {
+            // An element loop, not `copy_from_slice`: a call to memcpy per pixel of 3
+            // channels costs more than the copy.
+            for (d, &v) in dst.iter_mut().zip(src) {
+                *d = v;
+            }
+            dst[c] = coordinate(column, input.width);
+            dst[c + 1] = y;
+        }
     }
 }
 
@@ -43,7 +51,9 @@ pub(crate) fn backward(input: ImageShape, grad_output: &[f32], grad_input: &mut 
         .chunks_exact(c + 2)
         .zip(grad_input.chunks_exact_mut(c));
     for (src, dst) in pixels {
-        dst.copy_from_slice(&src[..c]);
+        for (d, &v) in dst.iter_mut().zip(src) {
+            *d = v;
+        }
     }
 }
 
