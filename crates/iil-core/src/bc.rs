@@ -69,6 +69,7 @@ impl BcConfig {
             exploration: Exploration::Mean,
             augment_shift: 0,
             balance_groups: false,
+            average_decay: None,
         }
     }
 

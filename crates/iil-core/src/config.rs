@@ -285,6 +285,13 @@ pub struct LearnerConfig {
     /// (the thesis' remark, 5.6). False, the default, = uniform (not in the thesis).
     #[serde(default, skip_serializing_if = "is_false")]
     pub balance_groups: bool,
+    /// Polyak averaging: evaluation and test episodes act with an exponential moving average
+    /// of the policy's weights, `w̄ ← d · w̄ + (1 − d) · w` after every update, d this decay in
+    /// [0, 1) (≈ the last 1 / (1 − d) updates), so that the last few updates do not decide the
+    /// policy that is tested. Taught episodes act with the policy itself (the teacher corrects
+    /// what is learned). None, the default, = the policy itself everywhere (not in the thesis).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub average_decay: Option<f32>,
 }
 
 fn is_zero(v: &usize) -> bool {
@@ -315,6 +322,7 @@ impl LearnerConfig {
             exploration: Exploration::Mean,
             augment_shift: 0,
             balance_groups: false,
+            average_decay: None,
         }
     }
 
@@ -344,6 +352,14 @@ impl LearnerConfig {
             ));
         }
         self.validate_augment_shift(field)?;
+        if let Some(d) = self.average_decay
+            && !(0.0..1.0).contains(&d)
+        {
+            return Err(CoreError::config(
+                format!("{field}.average_decay"),
+                format!("must be in [0, 1), got {d}"),
+            ));
+        }
         self.exploration
             .validate(&format!("{field}.exploration"), space)
     }

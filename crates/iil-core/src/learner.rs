@@ -1,7 +1,8 @@
 //! `PolicyLearner`: the policy, its optimiser and its demo buffer, and the updates Tables 3.1
 //! and 4.1 share — immediate updates on a new pair, minibatch updates from the buffer, the
 //! every-b-steps update; minibatch images randomly shifted when `augment_shift` says so, and
-//! minibatches balanced over the pairs' groups when `balance_groups` does.
+//! minibatches balanced over the pairs' groups when `balance_groups` does; evaluation on a
+//! moving average of the weights when `average_decay` is set.
 //! D-COACH, TIPS and HG-DAgger each own one.
 
 use rand::SeedableRng;
@@ -27,6 +28,8 @@ pub struct PolicyLearner {
     shift_scratch: Vec<f32>,
     /// The group of the pairs learned from now on ([`PolicyLearner::set_group`]).
     group: u16,
+    /// The moving average of π's weights that `Mode::Eval` acts with (`average_decay`).
+    averaged: Option<Policy>,
 }
 
 impl PolicyLearner {
@@ -39,8 +42,10 @@ impl PolicyLearner {
         rng: &mut Pcg64,
     ) -> Result<Self, CoreError> {
         let outputs = space.policy_outputs();
+        let policy = Policy::new(obs_dim, space, &cfg.policy, rng)?;
         Ok(PolicyLearner {
-            policy: Policy::new(obs_dim, space, &cfg.policy, rng)?,
+            averaged: cfg.average_decay.map(|_| policy.clone()),
+            policy,
             optimizer: cfg.optimizer.build(),
             demos: DemoBuffer::new(obs_dim, outputs, cfg.buffer_capacity),
             batch_states: vec![0.0; cfg.batch_size * obs_dim],
@@ -80,7 +85,7 @@ impl PolicyLearner {
     pub fn act(&mut self, obs: &[f32], mode: Mode, rng: &mut Pcg64) -> Result<Action, CoreError> {
         match mode {
             Mode::Random => Ok(self.policy.space().sample(rng)),
-            Mode::Eval => self.policy.mean(obs),
+            Mode::Eval => self.averaged.as_mut().unwrap_or(&mut self.policy).mean(obs),
             Mode::Train => {
                 let mean = self.policy.mean(obs)?;
                 Ok(self.cfg.exploration.apply(mean, self.policy.space(), rng))
@@ -111,6 +116,7 @@ impl PolicyLearner {
                 &self.label,
                 1,
             ));
+            self.update_average();
         }
         let immediate = self.cfg.immediate_updates;
         let batch = self.batch_updates(self.feedback_batch_updates(), rng, &mut loss);
@@ -212,8 +218,18 @@ impl PolicyLearner {
                 size,
             );
             loss.add(l);
+            self.update_average();
         }
         n
+    }
+
+    /// After an update: the moving average takes its step towards π.
+    fn update_average(&mut self) {
+        if let (Some(averaged), Some(decay)) = (&mut self.averaged, self.cfg.average_decay) {
+            averaged
+                .network_mut()
+                .blend_towards(self.policy.network(), decay);
+        }
     }
 
     /// Writes π, Adam's moments and D under `prefix`.
@@ -229,6 +245,12 @@ impl PolicyLearner {
         let (states, labels) = self.demos.to_flat();
         w.f32s(&format!("{prefix}.demos.states"), &states);
         w.f32s(&format!("{prefix}.demos.labels"), &labels);
+        if let Some(averaged) = &self.averaged {
+            w.bytes(
+                &format!("{prefix}.averaged"),
+                averaged.network().to_safetensors(),
+            );
+        }
         // Only when they matter, so that other checkpoints stay the bytes they were.
         if self.cfg.balance_groups {
             w.f32s(
@@ -249,6 +271,12 @@ impl PolicyLearner {
             .network_mut()
             .load_weights(r.bytes(&format!("{prefix}.network"))?)
             .map_err(net_err)?;
+        if let Some(averaged) = &mut self.averaged {
+            averaged
+                .network_mut()
+                .load_weights(r.bytes(&format!("{prefix}.averaged"))?)
+                .map_err(net_err)?;
+        }
         self.optimizer =
             Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
         self.optimizer

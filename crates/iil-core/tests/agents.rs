@@ -17,8 +17,9 @@ use iil_core::{
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Kind {
     DCoach,
-    /// D-COACH with minibatches balanced over the pairs' groups (the episode's, below).
-    DCoachBalanced,
+    /// D-COACH with minibatches balanced over the pairs' groups (the episode's, below) and
+    /// evaluation on a moving average of the weights.
+    DCoachOptions,
     TipsSampling,
     TipsQp,
     HgDagger,
@@ -27,7 +28,7 @@ enum Kind {
 
 const KINDS: [Kind; 6] = [
     Kind::DCoach,
-    Kind::DCoachBalanced,
+    Kind::DCoachOptions,
     Kind::TipsSampling,
     Kind::TipsQp,
     Kind::HgDagger,
@@ -87,7 +88,7 @@ fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
             )
             .unwrap(),
         ),
-        Kind::DCoachBalanced => Box::new(
+        Kind::DCoachOptions => Box::new(
             DCoach::new(
                 3,
                 space(),
@@ -95,6 +96,7 @@ fn make(kind: Kind, seed: u64) -> Box<dyn Agent> {
                     error_constant: 0.3,
                     learner: LearnerConfig {
                         balance_groups: true,
+                        average_decay: Some(0.9),
                         ..learner()
                     },
                 },
@@ -141,7 +143,7 @@ fn teacher(kind: Kind, t: usize, s: &[f32], a: &Action) -> Option<Feedback> {
     let want = [-s[0], (s[1] - s[2]).clamp(-1.0, 1.0)];
     let a = values(a);
     Some(match kind {
-        Kind::DCoach | Kind::DCoachBalanced => Feedback::Action(ActionCorrection::Shift {
+        Kind::DCoach | Kind::DCoachOptions => Feedback::Action(ActionCorrection::Shift {
             h: vec![
                 Some((want[0] - a[0]).signum()),
                 Some((want[1] - a[1]).signum()),
@@ -230,6 +232,37 @@ fn save_then_load_continues_bit_for_bit() {
             "{kind:?}: the continued run never learned"
         );
     }
+}
+
+/// The moving average with decay 0 is the policy itself: the same run as without one; with
+/// decay 0.9 the evaluated actions differ and the taught ones do not.
+#[test]
+fn a_weight_average_of_decay_zero_is_the_policy() {
+    let dcoach = |average_decay| -> Box<dyn Agent> {
+        let learner = LearnerConfig {
+            average_decay,
+            ..learner()
+        };
+        let config = DCoachConfig {
+            error_constant: 0.3,
+            learner,
+        };
+        Box::new(DCoach::new(3, space(), config, 7).unwrap())
+    };
+    let plain = run(dcoach(None).as_mut(), Kind::DCoach, 0, 30);
+    assert_eq!(run(dcoach(Some(0.0)).as_mut(), Kind::DCoach, 0, 30), plain);
+    let averaged = run(dcoach(Some(0.9)).as_mut(), Kind::DCoach, 0, 30);
+    let n = plain.0.len();
+    assert_eq!(
+        averaged.0[..n - 2],
+        plain.0[..n - 2],
+        "taught steps act with π"
+    );
+    assert_ne!(
+        averaged.0[n - 2..],
+        plain.0[n - 2..],
+        "the probes act with the average"
+    );
 }
 
 #[test]

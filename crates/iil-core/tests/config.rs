@@ -63,6 +63,10 @@ fn dcoach_errors_name_the_field() {
     );
     assert!(dcoach_error(|c| c.learner.optimizer.lr = 0.0).contains("learner.optimizer.lr"));
     assert!(dcoach_error(|c| c.learner.optimizer.beta2 = 1.0).contains("learner.optimizer.beta2"));
+    for d in [-0.1, 1.0, f32::NAN] {
+        let err = dcoach_error(|c| c.learner.average_decay = Some(d));
+        assert!(err.contains("learner.average_decay"), "{err}");
+    }
     for decay in [-0.1, 1000.0, f32::NAN] {
         let err = dcoach_error(|c| c.learner.optimizer.weight_decay = decay);
         assert!(err.contains("learner.optimizer.weight_decay"), "{err}");
@@ -204,6 +208,7 @@ fn configs_round_trip_through_json_and_refuse_unknown_fields() {
     for off in [
         "augment_shift",
         "balance_groups",
+        "average_decay",
         "weight_decay",
         "coord_channels",
         "keypoints",
@@ -213,6 +218,7 @@ fn configs_round_trip_through_json_and_refuse_unknown_fields() {
     // Every option on, written and read back.
     let mut learner = LearnerConfig {
         balance_groups: true,
+        average_decay: Some(0.99),
         ..LearnerConfig::new(&[32, 32], 32).with_updates(5)
     };
     learner.optimizer.weight_decay = 0.1;

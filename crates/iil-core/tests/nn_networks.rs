@@ -105,6 +105,19 @@ fn backward_params_gives_the_full_passes_parameter_gradients() {
 }
 
 #[test]
+fn blending_moves_each_parameter_towards_the_other_network() {
+    let mut a = Network::cnn(&cnn_config(), &mut Pcg64::seed_from_u64(1));
+    let b = Network::cnn(&cnn_config(), &mut Pcg64::seed_from_u64(2));
+    let before = a.clone();
+    a.blend_towards(&b, 0.25);
+    for ((got, x), y) in a.params().iter().zip(before.params()).zip(b.params()) {
+        for ((&g, &x), &y) in got.iter().zip(x).zip(y) {
+            assert_eq!(g, 0.25 * x + 0.75 * y);
+        }
+    }
+}
+
+#[test]
 fn same_seed_same_weights_after_training() {
     let run = |seed| {
         let mut net = Network::mlp(&mlp_config(Init::He), &mut Pcg64::seed_from_u64(seed));

@@ -236,6 +236,31 @@ impl Network {
         }
     }
 
+    /// Moves every parameter towards `other`'s: `θ ← decay · θ + (1 − decay) · θ_other` (an
+    /// exponential moving average of another network's weights, Polyak averaging). Both
+    /// networks must have the same architecture.
+    ///
+    /// # Panics
+    /// If the architectures differ.
+    pub fn blend_towards(&mut self, other: &Network, decay: f32) {
+        assert_eq!(
+            self.layers.len(),
+            other.layers.len(),
+            "blend_towards: layers"
+        );
+        for (mine, theirs) in self.layers.iter_mut().zip(&other.layers) {
+            let (Some(mine), Some(theirs)) = (mine.params_mut(), theirs.params()) else {
+                continue;
+            };
+            for (a, b) in mine.into_iter().zip(theirs) {
+                assert_eq!(a.len(), b.len(), "blend_towards: tensor sizes");
+                for (a, &b) in a.iter_mut().zip(b) {
+                    *a = decay * *a + (1.0 - decay) * b;
+                }
+            }
+        }
+    }
+
     /// Whether every parameter is finite (no NaN or infinity).
     pub fn is_finite(&self) -> bool {
         self.params()
