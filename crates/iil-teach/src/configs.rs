@@ -17,6 +17,7 @@ pub const SHIPPED: &[(&str, &str)] = shipped![
     "cartpole_hgdagger",
     "cartpole_tips",
     "kuka_dcoach",
+    "kuka_dcoach_coord_avg",
     "kuka_hgdagger",
     "lander_cont_dcoach",
     "lander_cont_dcoach_gaussian",
