@@ -68,6 +68,8 @@ impl BcConfig {
             interval_updates: 0,
             exploration: Exploration::Mean,
             augment_shift: 0,
+            balance_groups: false,
+            average_decay: None,
         }
     }
 

@@ -1,6 +1,8 @@
 //! `PolicyLearner`: the policy, its optimiser and its demo buffer, and the updates Tables 3.1
 //! and 4.1 share — immediate updates on a new pair, minibatch updates from the buffer, the
-//! every-b-steps update; minibatch images randomly shifted when `augment_shift` says so.
+//! every-b-steps update; minibatch images randomly shifted when `augment_shift` says so, and
+//! minibatches balanced over the pairs' groups when `balance_groups` does; evaluation on a
+//! moving average of the weights when `average_decay` is set.
 //! D-COACH, TIPS and HG-DAgger each own one.
 
 use rand::SeedableRng;
@@ -24,6 +26,10 @@ pub struct PolicyLearner {
     label: Vec<f32>,
     /// One image, for the random shift of minibatch images.
     shift_scratch: Vec<f32>,
+    /// The group of the pairs learned from now on ([`PolicyLearner::set_group`]).
+    group: u16,
+    /// The moving average of π's weights that `Mode::Eval` acts with (`average_decay`).
+    averaged: Option<Policy>,
 }
 
 impl PolicyLearner {
@@ -36,14 +42,17 @@ impl PolicyLearner {
         rng: &mut Pcg64,
     ) -> Result<Self, CoreError> {
         let outputs = space.policy_outputs();
+        let policy = Policy::new(obs_dim, space, &cfg.policy, rng)?;
         Ok(PolicyLearner {
-            policy: Policy::new(obs_dim, space, &cfg.policy, rng)?,
+            averaged: cfg.average_decay.map(|_| policy.clone()),
+            policy,
             optimizer: cfg.optimizer.build(),
             demos: DemoBuffer::new(obs_dim, outputs, cfg.buffer_capacity),
             batch_states: vec![0.0; cfg.batch_size * obs_dim],
             batch_labels: vec![0.0; cfg.batch_size * outputs],
             label: vec![0.0; outputs],
             shift_scratch: Vec::new(),
+            group: 0,
             cfg: cfg.clone(),
         })
     }
@@ -76,7 +85,7 @@ impl PolicyLearner {
     pub fn act(&mut self, obs: &[f32], mode: Mode, rng: &mut Pcg64) -> Result<Action, CoreError> {
         match mode {
             Mode::Random => Ok(self.policy.space().sample(rng)),
-            Mode::Eval => self.policy.mean(obs),
+            Mode::Eval => self.averaged.as_mut().unwrap_or(&mut self.policy).mean(obs),
             Mode::Train => {
                 let mean = self.policy.mean(obs)?;
                 Ok(self.cfg.exploration.apply(mean, self.policy.space(), rng))
@@ -96,7 +105,7 @@ impl PolicyLearner {
     ) -> Result<Updates, CoreError> {
         self.set_label(obs, label)?;
         if append == Append::BeforeUpdates {
-            self.demos.push(obs, &self.label);
+            self.demos.push(obs, &self.label, self.group);
         }
         let mut loss = LossSum::default();
         for _ in 0..self.cfg.immediate_updates {
@@ -107,11 +116,12 @@ impl PolicyLearner {
                 &self.label,
                 1,
             ));
+            self.update_average();
         }
         let immediate = self.cfg.immediate_updates;
         let batch = self.batch_updates(self.feedback_batch_updates(), rng, &mut loss);
         if append == Append::AfterUpdates {
-            self.demos.push(obs, &self.label);
+            self.demos.push(obs, &self.label, self.group);
         }
         Ok(Updates {
             immediate,
@@ -134,10 +144,16 @@ impl PolicyLearner {
         }
     }
 
+    /// The group of the pairs learned or stored from now on (the loop: the episode's target
+    /// position); what `balance_groups` balances minibatches over.
+    pub fn set_group(&mut self, group: u16) {
+        self.group = group;
+    }
+
     /// Appends (o, label) to D without updating (HG-DAgger's aggregation).
     pub fn store(&mut self, obs: &[f32], label: &Action) -> Result<(), CoreError> {
         self.set_label(obs, label)?;
-        self.demos.push(obs, &self.label);
+        self.demos.push(obs, &self.label, self.group);
         Ok(())
     }
 
@@ -179,8 +195,12 @@ impl PolicyLearner {
             return 0;
         }
         for _ in 0..n {
-            self.demos
-                .sample_into(rng, size, &mut self.batch_states, &mut self.batch_labels);
+            let (states, labels) = (&mut self.batch_states, &mut self.batch_labels);
+            if self.cfg.balance_groups {
+                self.demos.sample_balanced_into(rng, size, states, labels);
+            } else {
+                self.demos.sample_into(rng, size, states, labels);
+            }
             if let Some(image) = &self.cfg.policy.image {
                 random_shift_batch(
                     &mut self.batch_states,
@@ -198,8 +218,18 @@ impl PolicyLearner {
                 size,
             );
             loss.add(l);
+            self.update_average();
         }
         n
+    }
+
+    /// After an update: the moving average takes its step towards π.
+    fn update_average(&mut self) {
+        if let (Some(averaged), Some(decay)) = (&mut self.averaged, self.cfg.average_decay) {
+            averaged
+                .network_mut()
+                .blend_towards(self.policy.network(), decay);
+        }
     }
 
     /// Writes π, Adam's moments and D under `prefix`.
@@ -215,6 +245,20 @@ impl PolicyLearner {
         let (states, labels) = self.demos.to_flat();
         w.f32s(&format!("{prefix}.demos.states"), &states);
         w.f32s(&format!("{prefix}.demos.labels"), &labels);
+        if let Some(averaged) = &self.averaged {
+            w.bytes(
+                &format!("{prefix}.averaged"),
+                averaged.network().to_safetensors(),
+            );
+        }
+        // Only when they matter, so that other checkpoints stay the bytes they were.
+        if self.cfg.balance_groups {
+            w.f32s(
+                &format!("{prefix}.demos.groups"),
+                &self.demos.groups_to_flat(),
+            );
+            w.f32s(&format!("{prefix}.group"), &[f32::from(self.group)]);
+        }
     }
 
     /// Restores what [`Self::save`] wrote.
@@ -227,6 +271,12 @@ impl PolicyLearner {
             .network_mut()
             .load_weights(r.bytes(&format!("{prefix}.network"))?)
             .map_err(net_err)?;
+        if let Some(averaged) = &mut self.averaged {
+            averaged
+                .network_mut()
+                .load_weights(r.bytes(&format!("{prefix}.averaged"))?)
+                .map_err(net_err)?;
+        }
         self.optimizer =
             Adam::from_safetensors(r.bytes(&format!("{prefix}.optimizer"))?).map_err(net_err)?;
         self.optimizer
@@ -245,8 +295,24 @@ impl PolicyLearner {
                 labels.len()
             )));
         }
+        let groups = match self.cfg.balance_groups {
+            true => {
+                let groups = r.f32s(&format!("{prefix}.demos.groups"))?;
+                if groups.len() != states.len() / sw {
+                    return Err(CoreError::Checkpoint(format!(
+                        "{prefix}.demos.groups: {} groups for {} pairs",
+                        groups.len(),
+                        states.len() / sw
+                    )));
+                }
+                let group = r.f32s(&format!("{prefix}.group"))?;
+                self.group = group.first().map_or(0, |&g| g as u16);
+                Some(groups)
+            }
+            false => None,
+        };
         self.demos = DemoBuffer::new(sw, lw, self.cfg.buffer_capacity);
-        self.demos.extend_flat(&states, &labels);
+        self.demos.extend_flat(&states, &labels, groups.as_deref());
         Ok(())
     }
 }
