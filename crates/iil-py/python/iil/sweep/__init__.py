@@ -1,7 +1,7 @@
 """Sweeps: many runs from one file, on Ray (a local one by default, or a cluster).
 
     pip install "./crates/iil-py[sweep]"
-    python -m iil.sweep data/sweeps/scenario8_cartpole.toml [--address HOST:PORT] [--out DIR]
+    python -m iil.sweep data/sweeps/scenario8_errors_delays.toml [--address HOST:PORT] [--out DIR]
 
 A sweep file (``iil.sweep.spec``) is a base run config and blocks of axes: grids and random
 draws over config keys, configs, presets and seeds. Every point is one taught run (or one RL
