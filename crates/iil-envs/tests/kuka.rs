@@ -1,6 +1,8 @@
 //! KukaReach through its public interface: actions, episodes, camera, determinism, errors.
 
-use iil_envs::kuka::{KukaObservation, KukaReach, KukaReachOptions, TARGET_POSITIONS, WORKSPACE};
+use iil_envs::kuka::{
+    KukaExpert, KukaObservation, KukaReach, KukaReachOptions, TARGET_POSITIONS, WORKSPACE,
+};
 use iil_envs::{Action, Env, EnvError, Image, Observation, Options, Space, make};
 
 fn options(json: &str) -> Options {
@@ -8,8 +10,13 @@ fn options(json: &str) -> Options {
 }
 
 fn vector_env(continuous: bool) -> KukaReach {
+    expert_env(continuous, KukaExpert::LargestError)
+}
+
+fn expert_env(continuous: bool, expert: KukaExpert) -> KukaReach {
     let options = KukaReachOptions {
         observation: KukaObservation::Vector,
+        expert,
         ..KukaReachOptions::default()
     };
     KukaReach::new(continuous, options).unwrap()
@@ -101,17 +108,47 @@ fn expert_episode(env: &mut dyn Env, seed: u64, target: usize) -> (bool, f64) {
 #[test]
 #[cfg_attr(debug_assertions, ignore = "400 episodes: run with --release")]
 fn expert_succeeds_from_every_start() {
-    for continuous in [false, true] {
-        let mut env = vector_env(continuous);
-        for seed in 0..100 {
-            for target in 0..TARGET_POSITIONS.len() {
-                let (success, distance) = expert_episode(&mut env, seed, target);
-                assert!(
-                    success,
-                    "continuous {continuous} seed {seed} target {target}: {distance}"
-                );
+    for expert in [KukaExpert::LargestError, KukaExpert::DescendLast] {
+        for continuous in [false, true] {
+            let mut env = expert_env(continuous, expert);
+            for seed in 0..100 {
+                for target in 0..TARGET_POSITIONS.len() {
+                    let (success, distance) = expert_episode(&mut env, seed, target);
+                    assert!(
+                        success,
+                        "{expert:?} continuous {continuous} seed {seed} target {target}: \
+                         {distance}"
+                    );
+                }
             }
         }
+    }
+}
+
+#[test]
+fn the_descend_last_expert_is_over_the_target_before_it_descends() {
+    let mut env = expert_env(false, KukaExpert::DescendLast);
+    for target in 0..TARGET_POSITIONS.len() {
+        let reset = options(&format!(r#"{{"target": {target}}}"#));
+        env.reset(Some(3), Some(&reset)).unwrap();
+        let (mut across, mut down) = (0, 0);
+        loop {
+            let action = env.expert();
+            let horizontal = (env.tip().xy() - env.target().xy()).norm();
+            // Down only within half a step (0.01 m) along x and y; never up.
+            match action {
+                Action::Discrete(4) => {
+                    down += 1;
+                    assert!(horizontal < 0.015, "target {target}: down {horizontal} m off");
+                }
+                Action::Discrete(a) if a < 4 => across += usize::from(down == 0),
+                other => panic!("target {target}: {other:?}"),
+            }
+            if env.step(&action).unwrap().done() {
+                break;
+            }
+        }
+        assert!(across >= 5 && down >= 10, "target {target}: {across} across, {down} down");
     }
 }
 

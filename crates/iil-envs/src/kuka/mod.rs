@@ -20,7 +20,7 @@ mod scene;
 
 pub use chain::{DOF, Joints};
 pub use feedback::KukaFeedback;
-pub use options::{KukaObservation, KukaReachOptions};
+pub use options::{KukaExpert, KukaObservation, KukaReachOptions};
 pub use reach::{
     CONTROL_SUBSTEPS, HOME, KukaReach, MAX_EPISODE_STEPS, OUT_OF_BOX_PENALTY, SOLVED_THRESHOLD,
     SUCCESS_DISTANCE, WORKSPACE,

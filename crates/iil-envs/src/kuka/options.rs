@@ -17,8 +17,20 @@ pub enum KukaObservation {
     Vector,
 }
 
-/// Options (a JSON object; unknown keys are errors). At `reset`, only `step`, `target` and
-/// `start_noise` may change; the others fix the spaces or the model.
+/// The path the expert (the scripted teachers' reference) takes to the target.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum KukaExpert {
+    /// Along the axis of largest remaining tip–target error: the tip comes down while it
+    /// moves across.
+    LargestError,
+    /// Across first, along the larger horizontal error while either exceeds half a step, then
+    /// straight down: the tip is over the target before it descends.
+    DescendLast,
+}
+
+/// Options (a JSON object; unknown keys are errors). At `reset`, only `step`, `target`,
+/// `start_noise` and `expert` may change; the others fix the spaces or the model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct KukaReachOptions {
@@ -39,6 +51,8 @@ pub struct KukaReachOptions {
     /// The camera position (m); it looks at the fixed point `CAMERA_LOOK_AT`. The default,
     /// `CAMERA_EYE`, is behind and above the far edge of the table on the +y side.
     pub camera_eye: [f32; 3],
+    /// The expert's path to the target.
+    pub expert: KukaExpert,
 }
 
 impl Default for KukaReachOptions {
@@ -52,6 +66,7 @@ impl Default for KukaReachOptions {
             start_noise: 0.05,
             urdf: None,
             camera_eye: CAMERA_EYE,
+            expert: KukaExpert::LargestError,
         }
     }
 }

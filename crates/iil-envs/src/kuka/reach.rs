@@ -12,7 +12,7 @@ use super::convert::{point_from_na, point_to_na};
 use super::feedback::KukaFeedback;
 use super::ik::IkSolver;
 use super::model::{self, ArmModel};
-use super::options::{KukaObservation, KukaReachOptions};
+use super::options::{KukaExpert, KukaObservation, KukaReachOptions};
 use super::render::Renderer;
 use super::scene::{PHYSICS_DT, Scene, TARGET_POSITIONS};
 use crate::feedback::FeedbackMap;
@@ -151,12 +151,15 @@ struct Episode {
 ///   U(−0.05, 0.05) per axis (option `start_noise`), posture by IK, at rest.
 /// - **State** (`state()`): q (7), q̇ (7), tip (3), target (3), target index.
 /// - **Expert**: moves along the axis of largest remaining tip–target error (discrete: that
-///   axis' action; continuous: that axis only, magnitude min(1, error/step)).
+///   axis' action; continuous: that axis only, magnitude min(1, error/step)); with option
+///   `expert: "descend_last"`, along the larger horizontal error while either exceeds half a
+///   step, then down.
 /// - **Feedback**: one key per direction — Left/Right −x/+x, Back/Forward −y/+y, Down/Up
 ///   −z/+z; the label is that direction's action (one-hot), or for the continuous variant a
 ///   Shift of that axis by ±e; Hold stops (continuous only). Table in [`super::feedback`].
 /// - **Options**: `step` (0.02), `observation` ("image" | "vector"), `width`, `height` (64),
-///   `target` (none), `start_noise` (0.05), `urdf` (path to another arm description).
+///   `target` (none), `start_noise` (0.05), `urdf` (path to another arm description),
+///   `camera_eye`, `expert` ("largest_error" | "descend_last").
 /// - **Solved**: mean return ≥ −7 (expert −5.6, random −41).
 /// - **Versions**: v0, this port.
 /// - **Difference from the reference (PyBullet)**: PyBullet renders triangle meshes with its
@@ -469,11 +472,19 @@ impl Env for KukaReach {
 
     fn expert(&self) -> Action {
         let error = self.target() - self.tip();
-        let axis = error.iamax();
-        let step = self
-            .episode
-            .as_ref()
-            .map_or(self.options.step, |e| e.options.step);
+        let options = self.episode.as_ref().map_or(&self.options, |e| &e.options);
+        let step = options.step;
+        let axis = match options.expert {
+            KukaExpert::LargestError => error.iamax(),
+            KukaExpert::DescendLast => {
+                let across = usize::from(error[1].abs() > error[0].abs());
+                if error[across].abs() > step / 2.0 {
+                    across
+                } else {
+                    2
+                }
+            }
+        };
         if self.feedback.continuous {
             let mut a = vec![0.0f32; 3];
             a[axis] = (error[axis] / step).clamp(-1.0, 1.0) as f32;
