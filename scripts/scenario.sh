@@ -14,7 +14,8 @@
 # budgets IIL_SAC_STEPS 82000, IIL_PPO_STEPS 100000, IIL_DQN_STEPS 15000,
 # IIL_REACHER_STEPS 3000 by default); reduced
 # budgets: IIL_CARTPOLE_FLAGS, IIL_LANDER_FLAGS, IIL_KUKA_FLAGS (extra experiment flags, e.g.
-# "--episodes 60 --eval-episodes 3 --test-episodes 100"), IIL_LANDER_SEEDS, IIL_KUKA_SEEDS.
+# "--episodes 60 --eval-episodes 3 --test-episodes 100"), IIL_LANDER_SEEDS, IIL_KUKA_SEEDS,
+# IIL_KUKA_OVERHEAD_SEEDS (scenario 6's runs of issue 18's design, 6 by default).
 # IIL_ONLY: an extended regex; only the experiments whose label matches it run (the others'
 # results stay as they are, and time.txt is appended to), e.g. IIL_ONLY='^lander' for
 # scenario 8's lander rows.
@@ -177,6 +178,17 @@ case $N in
     both "${IIL_KUKA_SEEDS:-3}" kuka_dcoach kuka_dcoach.toml ${IIL_KUKA_FLAGS:-}
     for preset in $TEACHERS; do
         targets "kuka_dcoach-$preset"
+    done
+    # Issue 18's design (overhead camera, CoordConv, balanced replay, weight average) for
+    # D-COACH and HG-DAgger on 6 seeds; the person with the credit of its 10-step delay.
+    for c in kuka_dcoach_overhead kuka_hgdagger_overhead; do
+        for preset in $TEACHERS; do
+            credit=()
+            [[ $preset != person ]] || credit=(--credit-delay 10)
+            exp "$c-$preset" "$c.toml" "${IIL_KUKA_OVERHEAD_SEEDS:-6}" --preset "$preset" \
+                "${credit[@]}" ${IIL_KUKA_FLAGS:-}
+            targets "$c-$preset"
+        done
     done
     ;;
 7)  # RL baselines through the Gymnasium registration, 3 seeds each, capped env-step budgets.

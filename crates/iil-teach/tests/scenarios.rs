@@ -91,23 +91,24 @@ fn tips_beats_dcoach_with_the_naive_keys_on_the_hidden_goal_reacher() {
 }
 
 #[test]
-fn kuka_dcoach_reaches_three_target_positions_in_most_tests() {
-    // Scenario 6 (90 episodes, 5 updates per correction): the reduced runs of seeds 100–102
-    // succeed in 52 of 60 tests; after 45 episodes seed 0 reaches all 4 positions (15 of 20
-    // tests), seed 1 three (16 of 20); with 1 update per correction all 4 and three positions.
-    let (_, log) = run(config("kuka_dcoach.toml", 45, 1, 20, 0));
+fn kuka_dcoach_overhead_reaches_every_position_in_nearly_every_test() {
+    // Scenario 6 with issue 18's design (docs/results.md): seed 0 after 60 episodes succeeds in
+    // 20 of 20 tests, every position in all of its; after 45, 17 of 20 (target 2: 5 of 8).
+    // kuka_dcoach.toml, the design before it, fails this bound: 13 of 20 after 60 episodes,
+    // target 3 in 1 of 5 and target 1 in 2 of 3.
+    let (_, log) = run(config("kuka_dcoach_overhead.toml", 60, 1, 20, 0));
     let inspection = inspect_reader(log.as_slice()).unwrap();
     let run = inspection.runs.values().next().unwrap();
-    let reached = run
+    let successes: u64 = run.test_targets.values().map(|o| o.successes).sum();
+    let weak = run
         .test_targets
         .values()
-        .filter(|o| o.successes > 0)
+        .filter(|o| 5 * o.successes < 4 * o.episodes)
         .count();
-    let successes: u64 = run.test_targets.values().map(|o| o.successes).sum();
     assert!(
-        reached >= 3 && successes >= 12,
-        "KukaReach D-COACH after 45 episodes reached {reached} positions, {successes} of 20 \
-         tests: {:?}",
+        run.test_targets.len() == 4 && weak == 0 && successes >= 18,
+        "KukaReach D-COACH (overhead) after 60 episodes: {successes} of 20 tests, {weak} \
+         positions below 80 %: {:?}",
         run.test_targets
     );
 }
