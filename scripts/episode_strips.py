@@ -28,6 +28,7 @@ STRIPS = [
     ("scenario3", "reacher_tips", []),
     ("scenario4", "lander_cont_dcoach", ["--episodes", "60", "--eval-episodes", "3"]),
     ("scenario6", "kuka_dcoach", ["--eval-episodes", "3"]),
+    ("scenario6", "kuka_dcoach_overhead", []),
 ]
 
 
