@@ -4,7 +4,6 @@
 use super::conv_kernels::forward as forward_patches;
 use super::conv_kernels::{Patches, grad_patches_add, grad_weight, isa_for};
 use super::init::Init;
-use super::linear::sum_rows;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
@@ -166,10 +165,9 @@ impl Conv2d {
             offsets: &self.offsets,
         };
         let (oc, run) = (g.out_channels, g.kernel * g.input.channels);
-        let gwt = &mut self.grad_weight_t;
-        grad_weight(isa_for(oc), patches, run, grad_output, oc, gwt);
+        let (gwt, gbias) = (&mut self.grad_weight_t, &mut self.grad_bias);
+        grad_weight(isa_for(oc), patches, run, grad_output, oc, gwt, gbias);
         transpose(&self.grad_weight_t, g.patch_len(), &mut self.grad_weight);
-        sum_rows(grad_output, oc, &mut self.grad_bias);
         let Some(grad_input) = grad_input else { return };
         let isa = isa_for(g.patch_len());
         if g.padding == 0 {

@@ -6,9 +6,11 @@
 //!   output channels stays in registers (AVX-512: 6 pixels × 32 channels or 12 × 16: one register for each pixel's patch);
 //! - [`grad_weight`]: `gwt[k][o] = Σ_p patch[p][k] · grad_out[p][o]` — a tile of patch columns
 //!   × output channels, the pixels summed in order, a chunk of pixels at a time (so that the
-//!   chunk's image and gradient stay in the cache while every tile goes over them);
+//!   chunk's image and gradient stay in the cache while every tile goes over them); the tiles
+//!   of the first columns also sum the bias gradient `Σ_p grad_out[p][o]`;
 //! - [`grad_patches_add`]: `src_grad[bases[p] + offsets[k]] += Σ_o grad_out[p][o] · w[o][k]`
-//!   (the product and col2im in one pass, a few pixels at a time).
+//!   (the product, [`super::row_gemm`]'s tiles, and col2im in one pass, a few pixels at a
+//!   time).
 //!
 //! Every sum runs in a fixed order (bias or zero, then `k`, `p` or `o` in turn, one fused
 //! rounding each), the same in each instruction set's copy ([`super::lanes`]): the results
@@ -20,6 +22,7 @@ use super::lanes::Lanes;
 #[cfg(target_arch = "x86_64")]
 use super::lanes::{Ymm, Zmm};
 use super::panel_gemm::Isa;
+use super::row_gemm::{RowProduct, Strided, TILE_ROWS, tile_rows};
 
 /// The im2col matrix of a batch, read in place: entry `(p, k)` is `src[bases[p] + offsets[k]]`.
 #[derive(Clone, Copy)]
@@ -203,9 +206,11 @@ unsafe fn forward_tile<L: Lanes, const R: usize, const V: usize>(
 /// Pixels per chunk of [`grad_weight`]: a chunk's patches and gradients stay in the cache.
 const CHUNK_PIXELS: usize = 256;
 
-/// `gwt[k][o] = Σ_p patch[p][k] · grad_out[p][o]` (overwritten; `gwt` is `k × channels`,
-/// `grad_out` row-major with `channels` per pixel). The patch columns come in runs of `run`
-/// whose offsets count up by one (a kernel row: `kernel · in_channels` values).
+/// `gwt[k][o] = Σ_p patch[p][k] · grad_out[p][o]` and the bias gradient
+/// `gbias[o] = Σ_p grad_out[p][o]` (both overwritten, the pixels summed in order from zero;
+/// `gwt` is `k × channels`, `grad_out` row-major with `channels` per pixel). The patch columns
+/// come in runs of `run` whose offsets count up by one (a kernel row: `kernel · in_channels`
+/// values).
 ///
 /// # Panics
 /// If a slice is shorter than the shapes say, or `isa`'s lanes do not divide the channels.
@@ -216,26 +221,53 @@ pub(crate) fn grad_weight(
     grad_out: &[f32],
     channels: usize,
     gwt: &mut [f32],
+    gbias: &mut [f32],
 ) {
     let (k, rows) = (x.offsets.len(), x.bases.len());
     assert!(channels.is_multiple_of(isa.lanes()), "grad_weight: lanes");
     assert!(run > 0 && k.is_multiple_of(run), "grad_weight: runs");
     assert!(gwt.len() >= k * channels && grad_out.len() >= rows * channels);
+    assert!(gbias.len() >= channels, "grad_weight: bias");
     x.check();
     gwt[..k * channels].fill(0.0);
+    gbias[..channels].fill(0.0);
+    let mut sums = Sums {
+        g: grad_out,
+        oc: channels,
+        gwt,
+        gbias,
+    };
     for start in (0..rows).step_by(CHUNK_PIXELS) {
-        let end = rows.min(start + CHUNK_PIXELS);
+        let p = start..rows.min(start + CHUNK_PIXELS);
+        let sums = sums.reborrow();
         // SAFETY: as in `forward`.
         unsafe {
             match isa {
                 #[cfg(target_arch = "x86_64")]
-                Isa::Avx512 => grad_weight_avx512(x, start..end, run, grad_out, channels, gwt),
+                Isa::Avx512 => grad_weight_avx512(x, p, run, sums),
                 #[cfg(target_arch = "x86_64")]
-                Isa::Avx2 => grad_weight_avx2(x, start..end, run, grad_out, channels, gwt),
-                Isa::Portable => {
-                    grad_weight_by::<f32, 4, 4>(x, start..end, run, grad_out, channels, gwt)
-                }
+                Isa::Avx2 => grad_weight_avx2(x, p, run, sums),
+                Isa::Portable => grad_weight_by::<f32, 4, 4>(x, p, run, sums),
             }
+        }
+    }
+}
+
+/// The output gradient (`oc` channels per pixel) and the sums [`grad_weight`] adds it into.
+struct Sums<'a> {
+    g: &'a [f32],
+    oc: usize,
+    gwt: &'a mut [f32],
+    gbias: &'a mut [f32],
+}
+
+impl Sums<'_> {
+    fn reborrow(&mut self) -> Sums<'_> {
+        Sums {
+            g: self.g,
+            oc: self.oc,
+            gwt: self.gwt,
+            gbias: self.gbias,
         }
     }
 }
@@ -244,30 +276,16 @@ type Rows = std::ops::Range<usize>;
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn grad_weight_avx512(
-    x: Patches<'_>,
-    p: Rows,
-    run: usize,
-    g: &[f32],
-    oc: usize,
-    gwt: &mut [f32],
-) {
+unsafe fn grad_weight_avx512(x: Patches<'_>, p: Rows, run: usize, sums: Sums<'_>) {
     // SAFETY: forwarded.
-    unsafe { grad_weight_by::<Zmm, 24, 12>(x, p, run, g, oc, gwt) }
+    unsafe { grad_weight_by::<Zmm, 24, 12>(x, p, run, sums) }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn grad_weight_avx2(
-    x: Patches<'_>,
-    p: Rows,
-    run: usize,
-    g: &[f32],
-    oc: usize,
-    gwt: &mut [f32],
-) {
+unsafe fn grad_weight_avx2(x: Patches<'_>, p: Rows, run: usize, sums: Sums<'_>) {
     // SAFETY: forwarded.
-    unsafe { grad_weight_by::<Ymm, 12, 6>(x, p, run, g, oc, gwt) }
+    unsafe { grad_weight_by::<Ymm, 12, 6>(x, p, run, sums) }
 }
 
 /// Tiles of `R1` patch columns × one vector of channels, or `R2` × two.
@@ -276,33 +294,30 @@ unsafe fn grad_weight_by<L: Lanes, const R1: usize, const R2: usize>(
     x: Patches<'_>,
     p: Rows,
     run: usize,
-    g: &[f32],
-    oc: usize,
-    gwt: &mut [f32],
+    sums: Sums<'_>,
 ) {
     // SAFETY: forwarded.
     unsafe {
-        if (oc / L::N).is_multiple_of(2) {
-            grad_weight_cols::<L, R2, 2>(x, p, run, g, oc, gwt)
+        if (sums.oc / L::N).is_multiple_of(2) {
+            grad_weight_cols::<L, R2, 2>(x, p, run, sums)
         } else {
-            grad_weight_cols::<L, R1, 1>(x, p, run, g, oc, gwt)
+            grad_weight_cols::<L, R1, 1>(x, p, run, sums)
         }
     }
 }
 
 /// Tiles of `R` patch columns while their offsets are consecutive (within a run), else of 8
 /// with each column's offset in a register (across runs shorter than a tile: a first layer's
-/// 3 × 3 kernel on 3 channels has runs of 9), then of 4 and 1.
+/// 3 × 3 kernel on 3 channels has runs of 9), then of 4 and 1. The tiles of column 0 add the
+/// pixels' gradients into the bias gradient as they pass.
 #[inline(always)]
 unsafe fn grad_weight_cols<L: Lanes, const R: usize, const V: usize>(
     x: Patches<'_>,
     p: Rows,
     run: usize,
-    g: &[f32],
-    oc: usize,
-    gwt: &mut [f32],
+    mut sums: Sums<'_>,
 ) {
-    let (cols, group) = (x.offsets.len(), V * L::N);
+    let (cols, group, oc) = (x.offsets.len(), V * L::N, sums.oc);
     // Columns k..k + size in one run.
     let within = |k: usize, size: usize| k % run + size <= run;
     let mut k = 0;
@@ -317,16 +332,22 @@ unsafe fn grad_weight_cols<L: Lanes, const R: usize, const V: usize>(
             1
         };
         for c in (0..oc).step_by(group) {
-            let p = p.clone();
+            let (p, s) = (p.clone(), sums.reborrow());
+            let tile = Tile {
+                p,
+                k,
+                c,
+                bias: k == 0,
+            };
             // SAFETY: columns k..k + size < cols, channel groups inside `oc`.
             unsafe {
                 match (size, within(k, size)) {
-                    (8, true) => grad_weight_tile::<L, 8, V, true>(x, p, k, c, g, oc, gwt),
-                    (8, false) => grad_weight_tile::<L, 8, V, false>(x, p, k, c, g, oc, gwt),
-                    (4, true) => grad_weight_tile::<L, 4, V, true>(x, p, k, c, g, oc, gwt),
-                    (4, false) => grad_weight_tile::<L, 4, V, false>(x, p, k, c, g, oc, gwt),
-                    (1, _) => grad_weight_tile::<L, 1, V, true>(x, p, k, c, g, oc, gwt),
-                    _ => grad_weight_tile::<L, R, V, true>(x, p, k, c, g, oc, gwt),
+                    (8, true) => grad_weight_tile::<L, 8, V, true>(x, tile, s),
+                    (8, false) => grad_weight_tile::<L, 8, V, false>(x, tile, s),
+                    (4, true) => grad_weight_tile::<L, 4, V, true>(x, tile, s),
+                    (4, false) => grad_weight_tile::<L, 4, V, false>(x, tile, s),
+                    (1, _) => grad_weight_tile::<L, 1, V, true>(x, tile, s),
+                    _ => grad_weight_tile::<L, R, V, true>(x, tile, s),
                 }
             }
         }
@@ -334,18 +355,46 @@ unsafe fn grad_weight_cols<L: Lanes, const R: usize, const V: usize>(
     }
 }
 
-/// Adds pixels `p` to patch columns `k..k + R`, channels `c..c + V · L::N`. With `RUN` the
-/// columns lie in one run (their offsets count up by one, so one register addresses them all).
-#[allow(clippy::needless_range_loop)]
-#[inline(always)]
-unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize, const RUN: bool>(
-    x: Patches<'_>,
+/// A tile of [`grad_weight`]: pixels `p`, patch columns from `k`, channels from `c`, and
+/// whether it also sums the bias gradient.
+struct Tile {
     p: Rows,
     k: usize,
     c: usize,
-    g: &[f32],
-    oc: usize,
-    gwt: &mut [f32],
+    bias: bool,
+}
+
+/// [`grad_weight_sums`] with or without the bias gradient.
+#[inline(always)]
+unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize, const RUN: bool>(
+    x: Patches<'_>,
+    tile: Tile,
+    sums: Sums<'_>,
+) {
+    // SAFETY: forwarded.
+    unsafe {
+        match tile.bias {
+            true => grad_weight_sums::<L, R, V, RUN, true>(x, tile, sums),
+            false => grad_weight_sums::<L, R, V, RUN, false>(x, tile, sums),
+        }
+    }
+}
+
+/// Adds pixels `p` to patch columns `k..k + R`, channels `c..c + V · L::N`, and with `BIAS`
+/// their gradients to the bias gradient. With `RUN` the columns lie in one run (their offsets
+/// count up by one, so one register addresses them all).
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+unsafe fn grad_weight_sums<
+    L: Lanes,
+    const R: usize,
+    const V: usize,
+    const RUN: bool,
+    const BIAS: bool,
+>(
+    x: Patches<'_>,
+    Tile { p, k, c, .. }: Tile,
+    Sums { g, oc, gwt, gbias }: Sums<'_>,
 ) {
     // SAFETY: the caller's bounds and `Patches::check` keep every address inside its slice.
     unsafe {
@@ -364,12 +413,22 @@ unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize, const RUN: 
                 acc[r][v] = L::load(out.add(r * oc + v * L::N));
             }
         }
+        let bias = gbias.as_mut_ptr().add(c);
+        let mut bias_acc = [L::splat(0.0); V];
+        if BIAS {
+            for v in 0..V {
+                bias_acc[v] = L::load(bias.add(v * L::N));
+            }
+        }
         let src = x.src.as_ptr();
         let mut g_p = g.as_ptr().add(p.start * oc + c);
         for &base in &x.bases[p] {
             let mut d = [L::splat(0.0); V];
             for v in 0..V {
                 d[v] = L::load(g_p.add(v * L::N));
+                if BIAS {
+                    bias_acc[v] = L::add(bias_acc[v], d[v]);
+                }
             }
             let patch = src.add(base);
             for r in 0..R {
@@ -385,11 +444,16 @@ unsafe fn grad_weight_tile<L: Lanes, const R: usize, const V: usize, const RUN: 
                 acc[r][v].store(out.add(r * oc + v * L::N));
             }
         }
+        if BIAS {
+            for v in 0..V {
+                bias_acc[v].store(bias.add(v * L::N));
+            }
+        }
     }
 }
 
 /// Pixels per tile of [`grad_patches_add`].
-const GRAD_PIXELS: usize = 6;
+const GRAD_PIXELS: usize = TILE_ROWS;
 
 /// `src_grad[bases[p] + offsets[k]] += Σ_o grad_out[p][o] · w[o][k]`, pixel after pixel
 /// (`w` is row-major `channels × k`, the layer's weight); `x.src` only gives the length.
@@ -472,71 +536,26 @@ unsafe fn grad_patches_by<L: Lanes>(t: Tiles<'_>, src_grad: &mut [f32]) {
     let channels = w.len() / k;
     for start in (0..rows).step_by(GRAD_PIXELS) {
         let n = GRAD_PIXELS.min(rows - start);
-        let g = &grad_out[start * channels..(start + n) * channels];
+        let g = Strided {
+            data: &grad_out[start * channels..(start + n) * channels],
+            rs: channels,
+            cs: 1,
+        };
+        let product = RowProduct {
+            a: g,
+            m: n,
+            inner: channels,
+            b: w,
+            n: k,
+        };
         // SAFETY: `g` holds `n` rows, `scratch` `GRAD_PIXELS · k` values (the caller's sizes).
-        unsafe { grad_patches_rows::<L>(n, g, w, k, scratch) };
+        unsafe { tile_rows::<L>(product, scratch) };
         for (row, &base) in scratch.chunks_exact(k).zip(&x.bases[start..start + n]) {
             for (values, &off) in row.chunks_exact(run).zip(x.offsets.iter().step_by(run)) {
                 let dst = &mut src_grad[base + off..base + off + run];
                 for (d, &v) in dst.iter_mut().zip(values) {
                     *d += v;
                 }
-            }
-        }
-    }
-}
-
-/// `out[r][k] = Σ_o g[r][o] · w[o][k]` for `n ≤ GRAD_PIXELS` rows, in column blocks of
-/// four vectors (then one).
-#[inline(always)]
-unsafe fn grad_patches_rows<L: Lanes>(n: usize, g: &[f32], w: &[f32], k: usize, out: &mut [f32]) {
-    let mut col = 0;
-    // SAFETY: columns col..col + width ≤ k, rows < n of `g` and `out`.
-    unsafe {
-        while col + 4 * L::N <= k {
-            grad_patches_tile::<L, 4>(n, g, w, k, col, out);
-            col += 4 * L::N;
-        }
-        while col < k {
-            grad_patches_tile::<L, 1>(n, g, w, k, col, out);
-            col += L::N;
-        }
-    }
-}
-
-#[allow(clippy::needless_range_loop)]
-#[inline(always)]
-unsafe fn grad_patches_tile<L: Lanes, const V: usize>(
-    n: usize,
-    g: &[f32],
-    w: &[f32],
-    k: usize,
-    col: usize,
-    out: &mut [f32],
-) {
-    let channels = w.len() / k;
-    // SAFETY: the caller's bounds.
-    unsafe {
-        let mut acc = [[L::splat(0.0); V]; GRAD_PIXELS];
-        let mut w_o = w.as_ptr().add(col);
-        for o in 0..channels {
-            let mut wv = [L::splat(0.0); V];
-            for v in 0..V {
-                wv[v] = L::load(w_o.add(v * L::N));
-            }
-            for r in 0..GRAD_PIXELS {
-                if r < n {
-                    let d = L::splat(*g.get_unchecked(r * channels + o));
-                    for v in 0..V {
-                        acc[r][v] = L::mul_add(d, wv[v], acc[r][v]);
-                    }
-                }
-            }
-            w_o = w_o.add(k);
-        }
-        for r in 0..n {
-            for v in 0..V {
-                acc[r][v].store(out.as_mut_ptr().add(r * k + col + v * L::N));
             }
         }
     }
@@ -599,6 +618,12 @@ mod tests {
             let patch = |p: usize, j: usize| src[bases[p] + offsets[j]];
             let mut want_out = vec![0.0f32; rows * oc];
             let mut want_gwt = vec![0.0f32; k * oc];
+            let mut want_gbias = vec![0.0f32; oc];
+            for (o, s) in want_gbias.iter_mut().enumerate() {
+                for p in 0..rows {
+                    *s += grad_out[p * oc + o];
+                }
+            }
             let mut want_gsrc = vec![0.0f32; src.len()];
             for p in 0..rows {
                 for o in 0..oc {
@@ -635,9 +660,10 @@ mod tests {
                     let mut out = vec![0.0; rows * oc];
                     forward(isa, x, run, &wt, &bias, &mut out);
                     assert_eq!(out, want_out, "forward {shape}");
-                    let mut gwt = vec![1.0; k * oc];
-                    grad_weight(isa, x, run, &grad_out, oc, &mut gwt);
+                    let (mut gwt, mut gbias) = (vec![1.0; k * oc], vec![1.0; oc]);
+                    grad_weight(isa, x, run, &grad_out, oc, &mut gwt, &mut gbias);
                     assert_eq!(gwt, want_gwt, "grad_weight {shape}");
+                    assert_eq!(gbias, want_gbias, "grad_weight's bias {shape}");
                 }
                 if k.is_multiple_of(isa.lanes()) {
                     let (mut gsrc, mut scratch) = (vec![0.0; src.len()], Vec::new());

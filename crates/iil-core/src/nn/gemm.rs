@@ -9,8 +9,13 @@
 //! (AVX-512 where present) keep pace with matrixmultiply's kernels on TIPS' 500-candidate
 //! batches without the packing allocation. (nalgebra's own small-matrix
 //! fallback is no option: `axcpy_uninit` in nalgebra 0.35.0 walks a column with the length of
-//! the underlying *slice*, which for row-strided views reads past its end.)
+//! the underlying *slice*, which for row-strided views reads past its end.) A large product
+//! that overwrites `c` with a row-major `b` and an inner dimension within one block of
+//! matrixmultiply's kernels (a linear layer's backward pass) goes to [`super::row_gemm`]
+//! instead, which forms the same sums without packing the operands.
 
+use super::conv_kernels::isa_for;
+use super::row_gemm::{MATRIXMULTIPLY_KC, RowProduct, Strided, row_gemm};
 use super::small_gemm::{repacks, small_gemm};
 use nalgebra::{Dyn, MatrixView, MatrixViewMut};
 
@@ -64,6 +69,20 @@ impl<'a> Mat<'a> {
         }
     }
 
+    /// The logical matrix as strides over its memory.
+    fn strided(self) -> Strided<'a> {
+        let (rs, cs) = if self.transposed {
+            (1, self.cols)
+        } else {
+            (self.cols, 1)
+        };
+        Strided {
+            data: &self.data[..self.rows * self.cols],
+            rs,
+            cs,
+        }
+    }
+
     fn view(self) -> View<'a> {
         let (rows, cols, rstride, cstride) = if self.transposed {
             (self.cols, self.rows, 1, self.cols)
@@ -94,6 +113,17 @@ pub(crate) fn gemm(c: &mut [f32], a: Mat<'_>, b: Mat<'_>, beta: f32) {
         small_gemm(&mut c[..m * n], a, b, beta);
         return;
     }
+    if beta == 0.0 && !b.transposed && k <= MATRIXMULTIPLY_KC {
+        let product = RowProduct {
+            a: a.strided(),
+            m,
+            inner: k,
+            b: b.data,
+            n,
+        };
+        row_gemm(isa_for(n), product, c);
+        return;
+    }
     let (a, b) = (a.view(), b.view());
     let mut c =
         ViewMut::from_slice_with_strides_generic(&mut c[..m * n], Dyn(m), Dyn(n), Dyn(n), Dyn(1));
@@ -109,6 +139,7 @@ const LARGE_PRODUCT: usize = 32 * 32 * 32;
 
 #[cfg(test)]
 mod tests {
+    use super::super::panel_gemm::Isa;
     use super::*;
 
     fn naive(a: &[f32], b: &[f32], m: usize, k: usize, n: usize) -> Vec<f32> {
@@ -129,6 +160,51 @@ mod tests {
             }
         }
         t
+    }
+
+    /// [`row_gemm`] gives the bits of matrixmultiply (through nalgebra, as `gemm` called it
+    /// before) in every instruction set's copy, on shapes with and without whole tiles and
+    /// vectors, `a` as stored and transposed.
+    #[test]
+    fn row_gemm_gives_the_bits_of_matrixmultiply() {
+        let shapes = [
+            (32, 64, 512),
+            (64, 32, 512),
+            (13, 7, 48),
+            (6, 256, 16),
+            (9, 100, 24),
+        ];
+        for &(m, k, n) in &shapes {
+            let a: Vec<f32> = (0..m * k).map(|i| (i as f32 * 0.37).sin()).collect();
+            let b: Vec<f32> = (0..k * n).map(|i| (i as f32 * 0.73).cos()).collect();
+            let at = transpose(&a, m, k);
+            for ma in [Mat::new(&a, m, k), Mat::t(&at, k, m)] {
+                let mut want = vec![f32::NAN; m * n];
+                let mut view = ViewMut::from_slice_with_strides_generic(
+                    &mut want,
+                    Dyn(m),
+                    Dyn(n),
+                    Dyn(n),
+                    Dyn(1),
+                );
+                view.gemm(1.0, &ma.view(), &Mat::new(&b, k, n).view(), 0.0);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                for isa in Isa::available() {
+                    if n.is_multiple_of(isa.lanes()) {
+                        let mut got = vec![f32::NAN; m * n];
+                        let product = RowProduct {
+                            a: ma.strided(),
+                            m,
+                            inner: k,
+                            b: &b,
+                            n,
+                        };
+                        row_gemm(isa, product, &mut got);
+                        assert_eq!(bits(&got), bits(&want), "{m}x{k}x{n} {isa:?}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -24,6 +24,8 @@ pub(crate) trait Lanes: Copy {
     unsafe fn store(self, p: *mut f32);
     /// `a · b + c` with one rounding.
     unsafe fn mul_add(a: Self, b: Self, c: Self) -> Self;
+    /// `a + b`.
+    unsafe fn add(a: Self, b: Self) -> Self;
     /// LeakyReLU: `x` where `x > 0`, else `slope · x`.
     unsafe fn leaky_relu(x: Self, slope: Self) -> Self;
 }
@@ -47,6 +49,10 @@ impl Lanes for f32 {
     #[inline(always)]
     unsafe fn mul_add(a: Self, b: Self, c: Self) -> Self {
         a.mul_add(b, c)
+    }
+    #[inline(always)]
+    unsafe fn add(a: Self, b: Self) -> Self {
+        a + b
     }
     #[inline(always)]
     unsafe fn leaky_relu(x: Self, slope: Self) -> Self {
@@ -83,6 +89,11 @@ impl Lanes for Zmm {
     #[target_feature(enable = "avx512f")]
     unsafe fn mul_add(a: Self, b: Self, c: Self) -> Self {
         Zmm(_mm512_fmadd_ps(a.0, b.0, c.0))
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn add(a: Self, b: Self) -> Self {
+        Zmm(_mm512_add_ps(a.0, b.0))
     }
     #[inline]
     #[target_feature(enable = "avx512f")]
@@ -125,6 +136,11 @@ impl Lanes for Ymm {
     #[target_feature(enable = "avx2,fma")]
     unsafe fn mul_add(a: Self, b: Self, c: Self) -> Self {
         Ymm(_mm256_fmadd_ps(a.0, b.0, c.0))
+    }
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn add(a: Self, b: Self) -> Self {
+        Ymm(_mm256_add_ps(a.0, b.0))
     }
     #[inline]
     #[target_feature(enable = "avx2,fma")]

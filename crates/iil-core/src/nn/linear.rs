@@ -134,7 +134,7 @@ const SHARED_REST: usize = 1024;
 
 multiversion! {
     /// `sums[j] = Σ_i rows[i][j]` for a row-major matrix with `cols` columns.
-    pub(crate) fn sum_rows(rows: &[f32], cols: usize, sums: &mut [f32]) {
+    fn sum_rows(rows: &[f32], cols: usize, sums: &mut [f32]) {
         sums.fill(0.0);
         for row in rows.chunks_exact(cols) {
             for (s, &g) in sums.iter_mut().zip(row) {

@@ -50,6 +50,7 @@ mod loss;
 mod network;
 mod optim;
 mod panel_gemm;
+mod row_gemm;
 mod simd;
 mod small_gemm;
 mod soft_argmax;
