@@ -422,7 +422,38 @@ unsafe fn grad_weight_sums<
         }
         let src = x.src.as_ptr();
         let mut g_p = g.as_ptr().add(p.start * oc + c);
-        for &base in &x.bases[p] {
+        let bases = &x.bases[p];
+        let lines = R == LINE_COLUMNS && V == 1 && RUN;
+        let mut i = 0;
+        while i < bases.len() {
+            let base = *bases.get_unchecked(i);
+            if lines && lined_up(&bases[i..]) {
+                // The group's value `seg · STEP + t` is column `t` of pixel `seg` and column
+                // `STEP + t` of pixel `seg − 1`: each column takes the pixels in order.
+                let mut d = [L::splat(0.0); LINE_PIXELS];
+                for r in 0..LINE_PIXELS {
+                    d[r] = L::load(g_p.add(r * oc));
+                    if BIAS {
+                        bias_acc[0] = L::add(bias_acc[0], d[r]);
+                    }
+                }
+                let patch = src.add(base + off[0]);
+                for seg in 0..=LINE_PIXELS {
+                    for t in 0..LINE_STEP {
+                        let a = L::splat(*patch.add(seg * LINE_STEP + t));
+                        if seg < LINE_PIXELS {
+                            acc[t][0] = L::mul_add(a, d[seg], acc[t][0]);
+                        }
+                        if seg > 0 {
+                            let col = LINE_STEP + t;
+                            acc[col][0] = L::mul_add(a, d[seg - 1], acc[col][0]);
+                        }
+                    }
+                }
+                g_p = g_p.add(LINE_PIXELS * oc);
+                i += LINE_PIXELS;
+                continue;
+            }
             let mut d = [L::splat(0.0); V];
             for v in 0..V {
                 d[v] = L::load(g_p.add(v * L::N));
@@ -438,6 +469,7 @@ unsafe fn grad_weight_sums<
                 }
             }
             g_p = g_p.add(oc);
+            i += 1;
         }
         for r in 0..R {
             for v in 0..V {
@@ -450,6 +482,23 @@ unsafe fn grad_weight_sums<
             }
         }
     }
+}
+
+/// Patch columns of the tiles whose pixels [`grad_weight_sums`] can take in lined-up groups:
+/// a kernel row of 24 values (8 pixels of 3 channels: the first layer of the thesis' CNN and
+/// of the classic Atari encoder; AVX-512 tiles of one vector of channels)...
+const LINE_COLUMNS: usize = 24;
+/// ...whose neighbouring pixels' rows start 12 values apart (stride 4), so that each image
+/// value lies in two of their patches. Such a group broadcasts each value once for both its
+/// pixels: 20 broadcasts for 24 multiply-adds per pixel, where one pixel at a time needs 24
+/// and is bound by its loads (a single vector of channels has no second use for them).
+const LINE_STEP: usize = LINE_COLUMNS / 2;
+/// Pixels per lined-up group (24 accumulators, 3 gradients and a broadcast in registers).
+const LINE_PIXELS: usize = 3;
+
+/// Whether the first [`LINE_PIXELS`] patches of `bases` start [`LINE_STEP`] apart.
+fn lined_up(bases: &[usize]) -> bool {
+    bases.len() >= LINE_PIXELS && (1..LINE_PIXELS).all(|r| bases[r] == bases[0] + r * LINE_STEP)
 }
 
 /// Pixels per tile of [`grad_patches_add`].
@@ -602,6 +651,10 @@ mod tests {
             ((8, 8, 2), 4, 2, 48, 1),
             ((5, 5, 8), 2, 1, 8, 2),
             ((6, 5, 1), 2, 2, 3, 2),
+            // Kernel rows of 24 values whose neighbouring pixels' rows start 12 apart (rows of
+            // 6 and 7 pixels: lined-up groups and single pixels).
+            ((12, 28, 3), 8, 4, 16, 2),
+            ((16, 16, 6), 4, 2, 16, 1),
         ] {
             let (bases, offsets) = layout(image, kernel, stride, batch);
             let (c, k) = (image.2, offsets.len());
