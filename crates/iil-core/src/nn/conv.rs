@@ -211,12 +211,69 @@ impl Conv2d {
     }
 }
 
-/// `rows × cols` row-major `a` into `cols × rows` row-major `t`.
+/// `rows × cols` row-major `a` into `cols × rows` row-major `t` (blocks of 16 × 16 in AVX-512
+/// registers where both sides are multiples of 16: the weights of a convolution, transposed on
+/// every forward and backward pass).
 fn transpose(a: &[f32], rows: usize, t: &mut [f32]) {
     let cols = a.len() / rows;
+    #[cfg(target_arch = "x86_64")]
+    if rows.is_multiple_of(16)
+        && cols.is_multiple_of(16)
+        && std::is_x86_feature_detected!("avx512f")
+    {
+        assert!(t.len() >= a.len(), "transpose: t");
+        // SAFETY: the CPU has AVX-512F; the blocks lie inside `a` and `t` (asserted sizes).
+        unsafe { transpose_blocks(a, rows, cols, t) };
+        return;
+    }
     for (i, row) in a.chunks_exact(cols).enumerate() {
         for (j, &v) in row.iter().enumerate() {
             t[j * rows + i] = v;
+        }
+    }
+}
+
+/// [`transpose`] in blocks of 16 × 16: rows interleaved by pairs of values, of value pairs,
+/// then of 128-bit lanes (twice).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn transpose_blocks(a: &[f32], rows: usize, cols: usize, t: &mut [f32]) {
+    use std::arch::x86_64::*;
+    let (pd, ps) = (_mm512_castps_pd, _mm512_castpd_ps);
+    for i0 in (0..rows).step_by(16) {
+        for j0 in (0..cols).step_by(16) {
+            let mut r = [_mm512_setzero_ps(); 16];
+            let mut u = [_mm512_setzero_ps(); 16];
+            for (k, r) in r.iter_mut().enumerate() {
+                // SAFETY: row i0 + k, columns j0..j0 + 16 of `a`.
+                *r = unsafe { _mm512_loadu_ps(a.as_ptr().add((i0 + k) * cols + j0)) };
+            }
+            for k in 0..8 {
+                u[2 * k] = _mm512_unpacklo_ps(r[2 * k], r[2 * k + 1]);
+                u[2 * k + 1] = _mm512_unpackhi_ps(r[2 * k], r[2 * k + 1]);
+            }
+            for k in 0..4 {
+                let (b, c, d, e) = (u[4 * k], u[4 * k + 1], u[4 * k + 2], u[4 * k + 3]);
+                r[4 * k] = ps(_mm512_unpacklo_pd(pd(b), pd(d)));
+                r[4 * k + 1] = ps(_mm512_unpackhi_pd(pd(b), pd(d)));
+                r[4 * k + 2] = ps(_mm512_unpacklo_pd(pd(c), pd(e)));
+                r[4 * k + 3] = ps(_mm512_unpackhi_pd(pd(c), pd(e)));
+            }
+            for h in 0..2 {
+                for k in 0..4 {
+                    let (b, c) = (r[8 * h + k], r[8 * h + k + 4]);
+                    u[8 * h + k] = _mm512_shuffle_f32x4::<0x88>(b, c);
+                    u[8 * h + k + 4] = _mm512_shuffle_f32x4::<0xdd>(b, c);
+                }
+            }
+            for k in 0..8 {
+                r[k] = _mm512_shuffle_f32x4::<0x88>(u[k], u[k + 8]);
+                r[k + 8] = _mm512_shuffle_f32x4::<0xdd>(u[k], u[k + 8]);
+            }
+            for (k, r) in r.iter().enumerate() {
+                // SAFETY: row j0 + k, columns i0..i0 + 16 of `t`.
+                unsafe { _mm512_storeu_ps(t.as_mut_ptr().add((j0 + k) * rows + i0), *r) };
+            }
         }
     }
 }
@@ -250,6 +307,26 @@ fn crop(g: &ConvGeometry, padded: &[f32], grad: &mut [f32]) {
         for (y, line) in out.chunks_exact_mut(row).enumerate() {
             let at = ((y + p) * src.width + p) * c;
             line.copy_from_slice(&image[at..at + row]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The blocked transpose gives the plain one's values.
+    #[test]
+    fn transposes_in_blocks_as_value_by_value() {
+        for (rows, cols) in [(16, 192), (32, 288), (288, 32), (16, 16), (3, 5)] {
+            let a: Vec<f32> = (0..rows * cols).map(|v| v as f32).collect();
+            let mut t = vec![0.0; rows * cols];
+            transpose(&a, rows, &mut t);
+            for i in 0..rows {
+                for j in 0..cols {
+                    assert_eq!(t[j * rows + i], a[i * cols + j], "{rows}×{cols} ({i}, {j})");
+                }
+            }
         }
     }
 }
