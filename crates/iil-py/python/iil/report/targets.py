@@ -17,7 +17,8 @@ TARGETS: dict[tuple[str, str], str] = {
     ("LunarLanderContinuous-v3", "d-coach"): "thesis: > 200 from ~65 episodes; goal: oracle ≤ 5, "
                                              "person ≤ 20; ≥ 90% of tests > 200",
     ("KukaReach-v0", "d-coach"): "thesis: 3 of 4 targets almost perfect in 50 tests; goal: 4 of "
-                                 "4 ≥ 90% success",
+                                 "4 ≥ 90% success in every seed, the person ≥ 3 of 4 in the "
+                                 "median seed",
 }
 
 
