@@ -139,7 +139,10 @@ fn the_descend_last_expert_is_over_the_target_before_it_descends() {
             match action {
                 Action::Discrete(4) => {
                     down += 1;
-                    assert!(horizontal < 0.015, "target {target}: down {horizontal} m off");
+                    assert!(
+                        horizontal < 0.015,
+                        "target {target}: down {horizontal} m off"
+                    );
                 }
                 Action::Discrete(a) if a < 4 => across += usize::from(down == 0),
                 other => panic!("target {target}: {other:?}"),
@@ -148,7 +151,10 @@ fn the_descend_last_expert_is_over_the_target_before_it_descends() {
                 break;
             }
         }
-        assert!(across >= 5 && down >= 10, "target {target}: {across} across, {down} down");
+        assert!(
+            across >= 5 && down >= 10,
+            "target {target}: {across} across, {down} down"
+        );
     }
 }
 
