@@ -295,21 +295,20 @@ impl PolicyLearner {
                 labels.len()
             )));
         }
-        let groups = match self.cfg.balance_groups {
-            true => {
-                let groups = r.f32s(&format!("{prefix}.demos.groups"))?;
-                if groups.len() != states.len() / sw {
-                    return Err(CoreError::Checkpoint(format!(
-                        "{prefix}.demos.groups: {} groups for {} pairs",
-                        groups.len(),
-                        states.len() / sw
-                    )));
-                }
-                let group = r.f32s(&format!("{prefix}.group"))?;
-                self.group = group.first().map_or(0, |&g| g as u16);
-                Some(groups)
+        let groups = if self.cfg.balance_groups {
+            let groups = r.f32s(&format!("{prefix}.demos.groups"))?;
+            if groups.len() != states.len() / sw {
+                return Err(CoreError::Checkpoint(format!(
+                    "{prefix}.demos.groups: {} groups for {} pairs",
+                    groups.len(),
+                    states.len() / sw
+                )));
             }
-            false => None,
+            let group = r.f32s(&format!("{prefix}.group"))?;
+            self.group = group.first().map_or(0, |&g| g as u16);
+            Some(groups)
+        } else {
+            None
         };
         self.demos = DemoBuffer::new(sw, lw, self.cfg.buffer_capacity);
         self.demos.extend_flat(&states, &labels, groups.as_deref());

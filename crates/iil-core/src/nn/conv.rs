@@ -4,6 +4,7 @@
 use super::conv_kernels::forward as forward_patches;
 use super::conv_kernels::{Patches, grad_patches_add, grad_weight, isa_for};
 use super::init::Init;
+use super::panel_gemm::Isa;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
@@ -217,10 +218,7 @@ impl Conv2d {
 fn transpose(a: &[f32], rows: usize, t: &mut [f32]) {
     let cols = a.len() / rows;
     #[cfg(target_arch = "x86_64")]
-    if rows.is_multiple_of(16)
-        && cols.is_multiple_of(16)
-        && std::is_x86_feature_detected!("avx512f")
-    {
+    if rows.is_multiple_of(16) && cols.is_multiple_of(16) && Isa::detect() == Isa::Avx512 {
         assert!(t.len() >= a.len(), "transpose: t");
         // SAFETY: the CPU has AVX-512F; the blocks lie inside `a` and `t` (asserted sizes).
         unsafe { transpose_blocks(a, rows, cols, t) };

@@ -169,18 +169,14 @@ impl Network {
     /// before it (CoordConv's channels) have nothing to learn, and the gradient with respect
     /// to that layer's input is the costliest part of a first convolution.
     pub(crate) fn backpropagate(&mut self, input_gradient: bool) {
-        let first_trainable = match input_gradient {
-            true => 0,
-            false => self
-                .layers
-                .iter()
-                .position(|l| l.params().is_some())
-                .unwrap_or(0),
+        let first_trainable = if input_gradient {
+            0
+        } else {
+            let trainable = self.layers.iter().position(|l| l.params().is_some());
+            trainable.unwrap_or(0)
         };
-        for (i, layer) in self.layers.iter_mut().enumerate().rev() {
-            if i < first_trainable {
-                break;
-            }
+        let layers = self.layers.iter_mut().enumerate().skip(first_trainable);
+        for (i, layer) in layers.rev() {
             let (below, above) = self.deltas.split_at_mut(i + 1);
             let grad_input = if i > first_trainable || input_gradient {
                 below[i].resize(self.batch * layer.spec().input_len(), 0.0);
